@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(flotilla VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FLOTILLA_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(FLOTILLA_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+include(cmake/flotilla_build.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(GTest REQUIRED)
+if(FLOTILLA_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+enable_testing()
+
+add_subdirectory(plant)
+add_subdirectory(firmware)
+add_subdirectory(common)
+add_subdirectory(gateway)
+add_subdirectory(tools)
+add_subdirectory(tests)
+
+# The pure libraries: the control law and the vessel model stay free of transport, config and
+# logging, so the offline reproduction and the vessel process run the very same code.
+flotilla_forbid_links(flotilla_model fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
+flotilla_forbid_links(flotilla_control fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)

@@ -1,0 +1,8 @@
+add_subdirectory(config)
+add_subdirectory(results)
+
+# Per-thread allocation counting (replaces operator new and malloc in the program that links it).
+# An OBJECT library so the replacements are always linked in.
+add_library(flotilla_allocation_counter OBJECT rt/allocation_counter.cpp)
+target_include_directories(flotilla_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_allocation_counter PRIVATE flotilla_warnings)

@@ -1,0 +1,59 @@
+// A scenario: everything one run needs, as plain structs of the pure libraries. Filled and
+// validated once, at load, by load_scenario() (scenario_loader.hpp); nothing here parses.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "firmware/control/formation_controller.hpp"
+#include "plant/model/disturbance.hpp"
+#include "plant/model/vessel_dynamics.hpp"
+
+namespace flotilla {
+
+struct VesselSpec {
+  std::int32_t id = 0;                  // 1..N, in file order
+  Vector2 offset_m = Vector2::Zero();   // formation offset l_i
+  Pose initial_pose = Pose::Zero();     // x_m, y_m, heading_rad
+  BodyVelocity initial_velocity = BodyVelocity::Zero();
+};
+
+// The sampled-data law of the vessel computers (control-law.md section 5).
+struct FirmwareSpec {
+  double control_rate_hz = 100.0;
+  ControllerConfig controller;  // the scenario's controller with the firmware's virtual control
+};
+
+struct PlantSpec {
+  double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
+};
+
+// One acceptance bound on a metric of metrics.json: min and/or max for a scalar metric, or
+// target (one value per element) and tolerance for a list metric.
+struct MetricCheck {
+  std::string metric;
+  std::optional<double> min;
+  std::optional<double> max;
+  std::vector<double> target;
+  double tolerance = 0.0;
+};
+
+struct Scenario {
+  std::string source_path;  // the file it was loaded from
+  std::string name;
+  double duration_s = 120.0;
+  double sample_period_s = 0.5;  // trajectory.csv rows
+  VesselParameters vessel_model;
+  DisturbanceSpec disturbance;
+  ReferenceSpec reference;
+  std::vector<VesselSpec> vessels;
+  ControllerConfig controller;  // the continuous-time law (reproduction, continuous mode)
+  ParameterVector theta_hat_initial = ParameterVector::Zero();
+  FirmwareSpec firmware;
+  PlantSpec plant;
+  std::vector<MetricCheck> continuous_checks;  // reproduce --mode continuous
+  std::vector<MetricCheck> sampled_checks;     // reproduce --mode sampled
+};
+
+}  // namespace flotilla

@@ -1,0 +1,256 @@
+#include "common/results/run_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace flotilla {
+namespace {
+
+std::string format_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.9g", value);
+  return buffer;
+}
+
+std::string format_metric_value(const Metric& metric) {
+  if (!metric.is_list) return metric.values.empty() ? "null" : format_number(metric.values.front());
+  std::string out = "[";
+  for (std::size_t k = 0; k < metric.values.size(); ++k) {
+    if (k > 0) out += ", ";
+    out += format_number(metric.values[k]);
+  }
+  return out + "]";
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof(buffer), "\\u%04x", c);
+          out += buffer;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false}; }
+
+}  // namespace
+
+RunRecorder::RunRecorder(std::vector<Vector2> offsets_m) : offsets_m_(std::move(offsets_m)) {}
+
+void RunRecorder::add_row(const TrajectoryRow& row) { rows_.push_back(row); }
+
+void RunRecorder::track_separation(const std::vector<Vector2>& positions_m) {
+  for (std::size_t i = 0; i < positions_m.size(); ++i) {
+    for (std::size_t j = i + 1; j < positions_m.size(); ++j) {
+      const double d = (positions_m[i] - positions_m[j]).norm();
+      if (!separation_seen_ || d < min_separation_m_ || std::isnan(d)) min_separation_m_ = d;
+      separation_seen_ = true;
+    }
+  }
+}
+
+void RunRecorder::add_lyapunov(double t_s, double v2) { lyapunov_.emplace_back(t_s, v2); }
+
+std::vector<Metric> RunRecorder::metrics() const {
+  // Group rows by sample time (rows of one time are contiguous).
+  struct Sample {
+    double t_s;
+    std::vector<const TrajectoryRow*> rows;
+  };
+  std::vector<Sample> samples;
+  for (const TrajectoryRow& row : rows_) {
+    if (samples.empty() || samples.back().t_s != row.t_s) samples.push_back(Sample{row.t_s, {}});
+    samples.back().rows.push_back(&row);
+  }
+
+  double min_pair = separation_seen_ ? min_separation_m_ : std::numeric_limits<double>::infinity();
+  const double thresholds_s[] = {10.0, 30.0, 60.0};
+  double max_pos_after[3] = {0.0, 0.0, 0.0};
+  double max_heading_after_10 = 0.0, max_formation_after_10 = 0.0;
+  for (const Sample& sample : samples) {
+    for (std::size_t a = 0; a < sample.rows.size(); ++a) {
+      const TrajectoryRow& ri = *sample.rows[a];
+      const double pos_error = (ri.eta.head<2>() - ri.eta_d.head<2>()).norm();
+      const double heading_error = std::abs(wrap_angle_rad(ri.eta(2) - ri.eta_d(2)));
+      for (int k = 0; k < 3; ++k) {
+        if (sample.t_s >= thresholds_s[k]) max_pos_after[k] = std::max(max_pos_after[k], pos_error);
+      }
+      if (sample.t_s >= 10.0) max_heading_after_10 = std::max(max_heading_after_10, heading_error);
+      for (std::size_t b = a + 1; b < sample.rows.size(); ++b) {
+        const TrajectoryRow& rj = *sample.rows[b];
+        const Vector2 relative = ri.eta.head<2>() - rj.eta.head<2>();
+        min_pair = std::min(min_pair, relative.norm());
+        if (sample.t_s >= 10.0) {
+          const Vector2 desired = offsets_m_[static_cast<std::size_t>(ri.vessel - 1)] -
+                                  offsets_m_[static_cast<std::size_t>(rj.vessel - 1)];
+          max_formation_after_10 = std::max(max_formation_after_10, (relative - desired).norm());
+        }
+      }
+    }
+  }
+
+  double final_pos_error = 0.0;
+  std::vector<double> final_distances;
+  if (!samples.empty()) {
+    const Sample& last = samples.back();
+    const TrajectoryRow* first_vessel = nullptr;
+    for (const TrajectoryRow* row : last.rows) {
+      final_pos_error = std::max(final_pos_error, (row->eta.head<2>() - row->eta_d.head<2>()).norm());
+      if (row->vessel == 1) first_vessel = row;
+    }
+    for (const TrajectoryRow* row : last.rows) {
+      if (first_vessel != nullptr && row != first_vessel) {
+        final_distances.push_back((row->eta.head<2>() - first_vessel->eta.head<2>()).norm());
+      }
+    }
+  }
+
+  std::vector<Metric> out;
+  out.push_back(scalar("min_pairwise_distance_m", min_pair));
+  out.push_back(scalar("max_pos_error_after_10s_m", max_pos_after[0]));
+  out.push_back(scalar("max_pos_error_after_30s_m", max_pos_after[1]));
+  out.push_back(scalar("max_pos_error_after_60s_m", max_pos_after[2]));
+  out.push_back(scalar("max_heading_error_after_10s_rad", max_heading_after_10));
+  out.push_back(scalar("final_pos_error_m", final_pos_error));
+  out.push_back(scalar("max_formation_error_after_10s_m", max_formation_after_10));
+  out.push_back(Metric{"final_distances_from_vessel1_m", final_distances, true});
+  if (!lyapunov_.empty()) {
+    double max_increase = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < lyapunov_.size(); ++k) {
+      max_increase = std::max(max_increase, lyapunov_[k].second - lyapunov_[k - 1].second);
+    }
+    out.push_back(scalar("lyapunov_initial", lyapunov_.front().second));
+    out.push_back(scalar("lyapunov_max_increase", max_increase));
+    out.push_back(scalar("lyapunov_max_increase_relative", max_increase / lyapunov_.front().second));
+  }
+  if (!samples.empty()) out.push_back(scalar("sim_time_s", samples.back().t_s));
+  return out;
+}
+
+bool RunRecorder::write_trajectory_csv(const std::string& path, std::string& error) const {
+  std::ofstream file(path);
+  if (!file) {
+    error = path + ": cannot open for writing";
+    return false;
+  }
+  file << kTrajectoryHeader << '\n';
+  char line[512];
+  for (const TrajectoryRow& r : rows_) {
+    std::snprintf(line, sizeof(line),
+                  "%.6f,%d,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.9g,%.9g,%.9g\n", r.t_s,
+                  r.vessel, r.eta(0), r.eta(1), r.eta(2), r.nu(0), r.nu(1), r.nu(2), r.eta_d(0), r.eta_d(1),
+                  r.eta_d(2), r.tau_n(0), r.tau_n(1), r.tau_n(2));
+    file << line;
+  }
+  if (!file) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
+bool RunRecorder::write_lyapunov_csv(const std::string& path, std::string& error) const {
+  std::ofstream file(path);
+  if (!file) {
+    error = path + ": cannot open for writing";
+    return false;
+  }
+  file << "t_s,v2\n";
+  char line[64];
+  for (const auto& [t_s, v2] : lyapunov_) {
+    std::snprintf(line, sizeof(line), "%.6f,%.12g\n", t_s, v2);
+    file << line;
+  }
+  return static_cast<bool>(file);
+}
+
+std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
+                                         const std::vector<MetricCheck>& checks) {
+  std::vector<CheckResult> results;
+  for (const MetricCheck& check : checks) {
+    CheckResult result;
+    result.metric = check.metric;
+    const auto found = std::find_if(metrics.begin(), metrics.end(),
+                                    [&](const Metric& m) { return m.name == check.metric; });
+    std::ostringstream bound;
+    bool pass = found != metrics.end() && !found->values.empty();
+    if (pass) result.value = *found;
+    if (!check.target.empty()) {
+      bound << "within " << check.tolerance << " of [";
+      for (std::size_t k = 0; k < check.target.size(); ++k) bound << (k ? ", " : "") << check.target[k];
+      bound << "]";
+      pass = pass && found->values.size() == check.target.size();
+      for (std::size_t k = 0; pass && k < check.target.size(); ++k) {
+        pass = std::abs(found->values[k] - check.target[k]) <= check.tolerance;
+      }
+    }
+    if (check.min) {
+      bound << (bound.tellp() > 0 ? " and " : "") << ">= " << *check.min;
+      for (std::size_t k = 0; pass && k < found->values.size(); ++k) pass = found->values[k] >= *check.min;
+    }
+    if (check.max) {
+      bound << (bound.tellp() > 0 ? " and " : "") << "<= " << *check.max;
+      for (std::size_t k = 0; pass && k < found->values.size(); ++k) pass = found->values[k] <= *check.max;
+    }
+    // NaN compares false above only for >=/<=; make it explicit.
+    for (std::size_t k = 0; pass && k < found->values.size(); ++k) pass = std::isfinite(found->values[k]);
+    result.pass = pass;
+    result.bound = bound.str();
+    results.push_back(result);
+  }
+  return results;
+}
+
+bool write_metrics_json(const std::string& path, const std::string& scenario_name,
+                        const std::vector<std::pair<std::string, std::string>>& info,
+                        const std::vector<Metric>& metrics, const std::vector<CheckResult>& checks,
+                        std::string& error) {
+  std::ofstream file(path);
+  if (!file) {
+    error = path + ": cannot open for writing";
+    return false;
+  }
+  bool all_pass = true;
+  for (const CheckResult& c : checks) all_pass = all_pass && c.pass;
+  file << "{\n  \"scenario\": " << json_string(scenario_name) << ",\n  \"info\": {";
+  for (std::size_t k = 0; k < info.size(); ++k) {
+    file << (k ? ", " : "") << json_string(info[k].first) << ": " << json_string(info[k].second);
+  }
+  file << "},\n";
+  for (const Metric& m : metrics) file << "  " << json_string(m.name) << ": " << format_metric_value(m) << ",\n";
+  file << "  \"checks\": [";
+  for (std::size_t k = 0; k < checks.size(); ++k) {
+    const CheckResult& c = checks[k];
+    file << (k ? ",\n" : "\n") << "    {\"metric\": " << json_string(c.metric) << ", \"pass\": "
+         << (c.pass ? "true" : "false") << ", \"value\": "
+         << (c.value.values.empty() ? std::string("null") : format_metric_value(c.value))
+         << ", \"bound\": " << json_string(c.bound) << "}";
+  }
+  file << (checks.empty() ? "],\n" : "\n  ],\n");
+  file << "  \"pass\": " << (all_pass ? "true" : "false") << "\n}\n";
+  if (!file) {
+    error = path + ": write failed";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace flotilla

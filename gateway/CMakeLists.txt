@@ -1,0 +1,1 @@
+# The shore side (issue 3): mission commands, telemetry, recording.

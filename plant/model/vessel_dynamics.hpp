@@ -1,0 +1,42 @@
+// One vessel's rigid-body dynamics with its disturbance, as the plant integrates it:
+//   eta_dot = J(psi) nu,   M nu_dot = tau + tau_d(psi, t) - C(nu) nu - D(nu) nu.
+// A fixed-step RK4 integrator with tau held over the step (zero-order hold). Pure, no heap.
+#pragma once
+
+#include "plant/model/cybership_model.hpp"
+#include "plant/model/disturbance.hpp"
+
+namespace flotilla {
+
+struct VesselState {
+  Pose eta = Pose::Zero();
+  BodyVelocity nu = BodyVelocity::Zero();
+};
+
+struct VesselStateRate {
+  Vector3 eta_dot = Vector3::Zero();
+  Vector3 nu_dot = Vector3::Zero();
+};
+
+class VesselDynamics {
+ public:
+  VesselDynamics(const VesselParameters& parameters, const DisturbanceSpec& disturbance) noexcept;
+
+  VesselStateRate derivative(double t_s, const VesselState& state, const Vector3& tau_n) const noexcept;
+
+  // One classical RK4 step of length dt_s from t_s, tau held constant.
+  VesselState rk4_step(double t_s, double dt_s, const VesselState& state,
+                       const Vector3& tau_n) const noexcept;
+
+  const VesselParameters& parameters() const noexcept { return parameters_; }
+  const Matrix3& mass() const noexcept { return mass_; }
+  const DisturbanceSpec& disturbance() const noexcept { return disturbance_; }
+
+ private:
+  VesselParameters parameters_;
+  DisturbanceSpec disturbance_;
+  Matrix3 mass_;
+  Matrix3 mass_inverse_;
+};
+
+}  // namespace flotilla

@@ -1,0 +1,38 @@
+// The two offline closed loops of `flotilla reproduce`: every vessel of a scenario in one
+// process. Both record into a RunRecorder: trajectory rows every sample period, the fleet's
+// separation on a 1 ms grid, and V2 on a 10 ms grid.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "common/config/scenario.hpp"
+#include "common/results/run_recorder.hpp"
+
+namespace flotilla {
+
+// Called now and then with the simulated time, for progress lines.
+using ProgressFn = std::function<void(double t_s)>;
+
+struct ContinuousOptions {
+  double abs_tolerance = 1e-9;
+  double rel_tolerance = 1e-9;
+};
+
+struct OfflineRunStats {
+  long long steps = 0;       // integrator steps (continuous) or control ticks (sampled)
+  long long rhs_calls = 0;   // right-hand-side evaluations (continuous) or plant RK4 steps (sampled)
+  int controller_fault_ticks = 0;  // evaluations with any controller fault bit
+};
+
+// The paper's continuous-time closed loop (plant + law + adaptation as one ODE), integrated by
+// an adaptive Dormand-Prince 5(4) method with dense output (Boost.Odeint).
+OfflineRunStats run_continuous(const Scenario& scenario, const ContinuousOptions& options,
+                               RunRecorder& recorder, const ProgressFn& progress);
+
+// The firmware's sampled-data law at scenario.firmware.control_rate_hz: tau held between ticks,
+// the plant integrated by RK4 at scenario.plant.step_hz, and each vessel seeing its neighbours'
+// states one control tick late, as over the network.
+OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, const ProgressFn& progress);
+
+}  // namespace flotilla

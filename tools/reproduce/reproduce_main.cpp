@@ -1,0 +1,132 @@
+// flotilla-reproduce: the offline reproduction behind `tools/flotilla reproduce`.
+//   flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--set KEY=VALUE]...
+// Writes DIR/trajectory.csv, DIR/lyapunov.csv and DIR/metrics.json. Exit codes: 0 the run met
+// the scenario's checks, 1 it did not, 2 bad usage or config.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario_loader.hpp"
+#include "tools/reproduce/offline_fleet.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--set KEY=VALUE]...\n";
+
+int usage_error(const std::string& message) {
+  std::fprintf(stderr, "flotilla reproduce: %s\n%s", message.c_str(), kUsage);
+  return 2;
+}
+
+struct Arguments {
+  std::string scenario_path;
+  std::string mode;
+  std::string out_dir;
+  std::vector<std::string> overrides;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments args;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    auto value = [&](const char* name) -> const char* {
+      if (k + 1 >= argc) return nullptr;
+      (void)name;
+      return argv[++k];
+    };
+    if (arg == "--help" || arg == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    } else if (arg == "--mode" || arg == "--out" || arg == "--rate-hz" || arg == "--set") {
+      const char* v = value(arg.c_str());
+      if (v == nullptr) return usage_error(arg + " needs a value");
+      if (arg == "--mode") args.mode = v;
+      if (arg == "--out") args.out_dir = v;
+      if (arg == "--set") args.overrides.emplace_back(v);
+      if (arg == "--rate-hz") {
+        char* end = nullptr;
+        const double rate = std::strtod(v, &end);
+        if (end == v || *end != '\0' || !(rate > 0.0)) return usage_error("--rate-hz must be a number > 0 (got '" + std::string(v) + "')");
+        args.overrides.push_back(std::string("firmware.control_rate_hz=") + v);
+      }
+    } else if (!arg.empty() && arg[0] == '-') {
+      return usage_error("unknown option " + arg);
+    } else if (args.scenario_path.empty()) {
+      args.scenario_path = arg;
+    } else {
+      return usage_error("unexpected argument " + arg);
+    }
+  }
+  if (args.scenario_path.empty()) return usage_error("a SCENARIO file is required");
+  if (args.mode != "continuous" && args.mode != "sampled") {
+    return usage_error("--mode must be continuous or sampled (got '" + args.mode + "')");
+  }
+  if (args.out_dir.empty()) return usage_error("--out DIR is required");
+
+  auto loaded = flotilla::load_scenario(args.scenario_path, args.overrides);
+  if (const auto* error = std::get_if<flotilla::ConfigError>(&loaded)) {
+    std::fprintf(stderr, "flotilla reproduce: %s\n", error->message.c_str());
+    return 2;
+  }
+  const flotilla::Scenario& scenario = std::get<flotilla::Scenario>(loaded);
+
+  std::error_code ec;
+  std::filesystem::create_directories(args.out_dir, ec);
+  if (ec) return usage_error("cannot create --out " + args.out_dir + ": " + ec.message());
+
+  std::vector<flotilla::Vector2> offsets;
+  for (const auto& v : scenario.vessels) offsets.push_back(v.offset_m);
+  flotilla::RunRecorder recorder(offsets);
+  const bool continuous = args.mode == "continuous";
+  std::fprintf(stderr, "[reproduce] %s: %zu vessels, %s mode, %.1f s%s\n", scenario.name.c_str(),
+               scenario.vessels.size(), args.mode.c_str(), scenario.duration_s,
+               continuous ? ", adaptive Dormand-Prince 5(4)"
+                          : (", control " + std::to_string(scenario.firmware.control_rate_hz) + " Hz").c_str());
+  const auto progress = [&](double t_s) {
+    std::fprintf(stderr, "[reproduce] t = %6.1f / %.1f s\n", t_s, scenario.duration_s);
+  };
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  const flotilla::OfflineRunStats stats =
+      continuous ? flotilla::run_continuous(scenario, flotilla::ContinuousOptions{}, recorder, progress)
+                 : flotilla::run_sampled(scenario, recorder, progress);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  std::vector<flotilla::Metric> metrics = recorder.metrics();
+  metrics.push_back({"wall_time_s", {wall_s}, false});
+  metrics.push_back({"realtime_factor", {scenario.duration_s / wall_s}, false});
+  metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false});
+  metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false});
+  metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false});
+  const auto& checks = continuous ? scenario.continuous_checks : scenario.sampled_checks;
+  const std::vector<flotilla::CheckResult> results = flotilla::evaluate_checks(metrics, checks);
+
+  std::vector<std::pair<std::string, std::string>> info = {
+      {"mode", args.mode}, {"scenario_file", scenario.source_path}};
+  if (!continuous) {
+    info.emplace_back("control_rate_hz", std::to_string(scenario.firmware.control_rate_hz));
+    info.emplace_back("plant_step_hz", std::to_string(scenario.plant.step_hz));
+  }
+  for (const auto& o : args.overrides) info.emplace_back("override", o);
+
+  std::string error;
+  const std::string dir = args.out_dir + "/";
+  if (!recorder.write_trajectory_csv(dir + "trajectory.csv", error) ||
+      !recorder.write_lyapunov_csv(dir + "lyapunov.csv", error) ||
+      !flotilla::write_metrics_json(dir + "metrics.json", scenario.name, info, metrics, results, error)) {
+    std::fprintf(stderr, "flotilla reproduce: %s\n", error.c_str());
+    return 1;
+  }
+  bool pass = true;
+  for (const auto& r : results) pass = pass && r.pass;
+  std::fprintf(stderr, "[reproduce] done in %.2f s wall (%.0fx real time); checks %s\n", wall_s,
+               scenario.duration_s / wall_s, pass ? "passed" : "FAILED");
+  return pass ? 0 : 1;
+}
