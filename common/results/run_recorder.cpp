@@ -51,6 +51,16 @@ std::string json_string(const std::string& text) {
 
 Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false}; }
 
+// The larger of two values; NaN (a diverged run) wins, so that it reaches the report.
+double worst_max(double current, double candidate) {
+  if (std::isnan(current) || std::isnan(candidate)) return std::numeric_limits<double>::quiet_NaN();
+  return std::max(current, candidate);
+}
+double worst_min(double current, double candidate) {
+  if (std::isnan(current) || std::isnan(candidate)) return std::numeric_limits<double>::quiet_NaN();
+  return std::min(current, candidate);
+}
+
 }  // namespace
 
 RunRecorder::RunRecorder(std::vector<Vector2> offsets_m) : offsets_m_(std::move(offsets_m)) {}
@@ -61,7 +71,7 @@ void RunRecorder::track_separation(const std::vector<Vector2>& positions_m) {
   for (std::size_t i = 0; i < positions_m.size(); ++i) {
     for (std::size_t j = i + 1; j < positions_m.size(); ++j) {
       const double d = (positions_m[i] - positions_m[j]).norm();
-      if (!separation_seen_ || d < min_separation_m_ || std::isnan(d)) min_separation_m_ = d;
+      min_separation_m_ = separation_seen_ ? worst_min(min_separation_m_, d) : d;
       separation_seen_ = true;
     }
   }
@@ -91,17 +101,17 @@ std::vector<Metric> RunRecorder::metrics() const {
       const double pos_error = (ri.eta.head<2>() - ri.eta_d.head<2>()).norm();
       const double heading_error = std::abs(wrap_angle_rad(ri.eta(2) - ri.eta_d(2)));
       for (int k = 0; k < 3; ++k) {
-        if (sample.t_s >= thresholds_s[k]) max_pos_after[k] = std::max(max_pos_after[k], pos_error);
+        if (sample.t_s >= thresholds_s[k]) max_pos_after[k] = worst_max(max_pos_after[k], pos_error);
       }
-      if (sample.t_s >= 10.0) max_heading_after_10 = std::max(max_heading_after_10, heading_error);
+      if (sample.t_s >= 10.0) max_heading_after_10 = worst_max(max_heading_after_10, heading_error);
       for (std::size_t b = a + 1; b < sample.rows.size(); ++b) {
         const TrajectoryRow& rj = *sample.rows[b];
         const Vector2 relative = ri.eta.head<2>() - rj.eta.head<2>();
-        min_pair = std::min(min_pair, relative.norm());
+        min_pair = worst_min(min_pair, relative.norm());
         if (sample.t_s >= 10.0) {
           const Vector2 desired = offsets_m_[static_cast<std::size_t>(ri.vessel - 1)] -
                                   offsets_m_[static_cast<std::size_t>(rj.vessel - 1)];
-          max_formation_after_10 = std::max(max_formation_after_10, (relative - desired).norm());
+          max_formation_after_10 = worst_max(max_formation_after_10, (relative - desired).norm());
         }
       }
     }
@@ -113,7 +123,7 @@ std::vector<Metric> RunRecorder::metrics() const {
     const Sample& last = samples.back();
     const TrajectoryRow* first_vessel = nullptr;
     for (const TrajectoryRow* row : last.rows) {
-      final_pos_error = std::max(final_pos_error, (row->eta.head<2>() - row->eta_d.head<2>()).norm());
+      final_pos_error = worst_max(final_pos_error, (row->eta.head<2>() - row->eta_d.head<2>()).norm());
       if (row->vessel == 1) first_vessel = row;
     }
     for (const TrajectoryRow* row : last.rows) {
@@ -135,7 +145,7 @@ std::vector<Metric> RunRecorder::metrics() const {
   if (!lyapunov_.empty()) {
     double max_increase = -std::numeric_limits<double>::infinity();
     for (std::size_t k = 1; k < lyapunov_.size(); ++k) {
-      max_increase = std::max(max_increase, lyapunov_[k].second - lyapunov_[k - 1].second);
+      max_increase = worst_max(max_increase, lyapunov_[k].second - lyapunov_[k - 1].second);
     }
     out.push_back(scalar("lyapunov_initial", lyapunov_.front().second));
     out.push_back(scalar("lyapunov_max_increase", max_increase));

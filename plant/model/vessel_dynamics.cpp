@@ -1,6 +1,7 @@
 #include "plant/model/vessel_dynamics.hpp"
 
 #include <Eigen/LU>
+#include <cmath>
 
 namespace flotilla {
 
@@ -13,10 +14,19 @@ VesselDynamics::VesselDynamics(const VesselParameters& parameters,
 
 VesselStateRate VesselDynamics::derivative(double t_s, const VesselState& state,
                                            const Vector3& tau_n) const noexcept {
+  return derivative_with_force(state, tau_n, disturbance_earth_force_x_n(disturbance_, t_s));
+}
+
+VesselStateRate VesselDynamics::derivative_with_force(const VesselState& state, const Vector3& tau_n,
+                                                      double earth_force_x_n) const noexcept {
+  // J(psi) nu and J^T(psi) [f_x, 0, 0] from one sine and cosine of the heading.
+  const double c = std::cos(state.eta(2));
+  const double s = std::sin(state.eta(2));
+  const BodyVelocity& nu = state.nu;
   VesselStateRate rate;
-  rate.eta_dot = rotation_body_to_earth(state.eta(2)) * state.nu;
-  const Vector3 force_n = tau_n + disturbance_body_force(disturbance_, t_s, state.eta(2));
-  rate.nu_dot = body_acceleration(parameters_, mass_inverse_, state.nu, force_n);
+  rate.eta_dot = Vector3(c * nu(0) - s * nu(1), s * nu(0) + c * nu(1), nu(2));
+  const Vector3 force_n = tau_n + Vector3(c * earth_force_x_n, -s * earth_force_x_n, 0.0);
+  rate.nu_dot = body_acceleration(parameters_, mass_inverse_, nu, force_n);
   return rate;
 }
 
@@ -29,10 +39,13 @@ VesselState VesselDynamics::rk4_step(double t_s, double dt_s, const VesselState&
     return next;
   };
   const double half = 0.5 * dt_s;
-  const VesselStateRate k1 = derivative(t_s, state, tau_n);
-  const VesselStateRate k2 = derivative(t_s + half, advance(state, k1, half), tau_n);
-  const VesselStateRate k3 = derivative(t_s + half, advance(state, k2, half), tau_n);
-  const VesselStateRate k4 = derivative(t_s + dt_s, advance(state, k3, dt_s), tau_n);
+  const double force_start = disturbance_earth_force_x_n(disturbance_, t_s);
+  const double force_middle = disturbance_earth_force_x_n(disturbance_, t_s + half);
+  const double force_end = disturbance_earth_force_x_n(disturbance_, t_s + dt_s);
+  const VesselStateRate k1 = derivative_with_force(state, tau_n, force_start);
+  const VesselStateRate k2 = derivative_with_force(advance(state, k1, half), tau_n, force_middle);
+  const VesselStateRate k3 = derivative_with_force(advance(state, k2, half), tau_n, force_middle);
+  const VesselStateRate k4 = derivative_with_force(advance(state, k3, dt_s), tau_n, force_end);
   VesselState next;
   next.eta = state.eta + (dt_s / 6.0) * (k1.eta_dot + 2.0 * k2.eta_dot + 2.0 * k3.eta_dot + k4.eta_dot);
   next.nu = state.nu + (dt_s / 6.0) * (k1.nu_dot + 2.0 * k2.nu_dot + 2.0 * k3.nu_dot + k4.nu_dot);

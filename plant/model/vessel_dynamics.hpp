@@ -24,6 +24,10 @@ class VesselDynamics {
 
   VesselStateRate derivative(double t_s, const VesselState& state, const Vector3& tau_n) const noexcept;
 
+  // The same, given the disturbance's earth-frame force f_x at that instant.
+  VesselStateRate derivative_with_force(const VesselState& state, const Vector3& tau_n,
+                                        double earth_force_x_n) const noexcept;
+
   // One classical RK4 step of length dt_s from t_s, tau held constant.
   VesselState rk4_step(double t_s, double dt_s, const VesselState& state,
                        const Vector3& tau_n) const noexcept;

@@ -1,0 +1,898 @@
+#include "common/config/scenario_loader.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include "firmware/control/neighbour_table.hpp"
+
+namespace flotilla {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Failures. Inside the loader a refusal is thrown as a Failure and turned into the one-line
+// ConfigError at the boundary (load_scenario), where the file name is added.
+
+struct Failure {
+  std::string key;      // dotted key, e.g. "vessels[2].offset_m"
+  std::string problem;  // what was found
+  std::string allowed;  // the range or values allowed
+};
+
+[[noreturn]] void fail(std::string key, std::string problem, std::string allowed) {
+  throw Failure{key.empty() ? std::string("(top level)") : std::move(key), std::move(problem),
+                std::move(allowed)};
+}
+
+// A failure that is already a whole line but for the file name (syntax errors).
+struct LocatedFailure {
+  std::string message;
+};
+
+// Shortest text that reads back as the same double, with a compact exponent: 1e+06 -> 1e6.
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  std::array<char, 64> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text(buffer.data(), result.ptr);
+  const std::size_t e = text.find('e');
+  if (e == std::string::npos) return text;
+  std::string exponent = text.substr(e + 1);
+  std::string sign;
+  if (!exponent.empty() && (exponent[0] == '+' || exponent[0] == '-')) {
+    if (exponent[0] == '-') sign = "-";
+    exponent.erase(0, 1);
+  }
+  exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+  return text.substr(0, e) + "e" + sign + exponent;
+}
+
+// A derived value (a sum, a ratio, a distance) to 10 significant digits: -6.2, not -6.199999999999999.
+std::string format_rounded(double value) {
+  if (!std::isfinite(value)) return format_number(value);
+  std::array<char, 64> buffer{};
+  const auto result =
+      std::to_chars(buffer.data(), buffer.data() + buffer.size(), value, std::chars_format::general, 10);
+  double rounded = value;
+  std::from_chars(buffer.data(), result.ptr, rounded);
+  return format_number(rounded);
+}
+
+std::string join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const std::string& word : words) out += (out.empty() ? "" : ", ") + word;
+  return out;
+}
+
+std::string quoted(const std::string& text) {
+  constexpr std::size_t kMaxShown = 40;
+  return "'" + (text.size() > kMaxShown ? text.substr(0, kMaxShown) + "..." : text) + "'";
+}
+
+bool is_quoted_scalar(const YAML::Node& node) { return node.Tag() == "!"; }
+
+// What a node is, for "found ..." messages.
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    case YAML::NodeType::Scalar:
+      return (is_quoted_scalar(node) ? "the quoted string " : "") + quoted(node.Scalar());
+    case YAML::NodeType::Sequence:
+      return "a list of " + std::to_string(node.size()) + (node.size() == 1 ? " item" : " items");
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+// A YAML scalar as a double: decimal or exponent notation, YAML's .inf / .nan. Locale-free.
+struct ParsedNumber {
+  bool ok = false;
+  double value = 0.0;
+  bool too_large = false;  // beyond the range of a double, e.g. 1e400
+};
+
+ParsedNumber parse_number(std::string text) {
+  std::string lower;
+  std::transform(text.begin(), text.end(), std::back_inserter(lower),
+                 [](char c) { return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c); });
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (lower == ".inf" || lower == "+.inf") return {true, kInf};
+  if (lower == "-.inf") return {true, -kInf};
+  if (lower == ".nan") return {true, std::numeric_limits<double>::quiet_NaN()};
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  if (text.empty() || text[0] == '+') return {};
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto result = std::from_chars(text.data(), end, value, std::chars_format::general);
+  if (result.ptr != end) return {};
+  if (result.ec == std::errc::result_out_of_range) {
+    const std::size_t e = text.find_first_of("eE");
+    const bool underflow = e != std::string::npos && e + 1 < text.size() && text[e + 1] == '-';
+    if (underflow) return {true, 0.0};  // e.g. 1e-400: zero to double precision
+    return {true, text[0] == '-' ? -kInf : kInf, true};
+  }
+  if (result.ec != std::errc()) return {};
+  return {true, value};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ranges.
+
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open;
+  bool hi_open;
+
+  bool contains(double v) const { return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi); }
+  std::string text() const {
+    return (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + (hi_open ? ")" : "]");
+  }
+};
+
+constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Range positive(double hi) { return {0.0, hi, true, false}; }  // (0, hi]
+constexpr Range symmetric(double limit) { return closed(-limit, limit); }
+
+constexpr double kTwoPi = 2.0 * kPi;
+constexpr Range kGain = positive(1e4);          // every controller gain
+constexpr Range kAngle = symmetric(kTwoPi);     // headings and courses, rad
+constexpr Range kPosition = symmetric(1e6);     // earth-frame positions, m
+constexpr Range kOffset = symmetric(1e4);       // formation offsets, m
+constexpr Range kBodySpeed = symmetric(100.0);  // initial body velocities, m/s or rad/s
+constexpr Range kCoefficient = symmetric(1e9);  // hydrodynamic coefficients, SI
+constexpr Range kBound = symmetric(1e12);       // acceptance bounds on metrics
+
+constexpr double kSameSpotM = 1e-9;         // two offsets or start points closer are the same
+constexpr double kWholeMultipleTol = 1e-9;  // step_hz / control_rate_hz must be this close to an integer
+constexpr double kMaxExponent = 700.0;      // e^700 is still a finite double
+constexpr std::size_t kMaxVessels = static_cast<std::size_t>(kMaxNeighbours) + 1;
+
+// ---------------------------------------------------------------------------------------------
+// A node of the document with its dotted key; possibly absent (a key the file lacks). The
+// typed readers refuse with the key, what was found and what is allowed.
+
+class Field {
+ public:
+  Field(YAML::Node node, std::string path) : node_(std::move(node)), path_(std::move(path)), present_(true) {}
+  static Field absent(std::string path) { return Field(std::move(path)); }
+
+  bool present() const { return present_; }
+  const std::string& path() const { return path_; }
+  const YAML::Node& node() const { return node_; }
+
+  double number(const Range& range) const {
+    const std::string expected = "a number in " + range.text();
+    require(expected);
+    if (!node_.IsScalar() || is_quoted_scalar(node_)) fail(path_, "found " + describe(node_), expected);
+    const ParsedNumber parsed = parse_number(node_.Scalar());
+    if (!parsed.ok) fail(path_, "found " + quoted(node_.Scalar()) + ", not a number", expected);
+    if (parsed.too_large)
+      fail(path_, "found " + quoted(node_.Scalar()) + ", beyond the range of a double", expected);
+    if (!std::isfinite(parsed.value))
+      fail(path_, "found the non-finite number " + quoted(node_.Scalar()), expected);
+    if (!range.contains(parsed.value))
+      fail(path_, format_number(parsed.value) + " is out of range", range.text());
+    return parsed.value;
+  }
+
+  bool boolean() const {
+    const std::string expected = "true or false";
+    require(expected);
+    if (node_.IsScalar() && !is_quoted_scalar(node_)) {
+      const std::string& s = node_.Scalar();
+      if (s == "true" || s == "True" || s == "TRUE") return true;
+      if (s == "false" || s == "False" || s == "FALSE") return false;
+    }
+    fail(path_, "found " + describe(node_), expected);
+  }
+
+  std::string text(const std::string& expected) const {
+    require(expected);
+    if (!node_.IsScalar()) fail(path_, "found " + describe(node_), expected);
+    return node_.Scalar();
+  }
+
+  template <typename T>
+  T choice(const std::vector<std::pair<std::string, T>>& choices) const {
+    std::vector<std::string> names;
+    for (const auto& entry : choices) names.push_back(entry.first);
+    const std::string expected = "one of " + join(names);
+    const std::string value = text(expected);
+    for (const auto& entry : choices) {
+      if (entry.first == value) return entry.second;
+    }
+    fail(path_, "found " + quoted(value), expected);
+  }
+
+  // The items of a list of min_count..max_count entries; `expected` describes it.
+  std::vector<Field> items(std::size_t min_count, std::size_t max_count, const std::string& expected) const {
+    require(expected);
+    if (!node_.IsSequence() || node_.size() < min_count || node_.size() > max_count) {
+      fail(path_, "found " + describe(node_), expected);
+    }
+    std::vector<Field> out;
+    for (std::size_t k = 0; k < node_.size(); ++k)
+      out.emplace_back(node_[k], path_ + "[" + std::to_string(k) + "]");
+    return out;
+  }
+
+  // A list of exactly N numbers in `range`.
+  template <int N>
+  Eigen::Matrix<double, N, 1> numbers(const Range& range) const {
+    const std::size_t count = static_cast<std::size_t>(N);
+    const std::vector<Field> list =
+        items(count, count, "a list of " + std::to_string(N) + " numbers, each in " + range.text());
+    Eigen::Matrix<double, N, 1> out;
+    for (int k = 0; k < N; ++k) out(k) = list[static_cast<std::size_t>(k)].number(range);
+    return out;
+  }
+
+  // One number for all N elements, or a list of N numbers.
+  template <int N>
+  Eigen::Matrix<double, N, 1> number_or_numbers(const Range& range) const {
+    const std::string expected =
+        "a number or a list of " + std::to_string(N) + " numbers, each in " + range.text();
+    require(expected);
+    if (node_.IsSequence()) return numbers<N>(range);
+    if (!node_.IsScalar()) fail(path_, "found " + describe(node_), expected);
+    return Eigen::Matrix<double, N, 1>::Constant(number(range));
+  }
+
+ private:
+  explicit Field(std::string path) : path_(std::move(path)), present_(false) {}
+
+  void require(const std::string& expected) const {
+    if (!present_) fail(path_, "missing required key", expected);
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  bool present_;
+};
+
+// A map of the document with a fixed set of allowed keys; any other key is refused.
+class Section {
+ public:
+  Section(const Field& field, std::vector<std::string> keys) : path_(field.path()), keys_(std::move(keys)) {
+    const std::string expected = "a map with keys " + join(keys_);
+    if (!field.present()) fail(path_, "missing required key", expected);
+    if (!field.node().IsMap()) fail(path_, "found " + describe(field.node()), expected);
+    for (auto it = field.node().begin(); it != field.node().end(); ++it) {
+      if (!it->first.IsScalar())
+        fail(path_, "found a key that is " + describe(it->first), "keys " + join(keys_));
+      const std::string key = it->first.Scalar();
+      if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) {
+        fail(child_path(key), "unknown key", join(keys_));
+      }
+      const bool duplicate = std::any_of(entries_.begin(), entries_.end(),
+                                         [&](const auto& entry) { return entry.first == key; });
+      if (duplicate) fail(child_path(key), "the key appears twice", "each key once");
+      entries_.emplace_back(key, it->second);
+    }
+  }
+
+  // The value of `key`, or an absent Field whose readers refuse it as missing.
+  Field operator[](const std::string& key) const {
+    for (const auto& entry : entries_) {
+      if (entry.first == key) return Field(entry.second, child_path(key));
+    }
+    return Field::absent(child_path(key));
+  }
+
+  bool has(const std::string& key) const { return operator[](key).present(); }
+
+  // Narrows the allowed keys, e.g. to those of the chosen kind: `reason` says why.
+  void restrict_to(const std::vector<std::string>& keys, const std::string& reason) const {
+    for (const auto& entry : entries_) {
+      if (std::find(keys.begin(), keys.end(), entry.first) == keys.end()) {
+        fail(child_path(entry.first), "not used " + reason, join(keys));
+      }
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  std::string child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+ private:
+  std::string path_;
+  std::vector<std::string> keys_;
+  std::vector<std::pair<std::string, YAML::Node>> entries_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The sections of a scenario file, in file order.
+
+std::string read_name(const Field& field) {
+  const std::string expected = "1 to 64 characters of letters, digits, '-', '_' and '.'";
+  const std::string name = field.text(expected);
+  const bool ok = !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' ||
+           c == '_' || c == '.';
+  });
+  if (!ok) fail(field.path(), "found " + quoted(name), expected);
+  return name;
+}
+
+struct CoefficientKey {
+  const char* key;
+  double VesselParameters::*member;
+  Range range;
+};
+
+const std::array<CoefficientKey, 23> kVesselKeys{{
+    {"mass_kg", &VesselParameters::mass_kg, positive(1e8)},
+    {"yaw_inertia_kg_m2", &VesselParameters::yaw_inertia_kgm2, positive(1e12)},
+    {"x_g_m", &VesselParameters::x_g_m, symmetric(100.0)},
+    {"x_udot_kg", &VesselParameters::x_udot, kCoefficient},
+    {"y_vdot_kg", &VesselParameters::y_vdot, kCoefficient},
+    {"y_rdot_kg_m", &VesselParameters::y_rdot, kCoefficient},
+    {"n_vdot_kg_m", &VesselParameters::n_vdot, kCoefficient},
+    {"n_rdot_kg_m2", &VesselParameters::n_rdot, kCoefficient},
+    {"x_u_kg_per_s", &VesselParameters::x_u, kCoefficient},
+    {"x_absu_u_kg_per_m", &VesselParameters::x_absu_u, kCoefficient},
+    {"x_uuu_kg_s_per_m2", &VesselParameters::x_uuu, kCoefficient},
+    {"y_v_kg_per_s", &VesselParameters::y_v, kCoefficient},
+    {"y_absv_v_kg_per_m", &VesselParameters::y_absv_v, kCoefficient},
+    {"y_absr_v_kg", &VesselParameters::y_absr_v, kCoefficient},
+    {"y_r_kg_m_per_s", &VesselParameters::y_r, kCoefficient},
+    {"y_absv_r_kg", &VesselParameters::y_absv_r, kCoefficient},
+    {"y_absr_r_kg_m", &VesselParameters::y_absr_r, kCoefficient},
+    {"n_v_kg_m_per_s", &VesselParameters::n_v, kCoefficient},
+    {"n_absv_v_kg", &VesselParameters::n_absv_v, kCoefficient},
+    {"n_absr_v_kg_m", &VesselParameters::n_absr_v, kCoefficient},
+    {"n_r_kg_m2_per_s", &VesselParameters::n_r, kCoefficient},
+    {"n_absv_r_kg_m", &VesselParameters::n_absv_r, kCoefficient},
+    {"n_absr_r_kg_m2", &VesselParameters::n_absr_r, kCoefficient},
+}};
+
+VesselParameters read_vessel_model(const Field& field) {
+  std::vector<std::string> keys;
+  for (const CoefficientKey& entry : kVesselKeys) keys.emplace_back(entry.key);
+  const Section section(field, keys);
+  VesselParameters p;
+  for (const CoefficientKey& entry : kVesselKeys) p.*entry.member = section[entry.key].number(entry.range);
+
+  // M (rigid body plus added mass) must be symmetric positive definite.
+  const double m11 = p.mass_kg - p.x_udot;
+  const double m22 = p.mass_kg - p.y_vdot;
+  const double m23 = p.mass_kg * p.x_g_m - p.y_rdot;
+  const double m33 = p.yaw_inertia_kgm2 - p.n_rdot;
+  if (!(m11 > 0.0 && m22 > 0.0 && m33 > 0.0 && m22 * m33 - m23 * m23 > 0.0)) {
+    fail(section.path(),
+         "the mass matrix is not positive definite (m11 = " + format_rounded(m11) + ", m22 = " +
+             format_rounded(m22) + ", m23 = " + format_rounded(m23) + ", m33 = " + format_rounded(m33) + ")",
+         "mass_kg - x_udot_kg > 0, mass_kg - y_vdot_kg > 0, yaw_inertia_kg_m2 - n_rdot_kg_m2 > 0 and "
+         "m22 m33 > m23^2 with m23 = mass_kg x_g_m - y_rdot_kg_m");
+  }
+  return p;
+}
+
+DisturbanceSpec read_disturbance(const Field& field) {
+  const Section section(field, {"earth_force_x_terms"});
+  const std::vector<Field> terms =
+      section["earth_force_x_terms"].items(0, DisturbanceSpec::kMaxTerms,
+                                           "a list of 0 to " + std::to_string(DisturbanceSpec::kMaxTerms) +
+                                               " maps with keys bias_n, amplitude_n, frequency_radps");
+  DisturbanceSpec spec;
+  for (const Field& item : terms) {
+    const Section term(item, {"bias_n", "amplitude_n", "frequency_radps"});
+    DisturbanceTerm& out = spec.earth_force_x_terms[static_cast<std::size_t>(spec.term_count++)];
+    out.bias_n = term["bias_n"].number(symmetric(1e6));
+    out.amplitude_n = term["amplitude_n"].number(symmetric(1e6));
+    out.frequency_radps = term["frequency_radps"].number(closed(0.0, 1e3));
+  }
+  return spec;
+}
+
+ReferenceSpec read_reference(const Field& field) {
+  const Section section(field, {"kind", "origin_m", "speed_mps", "amplitude_m", "angular_frequency_radps",
+                                "course_rad", "radius_m"});
+  ReferenceSpec spec;
+  spec.kind = section["kind"].choice<ReferenceKind>({{"sinusoid", ReferenceKind::kSinusoid},
+                                                     {"straight_line", ReferenceKind::kStraightLine},
+                                                     {"circle", ReferenceKind::kCircle}});
+  spec.origin_m = section["origin_m"].numbers<2>(kPosition);
+  // The heading atan2(y', x') needs a path velocity that never vanishes: speeds and radii > 0.
+  switch (spec.kind) {
+    case ReferenceKind::kSinusoid:
+      section.restrict_to({"kind", "origin_m", "speed_mps", "amplitude_m", "angular_frequency_radps"},
+                          "with kind sinusoid");
+      spec.speed_mps = section["speed_mps"].number(positive(100.0));
+      spec.amplitude_m = section["amplitude_m"].number(closed(0.0, 1e5));
+      spec.angular_frequency_radps = section["angular_frequency_radps"].number(closed(0.0, 100.0));
+      break;
+    case ReferenceKind::kStraightLine:
+      section.restrict_to({"kind", "origin_m", "speed_mps", "course_rad"}, "with kind straight_line");
+      spec.speed_mps = section["speed_mps"].number(positive(100.0));
+      spec.course_rad = section["course_rad"].number(kAngle);
+      break;
+    case ReferenceKind::kCircle: {
+      section.restrict_to({"kind", "origin_m", "radius_m", "angular_frequency_radps"}, "with kind circle");
+      spec.radius_m = section["radius_m"].number(positive(1e5));
+      const Field omega = section["angular_frequency_radps"];
+      spec.angular_frequency_radps = omega.number(symmetric(100.0));
+      if (spec.angular_frequency_radps == 0.0) {
+        fail(omega.path(), "0 is out of range (the circle would stand still)",
+             "[-100, 0) or (0, 100] (negative: clockwise)");
+      }
+      break;
+    }
+  }
+  return spec;
+}
+
+// The first pair of `points` closer than kSameSpotM, refused as the same spot.
+void refuse_same_spot(const std::vector<Field>& items, const std::vector<Vector2>& points,
+                      const std::string& key, const std::string& what) {
+  for (std::size_t j = 1; j < points.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if ((points[j] - points[i]).norm() <= kSameSpotM) {
+        fail(items[j].path() + "." + key,
+             "[" + format_number(points[j].x()) + ", " + format_number(points[j].y()) + "] is the same " +
+                 what + " as " + items[i].path(),
+             "every " + what + " more than " + format_number(kSameSpotM) + " m from the others");
+      }
+    }
+  }
+}
+
+std::vector<VesselSpec> read_vessels(const Field& field) {
+  const std::vector<Field> items =
+      field.items(1, kMaxVessels,
+                  "a list of 1 to " + std::to_string(kMaxVessels) + " vessels (the neighbour table holds " +
+                      std::to_string(kMaxNeighbours) + " neighbours)");
+  std::vector<VesselSpec> vessels;
+  std::vector<Vector2> offsets, starts;
+  for (const Field& item : items) {
+    const Section section(item,
+                          {"offset_m", "initial_position_m", "initial_heading_rad", "initial_velocity_body"});
+    VesselSpec vessel;
+    vessel.id = static_cast<std::int32_t>(vessels.size() + 1);
+    vessel.offset_m = section["offset_m"].numbers<2>(kOffset);
+    const Vector2 start = section["initial_position_m"].numbers<2>(kPosition);
+    // Read every value before building a vector: a refusal must not unwind through an Eigen
+    // comma initializer.
+    const double heading_rad = section["initial_heading_rad"].number(kAngle);
+    vessel.initial_pose = Pose(start.x(), start.y(), heading_rad);
+    if (section.has("initial_velocity_body")) {
+      const Section velocity(section["initial_velocity_body"], {"surge_mps", "sway_mps", "yaw_rate_radps"});
+      const double surge_mps = velocity["surge_mps"].number(kBodySpeed);
+      const double sway_mps = velocity["sway_mps"].number(kBodySpeed);
+      const double yaw_rate_radps = velocity["yaw_rate_radps"].number(kBodySpeed);
+      vessel.initial_velocity = BodyVelocity(surge_mps, sway_mps, yaw_rate_radps);
+    }
+    offsets.push_back(vessel.offset_m);
+    starts.push_back(start);
+    vessels.push_back(vessel);
+  }
+  refuse_same_spot(items, offsets, "offset_m", "offset");
+  refuse_same_spot(items, starts, "initial_position_m", "initial position");
+  return vessels;
+}
+
+// The smallest |p_i - p_j| over the pairs of vessels (+inf for one vessel), and that pair.
+struct ClosestPair {
+  double distance_m = std::numeric_limits<double>::infinity();
+  std::size_t i = 0;
+  std::size_t j = 0;
+};
+
+template <typename PointOf>
+ClosestPair closest_pair(const std::vector<VesselSpec>& vessels, PointOf point_of) {
+  ClosestPair best;
+  for (std::size_t j = 1; j < vessels.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      const double d = (point_of(vessels[j]) - point_of(vessels[i])).norm();
+      if (d < best.distance_m) best = {d, i, j};
+    }
+  }
+  return best;
+}
+
+std::string vessel_pair(const ClosestPair& pair) {
+  return "vessels[" + std::to_string(pair.i) + "] and vessels[" + std::to_string(pair.j) + "]";
+}
+
+enum class ThetaHatStart { kZero, kModel };
+
+struct ControllerSection {
+  ControllerConfig config;
+  ThetaHatStart theta_hat_start = ThetaHatStart::kZero;
+};
+
+PotentialSpec read_potential(const Field& field, const std::vector<VesselSpec>& vessels) {
+  const Section section(field, {"kind", "include_heading", "sensing_radius_m"});
+  PotentialSpec spec;
+  spec.kind = section["kind"].choice<PotentialKind>(
+      {{"global", PotentialKind::kGlobal}, {"local", PotentialKind::kLocal}});
+  if (spec.kind == PotentialKind::kGlobal) {
+    section.restrict_to({"kind", "include_heading"}, "with kind global");
+  }
+  spec.include_heading = section["include_heading"].boolean();
+  if (spec.kind == PotentialKind::kLocal) {
+    const Field radius = section["sensing_radius_m"];
+    spec.sensing_radius_m = radius.number(positive(1e4));
+    // The local potential is flat beyond R: every desired distance |l_i - l_j| must be >= R.
+    const ClosestPair pair = closest_pair(vessels, [](const VesselSpec& v) { return v.offset_m; });
+    if (spec.sensing_radius_m > pair.distance_m) {
+      fail(radius.path(),
+           format_number(spec.sensing_radius_m) + " is greater than the smallest offset distance " +
+               format_rounded(pair.distance_m) + " m (" + vessel_pair(pair) + ")",
+           "(0, " + format_rounded(pair.distance_m) + "]");
+    }
+  }
+  return spec;
+}
+
+RobustTermSpec read_robust_term(const Field& field, double duration_s) {
+  const Section section(field,
+                        {"enabled", "epsilon_w", "alpha_per_s", "gain_cap_enabled", "gain_cap", "chi_n"});
+  RobustTermSpec spec;
+  spec.enabled = section["enabled"].boolean();
+  spec.epsilon_w = section["epsilon_w"].number(positive(1e6));
+  const Field alpha = section["alpha_per_s"];
+  spec.alpha_per_s = alpha.number(positive(100.0));
+  spec.cap_enabled = section["gain_cap_enabled"].boolean();
+  spec.gain_cap = section["gain_cap"].number(closed(1.0, 1e12));
+  spec.chi_n = section["chi_n"].numbers<3>(closed(0.0, 1e6));
+  if (!spec.cap_enabled && spec.alpha_per_s * duration_s > kMaxExponent) {
+    fail(alpha.path(),
+         "e^(alpha_per_s duration_s) overflows without the gain cap (alpha_per_s duration_s = " +
+             format_rounded(spec.alpha_per_s * duration_s) + ")",
+         "alpha_per_s <= " + format_rounded(kMaxExponent / duration_s) + " with gain_cap_enabled false");
+  }
+  return spec;
+}
+
+InputLimits read_input_limits(const Field& field, const std::vector<VesselSpec>& vessels) {
+  const Section section(field,
+                        {"max_speed_mps", "max_yaw_rate_radps", "max_abs_position_m", "min_separation_m"});
+  InputLimits limits;
+  limits.max_speed_mps = section["max_speed_mps"].number(positive(1e4));
+  limits.max_yaw_rate_radps = section["max_yaw_rate_radps"].number(positive(1e4));
+  limits.max_abs_position_m = section["max_abs_position_m"].number(positive(1e9));
+  const Field separation = section["min_separation_m"];
+  limits.min_separation_m = separation.number(positive(1.0));
+  // Below min_separation_m the controller sees contact: neither the formation nor the start may be.
+  const ClosestPair offsets = closest_pair(vessels, [](const VesselSpec& v) { return v.offset_m; });
+  const ClosestPair starts =
+      closest_pair(vessels, [](const VesselSpec& v) { return Vector2(v.initial_pose.head<2>()); });
+  for (const auto& [pair, what] : {std::pair{offsets, "offsets"}, std::pair{starts, "initial positions"}}) {
+    if (limits.min_separation_m >= pair.distance_m) {
+      fail(separation.path(),
+           format_number(limits.min_separation_m) + " m is not below the distance " +
+               format_rounded(pair.distance_m) + " m of the " + what + " of " + vessel_pair(pair),
+           "(0, " + format_rounded(pair.distance_m) + ")");
+    }
+  }
+  return limits;
+}
+
+ControllerSection read_controller(const Field& field, const std::vector<VesselSpec>& vessels,
+                                  double duration_s) {
+  const Section section(field, {"k1_per_s", "w_n_s_per_m", "k_sigma_n", "gamma", "delta_per_s", "sigma_form",
+                                "potential", "robust_term", "theta_hat_initial", "input_limits"});
+  ControllerSection out;
+  ControllerConfig& config = out.config;
+  config.gains.k1_per_s = section["k1_per_s"].numbers<3>(kGain);
+  config.gains.w_n_s_per_m = section["w_n_s_per_m"].numbers<3>(kGain);
+  config.gains.k_sigma_n = section["k_sigma_n"].numbers<3>(kGain);
+  config.gains.gamma = section["gamma"].number_or_numbers<kParameterCount>(kGain);
+  config.gains.delta_per_s = section["delta_per_s"].number(kGain);
+  config.sigma_form = section["sigma_form"].choice<SigmaForm>(
+      {{"body", SigmaForm::kBody}, {"faithful", SigmaForm::kFaithful}});
+  config.potential = read_potential(section["potential"], vessels);
+  config.robust = read_robust_term(section["robust_term"], duration_s);
+  out.theta_hat_start = section["theta_hat_initial"].choice<ThetaHatStart>(
+      {{"zero", ThetaHatStart::kZero}, {"model", ThetaHatStart::kModel}});
+  config.limits = read_input_limits(section["input_limits"], vessels);
+  config.virtual_control = VirtualControl::kUnbounded;  // the paper's continuous-time law
+  return out;
+}
+
+FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controller) {
+  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit"});
+  FirmwareSpec spec;
+  spec.control_rate_hz = section["control_rate_hz"].number(closed(1.0, 2000.0));
+  spec.controller = controller;
+  spec.controller.virtual_control = section["virtual_control"].choice<VirtualControl>(
+      {{"bounded", VirtualControl::kBounded}, {"unbounded", VirtualControl::kUnbounded}});
+  const Section limit(section["virtual_speed_limit"], {"x_mps", "y_mps", "heading_radps"});
+  const double x_mps = limit["x_mps"].number(positive(100.0));
+  const double y_mps = limit["y_mps"].number(positive(100.0));
+  const double heading_radps = limit["heading_radps"].number(positive(100.0));
+  spec.controller.virtual_speed_limit = Vector3(x_mps, y_mps, heading_radps);
+  return spec;
+}
+
+PlantSpec read_plant(const Field& field, double control_rate_hz) {
+  const Section section(field, {"step_hz"});
+  const Field step = section["step_hz"];
+  PlantSpec spec;
+  spec.step_hz = step.number(closed(100.0, 1e5));
+  const double ratio = spec.step_hz / control_rate_hz;
+  if (ratio < 1.0 - kWholeMultipleTol || std::abs(ratio - std::round(ratio)) > kWholeMultipleTol) {
+    fail(step.path(),
+         format_number(spec.step_hz) + " is not a whole multiple of firmware.control_rate_hz " +
+             format_number(control_rate_hz) + " (ratio " + format_rounded(ratio) + ")",
+         "k * " + format_number(control_rate_hz) + " for a whole k >= 1, within [100, 100000]");
+  }
+  return spec;
+}
+
+MetricCheck read_check(const Field& field, const KnownMetric& metric, std::size_t vessel_count) {
+  std::vector<std::string> keys = {"min", "max"};
+  if (metric.is_list) keys.insert(keys.end(), {"target", "tolerance"});
+  const Section section(field, keys);
+  MetricCheck check;
+  check.metric = std::string(metric.name);
+  if (section.has("min")) check.min = section["min"].number(kBound);
+  if (section.has("max")) check.max = section["max"].number(kBound);
+  if (check.min && check.max && *check.max < *check.min) {
+    fail(section.child_path("max"), format_number(*check.max) + " is below min " + format_number(*check.min),
+         "max >= min");
+  }
+  if (metric.is_list && (section.has("target") || section.has("tolerance"))) {
+    if (vessel_count < 2)
+      fail(field.path(), "the scenario has a single vessel", "a scenario of 2 or more vessels");
+    const std::size_t count = vessel_count - 1;
+    const std::vector<Field> target = section["target"].items(
+        count, count,
+        "a list of " + std::to_string(count) + " numbers (vessels 2.." + std::to_string(vessel_count) + ")");
+    for (const Field& item : target) check.target.push_back(item.number(kBound));
+    check.tolerance = section["tolerance"].number(closed(0.0, 1e12));
+  }
+  if (!check.min && !check.max && check.target.empty()) {
+    fail(field.path(), "no bound given",
+         metric.is_list ? "min and/or max, or target with tolerance" : "min and/or max");
+  }
+  return check;
+}
+
+std::vector<MetricCheck> read_checks_of_mode(const Field& field, std::size_t vessel_count) {
+  std::vector<std::string> names;
+  for (const KnownMetric& metric : kKnownMetrics) names.emplace_back(metric.name);
+  const Section section(field, names);
+  std::vector<MetricCheck> checks;
+  // In file order, as they will be reported.
+  for (auto it = field.node().begin(); it != field.node().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const auto metric = std::find_if(kKnownMetrics.begin(), kKnownMetrics.end(),
+                                     [&](const KnownMetric& m) { return m.name == name; });
+    checks.push_back(read_check(section[name], *metric, vessel_count));
+  }
+  return checks;
+}
+
+Scenario read_scenario(const YAML::Node& root, const std::string& path) {
+  const Section top(Field(root, ""), {"name", "duration_s", "output", "vessel_model", "disturbance",
+                                      "reference", "vessels", "controller", "firmware", "plant", "checks"});
+  Scenario scenario;
+  scenario.source_path = path;
+  scenario.name = read_name(top["name"]);
+  scenario.duration_s = top["duration_s"].number(positive(86400.0));
+  const Section output(top["output"], {"sample_period_s"});
+  scenario.sample_period_s = output["sample_period_s"].number(positive(scenario.duration_s));
+  scenario.vessel_model = read_vessel_model(top["vessel_model"]);
+  scenario.disturbance = read_disturbance(top["disturbance"]);
+  scenario.reference = read_reference(top["reference"]);
+  scenario.vessels = read_vessels(top["vessels"]);
+  const ControllerSection controller =
+      read_controller(top["controller"], scenario.vessels, scenario.duration_s);
+  scenario.controller = controller.config;
+  scenario.theta_hat_initial = controller.theta_hat_start == ThetaHatStart::kModel
+                                   ? parameter_vector(scenario.vessel_model)
+                                   : ParameterVector::Zero();
+  scenario.firmware = read_firmware(top["firmware"], scenario.controller);
+  scenario.controller.virtual_speed_limit = scenario.firmware.controller.virtual_speed_limit;
+  scenario.plant = read_plant(top["plant"], scenario.firmware.control_rate_hz);
+  if (top.has("checks")) {
+    const Section checks(top["checks"], {"continuous", "sampled"});
+    if (checks.has("continuous"))
+      scenario.continuous_checks = read_checks_of_mode(checks["continuous"], scenario.vessels.size());
+    if (checks.has("sampled"))
+      scenario.sampled_checks = read_checks_of_mode(checks["sampled"], scenario.vessels.size());
+  }
+  return scenario;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Overrides: "dotted.key=yaml_value", applied onto the document before validation.
+
+struct PathStep {
+  std::string key;
+  std::vector<std::size_t> indices;
+};
+
+struct Override {
+  std::string text;  // as given
+  std::string path;  // the dotted key, as validation names it
+  std::vector<PathStep> steps;
+  YAML::Node value;
+};
+
+constexpr const char* kOverrideForm =
+    "dotted.key=yaml_value, e.g. firmware.control_rate_hz=50, "
+    "controller.k1_per_s=[5,5,5] or vessels[0].offset_m=[3,2]";
+
+std::string override_key(const std::string& text) { return "override '" + text + "'"; }  // quoted in full
+
+bool is_key_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+Override parse_override(const std::string& text) {
+  const std::string key = override_key(text);
+  const std::size_t equals = text.find('=');
+  if (equals == std::string::npos) fail(key, "no '=' in it", kOverrideForm);
+  Override out;
+  out.text = text;
+  const std::string dotted = text.substr(0, equals);
+  std::size_t pos = 0;
+  while (true) {
+    PathStep step;
+    while (pos < dotted.size() && is_key_char(dotted[pos])) step.key += dotted[pos++];
+    if (step.key.empty()) fail(key, quoted(dotted) + " is not a dotted key", kOverrideForm);
+    out.path += (out.path.empty() ? "" : ".") + step.key;
+    while (pos < dotted.size() && dotted[pos] == '[') {
+      const std::size_t close = dotted.find(']', pos);
+      const std::string digits = close == std::string::npos ? "" : dotted.substr(pos + 1, close - pos - 1);
+      if (digits.empty() || digits.size() > 6 ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        fail(key, quoted(dotted) + " has a bad list index",
+             "an index of digits counting from 0, e.g. vessels[0]");
+      }
+      step.indices.push_back(static_cast<std::size_t>(std::stoul(digits)));
+      out.path += "[" + digits + "]";
+      pos = close + 1;
+    }
+    out.steps.push_back(step);
+    if (pos == dotted.size()) break;
+    if (dotted[pos] != '.') fail(key, quoted(dotted) + " is not a dotted key", kOverrideForm);
+    ++pos;
+  }
+  const std::string value = text.substr(equals + 1);
+  if (value.find_first_not_of(" \t") == std::string::npos) fail(key, "no value after '='", kOverrideForm);
+  try {
+    out.value = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    fail(key, "the value is not valid YAML (" + e.msg + ")",
+         "a YAML value, e.g. 50, true, body or [5, 5, 5]");
+  }
+  return out;
+}
+
+// Writes the override's value at its key, adding maps that the file lacks.
+void apply_override(YAML::Node& root, const Override& ov) {
+  const std::string key = override_key(ov.text);
+  YAML::Node current;
+  current.reset(root);  // reset() rebinds; plain assignment would overwrite the node in the tree
+  std::string walked;
+  for (const PathStep& step : ov.steps) {
+    // Only a map (or a key the file lacks) can take a key; indexing anything else with a string
+    // would make yaml-cpp convert it to a map.
+    if (!(current.IsMap() || current.IsNull() || !current.IsDefined())) {
+      fail(key,
+           (walked.empty() ? std::string("the document") : walked) + " is " + describe(current) +
+               ", not a map",
+           "a key that names a map entry, with [index] after a list key");
+    }
+    const YAML::Node child = current[step.key];
+    current.reset(child);
+    walked += (walked.empty() ? "" : ".") + step.key;
+    for (std::size_t index : step.indices) {
+      if (!current.IsSequence() || index >= current.size()) {
+        fail(key, walked + " is " + describe(current) + ", it has no element [" + std::to_string(index) + "]",
+             current.IsSequence() ? "an index in [0, " + std::to_string(current.size()) + ")"
+                                  : "an index into a list");
+      }
+      const YAML::Node element = current[index];
+      current.reset(element);
+      walked += "[" + std::to_string(index) + "]";
+    }
+  }
+  current = ov.value;  // assignment through the bound node writes into the tree
+}
+
+// The key as the error names it, with the override that set it (or a map around it).
+std::string key_with_origin(const std::string& key, const std::vector<Override>& overrides) {
+  const auto covers = [](const std::string& outer, const std::string& inner) {
+    return inner.compare(0, outer.size(), outer) == 0 &&
+           (inner.size() == outer.size() || inner[outer.size()] == '.' || inner[outer.size()] == '[');
+  };
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+    if (covers(it->path, key) || covers(key, it->path)) return key + " (" + override_key(it->text) + ")";
+  }
+  return key;
+}
+
+bool read_file(const std::string& path, std::string& text, std::string& why) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    why = "no such file";
+    return false;
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    why = "not a regular file";
+    return false;
+  }
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    why = "cannot open it";
+    return false;
+  }
+  std::ostringstream content;
+  content << file.rdbuf();
+  if (file.bad()) {
+    why = "cannot read it";
+    return false;
+  }
+  text = content.str();
+  return true;
+}
+
+std::string mark_text(const YAML::Mark& mark) {
+  if (mark.is_null()) return "";
+  return ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+}  // namespace
+
+std::variant<Scenario, ConfigError> load_scenario(const std::string& path,
+                                                  const std::vector<std::string>& overrides) {
+  std::vector<Override> applied;
+  try {
+    std::string text;
+    std::string why;
+    if (!read_file(path, text, why)) {
+      return ConfigError{path + ": " + why + "; allowed: a readable YAML scenario file"};
+    }
+    YAML::Node root;
+    try {
+      root.reset(YAML::Load(text));
+    } catch (const YAML::ParserException& e) {
+      throw LocatedFailure{mark_text(e.mark) + ": YAML syntax error: " + e.msg};
+    }
+    if (!root.IsMap()) {
+      fail("", "found " + describe(root),
+           "a map with keys name, duration_s, output, vessel_model, disturbance, reference, vessels, "
+           "controller, "
+           "firmware, plant, checks");
+    }
+    for (const std::string& text_of_override : overrides) {
+      applied.push_back(parse_override(text_of_override));
+      apply_override(root, applied.back());
+    }
+    return read_scenario(root, path);
+  } catch (const Failure& f) {
+    return ConfigError{path + ": " + key_with_origin(f.key, applied) + ": " + f.problem +
+                       "; allowed: " + f.allowed};
+  } catch (const LocatedFailure& f) {
+    return ConfigError{path + f.message};
+  } catch (const YAML::Exception& e) {
+    return ConfigError{path + mark_text(e.mark) + ": YAML error: " + e.msg};
+  } catch (const std::exception& e) {
+    return ConfigError{path + ": cannot load the scenario: " + e.what()};
+  }
+}
+
+}  // namespace flotilla

@@ -1,0 +1,117 @@
+# The Section IV scenario of Ghommam, Saad, Mnif, "Robust Adaptive Formation Control of Fully
+# Actuated Marine Vessels Using Local Potential Functions", ICRA 2010 (control-law.md section 4).
+# Every key carries its unit; the format, ranges and errors are in common/config/README.md.
+name: paper-section-iv
+duration_s: 120.0
+
+# Recorded trajectory: one trajectory.csv row per vessel every sample period.
+output:
+  sample_period_s: 0.5
+
+# CyberShip II (Skjetne, Smogeli, Fossen 2004), the same model for every vessel. Each
+# coefficient's unit follows from force (N) or moment (N m) = coefficient x its velocity product,
+# e.g. X = x_absu_u_kg_per_m * |u| u.
+vessel_model:
+  mass_kg: 23.8
+  yaw_inertia_kg_m2: 1.76
+  x_g_m: 0.046
+  # added mass
+  x_udot_kg: -2.0
+  y_vdot_kg: -10.0
+  y_rdot_kg_m: 0.0
+  n_vdot_kg_m: 0.0
+  n_rdot_kg_m2: -1.0
+  # surge damping
+  x_u_kg_per_s: -0.72253
+  x_absu_u_kg_per_m: -1.32742
+  x_uuu_kg_s_per_m2: -5.86643
+  # sway damping
+  y_v_kg_per_s: -0.88965
+  y_absv_v_kg_per_m: -36.47287
+  y_absr_v_kg: -0.805
+  y_r_kg_m_per_s: -7.250
+  y_absv_r_kg: -0.845
+  y_absr_r_kg_m: -3.450
+  # yaw damping
+  n_v_kg_m_per_s: 0.03130
+  n_absv_v_kg: 3.95645
+  n_absr_v_kg_m: 0.130
+  n_r_kg_m2_per_s: -1.900
+  n_absv_r_kg_m: 0.080
+  n_absr_r_kg_m2: -0.750
+
+# Earth-frame force along x, f_x(t) = sum of (bias_n + amplitude_n sin(frequency_radps t)),
+# applied as tau_d = J^T(psi) [f_x, 0, 0]. Paper: f_x = 4 + 1.5 sin(0.2 t) N. At most 4 terms.
+disturbance:
+  earth_force_x_terms:
+    - {bias_n: 4.0, amplitude_n: 1.5, frequency_radps: 0.2}
+
+# The formation's path p_od(t) = origin + [speed t, amplitude sin(omega t)], heading along it.
+reference:
+  kind: sinusoid
+  origin_m: [0.0, 0.0]
+  speed_mps: 0.1414213562373095   # 0.1 sqrt(2)
+  amplitude_m: 10.0
+  angular_frequency_radps: 0.1
+
+# Vessel ids are 1..N in this order. Offsets l_i form a parallelogram; all start at rest.
+vessels:
+  - {offset_m: [3.0, 2.0], initial_position_m: [1.0, 1.0], initial_heading_rad: 0.0}
+  - {offset_m: [1.0, -2.0], initial_position_m: [2.0, -3.0], initial_heading_rad: 0.0}
+  - {offset_m: [-3.0, -2.0], initial_position_m: [-2.0, -4.0], initial_heading_rad: 0.0}
+  - {offset_m: [-1.0, 2.0], initial_position_m: [-3.0, 1.0], initial_heading_rad: 0.0}
+
+# The control law (control-law.md section 3) with the paper's gains; three-element lists are
+# [surge or x, sway or y, yaw or heading].
+controller:
+  k1_per_s: [25.0, 25.0, 25.0]      # K1
+  w_n_s_per_m: [50.0, 50.0, 50.0]   # W
+  k_sigma_n: [0.5, 0.5, 0.5]        # K_sigma
+  gamma: 10.0                       # Gamma, dimensionless: one number for all 19, or a list of 19
+  delta_per_s: 1.0
+  sigma_form: body                  # body | faithful
+  potential:
+    kind: global                    # global | local (local also needs sensing_radius_m)
+    include_heading: false
+  robust_term:
+    enabled: true
+    epsilon_w: 1.0
+    alpha_per_s: 0.01
+    gain_cap_enabled: true
+    gain_cap: 1000.0                # dimensionless cap on e^(alpha t)
+    chi_n: [5.5, 5.5, 0.0]          # disturbance bound: N, N, N m
+  theta_hat_initial: zero           # zero | model (the true parameters)
+  input_limits:                     # inputs beyond these are impossible and raise a fault
+    max_speed_mps: 200.0
+    max_yaw_rate_radps: 100.0
+    max_abs_position_m: 1.0e6
+    min_separation_m: 0.001
+
+# The vessel computers: the same law, sampled at a fixed rate with tau held between ticks, and
+# a bounded virtual control (control-law.md section 5).
+firmware:
+  control_rate_hz: 100.0
+  virtual_control: bounded          # bounded | unbounded
+  virtual_speed_limit:              # v_max of s(Psi) = v_max tanh(K1 Psi / v_max)
+    x_mps: 0.5
+    y_mps: 0.5
+    heading_radps: 0.5
+
+# The water: fixed-step RK4, a whole multiple of the control rate.
+plant:
+  step_hz: 1000.0
+
+# Acceptance bounds on metrics.json; a run that misses one exits 1.
+checks:
+  continuous:
+    min_pairwise_distance_m: {min: 3.5}
+    max_pos_error_after_10s_m: {max: 0.10}
+    max_pos_error_after_60s_m: {max: 0.07}
+    max_heading_error_after_10s_rad: {max: 0.15}
+    final_pos_error_m: {max: 0.02}
+    max_formation_error_after_10s_m: {max: 0.10}
+    final_distances_from_vessel1_m: {target: [4.472, 7.211, 4.000], tolerance: 0.05}
+    lyapunov_max_increase_relative: {max: 1.0e-6}
+  sampled:
+    min_pairwise_distance_m: {min: 3.5}
+    max_pos_error_after_30s_m: {max: 0.02}

@@ -1,0 +1,103 @@
+// The offline reproduction of the paper's Section IV, asserted against the figures of
+// control-law.md sections 4 and 5 (and issue #2): the continuous-time law with the paper's
+// gains, the paper-faithful options, and the firmware's sampled-data law at 100 and 50 Hz.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario_loader.hpp"
+#include "tools/reproduce/offline_fleet.hpp"
+
+namespace flotilla {
+namespace {
+
+const std::string kPaperScenario = std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml";
+
+Scenario load(const std::vector<std::string>& overrides = {}) {
+  auto loaded = load_scenario(kPaperScenario, overrides);
+  if (const auto* error = std::get_if<ConfigError>(&loaded)) {
+    ADD_FAILURE() << error->message;
+    return Scenario{};
+  }
+  return std::get<Scenario>(loaded);
+}
+
+std::vector<double> metric(const std::vector<Metric>& metrics, const std::string& name) {
+  const auto found = std::find_if(metrics.begin(), metrics.end(), [&](const Metric& m) { return m.name == name; });
+  if (found == metrics.end()) {
+    ADD_FAILURE() << "no metric " << name;
+    return {std::nan("")};
+  }
+  return found->values;
+}
+double scalar(const std::vector<Metric>& metrics, const std::string& name) { return metric(metrics, name).at(0); }
+
+std::vector<Metric> run(const Scenario& scenario, bool continuous) {
+  std::vector<Vector2> offsets;
+  for (const VesselSpec& v : scenario.vessels) offsets.push_back(v.offset_m);
+  RunRecorder recorder(offsets);
+  if (continuous) {
+    run_continuous(scenario, ContinuousOptions{}, recorder, nullptr);
+  } else {
+    run_sampled(scenario, recorder, nullptr);
+  }
+  // THEN one row per vessel at every multiple of the sample period, and at the end
+  const std::size_t samples = static_cast<std::size_t>(std::llround(scenario.duration_s / scenario.sample_period_s)) + 1;
+  EXPECT_EQ(recorder.rows().size(), samples * scenario.vessels.size());
+  return recorder.metrics();
+}
+
+TEST(Reproduction, ContinuousPaperScenarioMeetsThePaperFigures) {
+  // GIVEN the paper's scenario, continuous-time law, 120 s
+  const std::vector<Metric> m = run(load(), true);
+  // THEN the figures of issue #2
+  EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
+  EXPECT_LE(scalar(m, "max_pos_error_after_10s_m"), 0.10);
+  EXPECT_LE(scalar(m, "max_pos_error_after_60s_m"), 0.07);
+  EXPECT_LE(scalar(m, "max_heading_error_after_10s_rad"), 0.15);
+  EXPECT_LE(scalar(m, "final_pos_error_m"), 0.02);
+  EXPECT_LE(scalar(m, "max_formation_error_after_10s_m"), 0.10);
+  const std::vector<double> distances = metric(m, "final_distances_from_vessel1_m");
+  const double expected[] = {4.472, 7.211, 4.000};
+  ASSERT_EQ(distances.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(distances[static_cast<std::size_t>(k)], expected[k], 0.05);
+  // AND V2 never increases by more than 1e-6 V2(0) between samples
+  EXPECT_LE(scalar(m, "lyapunov_max_increase"), 1e-6 * scalar(m, "lyapunov_initial"));
+}
+
+TEST(Reproduction, PaperFaithfulOptionsMeetTheFirstThreeFigures) {
+  // GIVEN heading in the potential and sigma as printed in the paper
+  const std::vector<Metric> m =
+      run(load({"controller.sigma_form=faithful", "controller.potential.include_heading=true"}), true);
+  EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
+  EXPECT_LE(scalar(m, "max_pos_error_after_10s_m"), 0.10);
+  EXPECT_LE(scalar(m, "max_pos_error_after_60s_m"), 0.07);
+}
+
+TEST(Reproduction, SampledLawAt100HzWithBoundedVirtualControl) {
+  // GIVEN the firmware's law at 100 Hz, neighbours one tick late
+  const Scenario scenario = load();
+  ASSERT_EQ(scenario.firmware.control_rate_hz, 100.0);
+  ASSERT_EQ(scenario.firmware.controller.virtual_control, VirtualControl::kBounded);
+  const std::vector<Metric> m = run(scenario, false);
+  EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
+  EXPECT_LE(scalar(m, "max_pos_error_after_30s_m"), 0.02);
+}
+
+TEST(Reproduction, SampledLawAt50HzWithK1Of5) {
+  const std::vector<Metric> m = run(load({"firmware.control_rate_hz=50", "controller.k1_per_s=[5, 5, 5]"}), false);
+  EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
+  EXPECT_LE(scalar(m, "max_pos_error_after_30s_m"), 0.05);
+}
+
+TEST(Reproduction, SampledLawAt50HzWithPaperGainsDivergesAndTheMetricsSaySo) {
+  // control-law.md section 5: at 50 Hz, K1 = 25 diverges. The metrics must not hide it.
+  const std::vector<Metric> m = run(load({"firmware.control_rate_hz=50"}), false);
+  EXPECT_FALSE(scalar(m, "max_pos_error_after_30s_m") <= 0.05);  // NaN or large
+}
+
+}  // namespace
+}  // namespace flotilla
