@@ -6,3 +6,8 @@ add_subdirectory(results)
 add_library(flotilla_allocation_counter OBJECT rt/allocation_counter.cpp)
 target_include_directories(flotilla_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_allocation_counter PRIVATE flotilla_warnings)
+
+# The DDS layer shared by the processes: loopback-only participants, topics, QoS, reader waits.
+add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp)
+target_include_directories(flotilla_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_dds PUBLIC flotilla_msgs fastrtps fastcdr PRIVATE flotilla_warnings)

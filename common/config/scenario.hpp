@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "firmware/control/formation_controller.hpp"
+#include "firmware/control/formation_schedule.hpp"
 #include "plant/model/disturbance.hpp"
 #include "plant/model/vessel_dynamics.hpp"
 
@@ -25,8 +26,30 @@ struct FirmwareSpec {
   ControllerConfig controller;  // the scenario's controller with the firmware's virtual control
 };
 
+struct SensorNoiseSpec {
+  std::uint32_t seed = 1;
+  double position_std_m = 0.0;
+  double heading_std_rad = 0.0;
+  double velocity_std_mps = 0.0;
+  double yaw_rate_std_radps = 0.0;
+  bool enabled() const { return position_std_m > 0 || heading_std_rad > 0 || velocity_std_mps > 0 || yaw_rate_std_radps > 0; }
+};
+
 struct PlantSpec {
   double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
+  double actuator_watchdog_ms = 200.0;  // a vessel's thrust is zeroed when its commands stop this long
+  SensorNoiseSpec sensor_noise;
+};
+
+// The fleet of processes: DDS, timeouts, telemetry. Optional in the file; these are the defaults.
+struct FleetSpec {
+  std::uint32_t domain_id = 0;
+  std::string transport = "both";      // shm | udp | both
+  double telemetry_rate_hz = 5.0;
+  double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
+  double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe (zero thrust)
+  double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
+  double startup_timeout_s = 30.0;     // launch to mission start, at most
 };
 
 // One acceptance bound on a metric of metrics.json: min and/or max for a scalar metric, or
@@ -48,12 +71,15 @@ struct Scenario {
   DisturbanceSpec disturbance;
   ReferenceSpec reference;
   std::vector<VesselSpec> vessels;
+  FormationSchedule formation;  // the vessels' offsets, then the scheduled formation changes
   ControllerConfig controller;  // the continuous-time law (reproduction, continuous mode)
   ParameterVector theta_hat_initial = ParameterVector::Zero();
   FirmwareSpec firmware;
   PlantSpec plant;
+  FleetSpec fleet;
   std::vector<MetricCheck> continuous_checks;  // reproduce --mode continuous
   std::vector<MetricCheck> sampled_checks;     // reproduce --mode sampled
+  std::vector<MetricCheck> fleet_checks;       // flotilla run (the fleet of processes)
 };
 
 }  // namespace flotilla

@@ -163,7 +163,7 @@ constexpr Range kBound = symmetric(1e12);       // acceptance bounds on metrics
 constexpr double kSameSpotM = 1e-9;         // two offsets or start points closer are the same
 constexpr double kWholeMultipleTol = 1e-9;  // step_hz / control_rate_hz must be this close to an integer
 constexpr double kMaxExponent = 700.0;      // e^700 is still a finite double
-constexpr std::size_t kMaxVessels = static_cast<std::size_t>(kMaxNeighbours) + 1;
+constexpr std::size_t kVesselCapacity = static_cast<std::size_t>(kMaxNeighbours) + 1;
 
 // ---------------------------------------------------------------------------------------------
 // A node of the document with its dotted key; possibly absent (a key the file lacks). The
@@ -456,8 +456,8 @@ void refuse_same_spot(const std::vector<Field>& items, const std::vector<Vector2
 
 std::vector<VesselSpec> read_vessels(const Field& field) {
   const std::vector<Field> items =
-      field.items(1, kMaxVessels,
-                  "a list of 1 to " + std::to_string(kMaxVessels) + " vessels (the neighbour table holds " +
+      field.items(1, kVesselCapacity,
+                  "a list of 1 to " + std::to_string(kVesselCapacity) + " vessels (the neighbour table holds " +
                       std::to_string(kMaxNeighbours) + " neighbours)");
   std::vector<VesselSpec> vessels;
   std::vector<Vector2> offsets, starts;
@@ -623,11 +623,29 @@ FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controlle
   return spec;
 }
 
+// An optional number: the default when the key is absent.
+double optional_number(const Section& section, const std::string& key, const Range& range, double fallback) {
+  return section.has(key) ? section[key].number(range) : fallback;
+}
+
+SensorNoiseSpec read_sensor_noise(const Field& field) {
+  const Section section(field, {"seed", "position_std_m", "heading_std_rad", "velocity_std_mps", "yaw_rate_std_radps"});
+  SensorNoiseSpec spec;
+  spec.seed = static_cast<std::uint32_t>(optional_number(section, "seed", closed(0.0, 4294967295.0), spec.seed));
+  spec.position_std_m = optional_number(section, "position_std_m", closed(0.0, 10.0), 0.0);
+  spec.heading_std_rad = optional_number(section, "heading_std_rad", closed(0.0, 1.0), 0.0);
+  spec.velocity_std_mps = optional_number(section, "velocity_std_mps", closed(0.0, 10.0), 0.0);
+  spec.yaw_rate_std_radps = optional_number(section, "yaw_rate_std_radps", closed(0.0, 10.0), 0.0);
+  return spec;
+}
+
 PlantSpec read_plant(const Field& field, double control_rate_hz) {
-  const Section section(field, {"step_hz"});
+  const Section section(field, {"step_hz", "actuator_watchdog_ms", "sensor_noise"});
   const Field step = section["step_hz"];
   PlantSpec spec;
   spec.step_hz = step.number(closed(100.0, 1e5));
+  spec.actuator_watchdog_ms = optional_number(section, "actuator_watchdog_ms", closed(1.0, 60000.0), spec.actuator_watchdog_ms);
+  if (section.has("sensor_noise")) spec.sensor_noise = read_sensor_noise(section["sensor_noise"]);
   const double ratio = spec.step_hz / control_rate_hz;
   if (ratio < 1.0 - kWholeMultipleTol || std::abs(ratio - std::round(ratio)) > kWholeMultipleTol) {
     fail(step.path(),
@@ -636,6 +654,60 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
          "k * " + format_number(control_rate_hz) + " for a whole k >= 1, within [100, 100000]");
   }
   return spec;
+}
+
+FleetSpec read_fleet(const Field& field, double control_rate_hz) {
+  const Section section(field, {"domain_id", "transport", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+                                "lockstep_timeout_ms", "startup_timeout_s"});
+  FleetSpec spec;
+  const double period_ms = 1000.0 / control_rate_hz;
+  spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, 232.0), spec.domain_id));
+  if (section.has("domain_id") && std::floor(static_cast<double>(spec.domain_id)) != section["domain_id"].number(closed(0.0, 232.0)))
+    fail(section.child_path("domain_id"), "not a whole number", "a whole number in [0, 232]");
+  if (section.has("transport")) {
+    spec.transport = section["transport"].choice<std::string>({{"shm", "shm"}, {"udp", "udp"}, {"both", "both"}});
+  }
+  spec.telemetry_rate_hz = optional_number(section, "telemetry_rate_hz", closed(0.1, control_rate_hz), spec.telemetry_rate_hz);
+  spec.nav_timeout_ms = optional_number(section, "nav_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.nav_timeout_ms, 2.0 * period_ms));
+  spec.sensor_timeout_ms = optional_number(section, "sensor_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.sensor_timeout_ms, 2.0 * period_ms));
+  spec.lockstep_timeout_ms = optional_number(section, "lockstep_timeout_ms", closed(10.0, 600000.0), spec.lockstep_timeout_ms);
+  spec.startup_timeout_s = optional_number(section, "startup_timeout_s", closed(1.0, 3600.0), spec.startup_timeout_s);
+  return spec;
+}
+
+// The initial formation (the vessels' offsets) and the scheduled changes.
+FormationSchedule read_formation(const Section& top, const std::vector<VesselSpec>& vessels, double duration_s) {
+  FormationSchedule schedule;
+  schedule.vessel_count = static_cast<int>(vessels.size());
+  schedule.phase_count = 1;
+  for (std::size_t i = 0; i < vessels.size(); ++i) schedule.phases[0].offsets_m[i] = vessels[i].offset_m;
+  if (!top.has("formation_changes")) return schedule;
+  const std::vector<Field> changes = top["formation_changes"].items(
+      0, kMaxFormationPhases - 1, "a list of 0 to " + std::to_string(kMaxFormationPhases - 1) + " changes {at_s, offsets_m}");
+  double previous_s = 0.0;
+  for (const Field& change : changes) {
+    const Section section(change, {"at_s", "offsets_m"});
+    FormationPhase& phase = schedule.phases[static_cast<std::size_t>(schedule.phase_count++)];
+    phase.effective_from_s = section["at_s"].number(positive(duration_s));
+    if (phase.effective_from_s <= previous_s)
+      fail(section.child_path("at_s"), format_number(phase.effective_from_s) + " is not after the previous phase",
+           "times increasing, after " + format_number(previous_s));
+    previous_s = phase.effective_from_s;
+    const std::vector<Field> offsets = section["offsets_m"].items(
+        vessels.size(), vessels.size(), "a list of " + std::to_string(vessels.size()) + " offsets [x_m, y_m], one per vessel");
+    std::vector<Vector2> points;
+    for (std::size_t i = 0; i < offsets.size(); ++i) {
+      phase.offsets_m[i] = offsets[i].numbers<2>(kOffset);
+      points.push_back(phase.offsets_m[i]);
+    }
+    for (std::size_t j = 1; j < points.size(); ++j) {
+      for (std::size_t i = 0; i < j; ++i) {
+        if ((points[j] - points[i]).norm() <= kSameSpotM)
+          fail(offsets[j].path(), "the same offset as " + offsets[i].path(), "every offset of a phase distinct");
+      }
+    }
+  }
+  return schedule;
 }
 
 MetricCheck read_check(const Field& field, const KnownMetric& metric, std::size_t vessel_count) {
@@ -684,7 +756,8 @@ std::vector<MetricCheck> read_checks_of_mode(const Field& field, std::size_t ves
 
 Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   const Section top(Field(root, ""), {"name", "duration_s", "output", "vessel_model", "disturbance",
-                                      "reference", "vessels", "controller", "firmware", "plant", "checks"});
+                                      "reference", "vessels", "formation_changes", "controller", "firmware", "plant",
+                                      "fleet", "checks"});
   Scenario scenario;
   scenario.source_path = path;
   scenario.name = read_name(top["name"]);
@@ -704,8 +777,11 @@ Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   scenario.firmware = read_firmware(top["firmware"], scenario.controller);
   scenario.controller.virtual_speed_limit = scenario.firmware.controller.virtual_speed_limit;
   scenario.plant = read_plant(top["plant"], scenario.firmware.control_rate_hz);
+  scenario.formation = read_formation(top, scenario.vessels, scenario.duration_s);
+  if (top.has("fleet")) scenario.fleet = read_fleet(top["fleet"], scenario.firmware.control_rate_hz);
   if (top.has("checks")) {
-    const Section checks(top["checks"], {"continuous", "sampled"});
+    const Section checks(top["checks"], {"continuous", "sampled", "fleet"});
+    if (checks.has("fleet")) scenario.fleet_checks = read_checks_of_mode(checks["fleet"], scenario.vessels.size());
     if (checks.has("continuous"))
       scenario.continuous_checks = read_checks_of_mode(checks["continuous"], scenario.vessels.size());
     if (checks.has("sampled"))

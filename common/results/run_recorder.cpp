@@ -63,7 +63,7 @@ double worst_min(double current, double candidate) {
 
 }  // namespace
 
-RunRecorder::RunRecorder(std::vector<Vector2> offsets_m) : offsets_m_(std::move(offsets_m)) {}
+RunRecorder::RunRecorder(const FormationSchedule& formation) : formation_(formation) {}
 
 void RunRecorder::add_row(const TrajectoryRow& row) { rows_.push_back(row); }
 
@@ -109,8 +109,7 @@ std::vector<Metric> RunRecorder::metrics() const {
         const Vector2 relative = ri.eta.head<2>() - rj.eta.head<2>();
         min_pair = worst_min(min_pair, relative.norm());
         if (sample.t_s >= 10.0) {
-          const Vector2 desired = offsets_m_[static_cast<std::size_t>(ri.vessel - 1)] -
-                                  offsets_m_[static_cast<std::size_t>(rj.vessel - 1)];
+          const Vector2 desired = formation_.offset(ri.vessel, sample.t_s) - formation_.offset(rj.vessel, sample.t_s);
           max_formation_after_10 = worst_max(max_formation_after_10, (relative - desired).norm());
         }
       }

@@ -41,8 +41,8 @@ struct CheckResult {
 
 class RunRecorder {
  public:
-  // offsets_m[k] is the formation offset of vessel k + 1.
-  explicit RunRecorder(std::vector<Vector2> offsets_m);
+  // The formation (offsets over time) that the formation error is measured against.
+  explicit RunRecorder(const FormationSchedule& formation);
 
   // A row of trajectory.csv. Rows of one sample time are added together, vessel 1 first.
   void add_row(const TrajectoryRow& row);
@@ -61,7 +61,7 @@ class RunRecorder {
   const std::vector<TrajectoryRow>& rows() const { return rows_; }
 
  private:
-  std::vector<Vector2> offsets_m_;
+  FormationSchedule formation_;
   std::vector<TrajectoryRow> rows_;
   std::vector<std::pair<double, double>> lyapunov_;
   double min_separation_m_ = 0.0;

@@ -36,9 +36,7 @@ std::vector<double> metric(const std::vector<Metric>& metrics, const std::string
 double scalar(const std::vector<Metric>& metrics, const std::string& name) { return metric(metrics, name).at(0); }
 
 std::vector<Metric> run(const Scenario& scenario, bool continuous) {
-  std::vector<Vector2> offsets;
-  for (const VesselSpec& v : scenario.vessels) offsets.push_back(v.offset_m);
-  RunRecorder recorder(offsets);
+  RunRecorder recorder(scenario.formation);
   if (continuous) {
     run_continuous(scenario, ContinuousOptions{}, recorder, nullptr);
   } else {

@@ -48,7 +48,7 @@ class ContinuousFleet {
         entry.vessel_id = scenario_.vessels[static_cast<std::size_t>(j)].id;
         entry.eta = eta(x, j);
         entry.nu = nu(x, j);
-        entry.offset_m = scenario_.vessels[static_cast<std::size_t>(j)].offset_m;
+        entry.offset_m = scenario_.formation.offset(entry.vessel_id, t_s);
         entry.stamp_s = t_s;
         table.upsert(entry);
       }
@@ -58,8 +58,8 @@ class ContinuousFleet {
       input.vessel_id = spec.id;
       input.eta = eta(x, i);
       input.nu = nu(x, i);
-      input.offset_m = spec.offset_m;
-      input.reference = reference_for_offset(origin, spec.offset_m);
+      input.offset_m = scenario_.formation.offset(spec.id, t_s);
+      input.reference = reference_for_offset(origin, input.offset_m);
       input.neighbours = &table;
       outputs[static_cast<std::size_t>(i)] = law_.compute(input, theta_hat(x, i));
     }
@@ -158,7 +158,7 @@ OfflineRunStats run_continuous(const Scenario& scenario, const ContinuousOptions
         row.vessel = spec.id;
         row.eta = ContinuousFleet::eta(state, i);
         row.nu = ContinuousFleet::nu(state, i);
-        row.eta_d = reference_for_offset(origin, spec.offset_m).eta_d;
+        row.eta_d = reference_for_offset(origin, scenario.formation.offset(spec.id, t_s)).eta_d;
         row.tau_n = outputs[static_cast<std::size_t>(i)].tau_n;
         recorder.add_row(row);
       }

@@ -81,9 +81,7 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec) return usage_error("cannot create --out " + args.out_dir + ": " + ec.message());
 
-  std::vector<flotilla::Vector2> offsets;
-  for (const auto& v : scenario.vessels) offsets.push_back(v.offset_m);
-  flotilla::RunRecorder recorder(offsets);
+  flotilla::RunRecorder recorder(scenario.formation);
   const bool continuous = args.mode == "continuous";
   std::fprintf(stderr, "[reproduce] %s: %zu vessels, %s mode, %.1f s%s\n", scenario.name.c_str(),
                scenario.vessels.size(), args.mode.c_str(), scenario.duration_s,
@@ -114,7 +112,9 @@ int main(int argc, char** argv) {
     info.emplace_back("control_rate_hz", std::to_string(scenario.firmware.control_rate_hz));
     info.emplace_back("plant_step_hz", std::to_string(scenario.plant.step_hz));
   }
-  for (const auto& o : args.overrides) info.emplace_back("override", o);
+  std::string overrides;
+  for (const auto& o : args.overrides) overrides += (overrides.empty() ? "" : "; ") + o;
+  if (!overrides.empty()) info.emplace_back("overrides", overrides);
 
   std::string error;
   const std::string dir = args.out_dir + "/";

@@ -49,15 +49,18 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
         const VesselSpec& spec = scenario.vessels[i];
         table.clear();
         for (std::size_t j = 0; j < count; ++j) {
-          if (j != i) table.upsert(published[j]);
+          if (j == i) continue;
+          NeighbourEntry entry = published[j];
+          entry.offset_m = scenario.formation.offset(entry.vessel_id, t_s);  // the offsets in force now
+          table.upsert(entry);
         }
         ControllerInput input;
         input.t_s = t_s;
         input.vessel_id = spec.id;
         input.eta = states[i].eta;
         input.nu = states[i].nu;
-        input.offset_m = spec.offset_m;
-        input.reference = reference_for_offset(origin, spec.offset_m);
+        input.offset_m = scenario.formation.offset(spec.id, t_s);
+        input.reference = reference_for_offset(origin, input.offset_m);
         input.neighbours = &table;
         const ParameterVector theta_before = controllers[i].theta_hat();
         const ControllerOutput out = controllers[i].step(input, control_dt_s);
@@ -81,7 +84,7 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
       for (std::size_t i = 0; i < count; ++i) {
         const VesselSpec& spec = scenario.vessels[i];
         recorder.add_row(TrajectoryRow{t_s, spec.id, states[i].eta, states[i].nu,
-                                       reference_for_offset(origin, spec.offset_m).eta_d, tau[i]});
+                                       reference_for_offset(origin, scenario.formation.offset(spec.id, t_s)).eta_d, tau[i]});
       }
     }
     if (progress && n % progress_every == 0) progress(t_s);

@@ -1,0 +1,163 @@
+#include "common/dds/participant.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPFinder.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
+#include <memory>
+
+namespace flotilla::dds {
+namespace {
+
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+Duration_t to_duration(double seconds) {
+  const double whole = std::floor(seconds);
+  return Duration_t(static_cast<std::int32_t>(whole), static_cast<std::uint32_t>((seconds - whole) * 1e9));
+}
+
+std::uint32_t discovery_port(std::uint32_t domain_id, std::uint32_t participant_id) {
+  return 7400 + 250 * domain_id + 10 + 2 * participant_id;
+}
+
+// Shared-memory locators carry a 16-bit host id in address[1..2], and a participant drops SHM
+// locators of another host id. Fast DDS 2.9 keeps Host::compute_id() private; this is the same
+// computation with public helpers: MD5 over every IPv4 interface address, folded to 16 bits.
+std::uint16_t fastdds_host_id() {
+  eprosima::fastdds::rtps::LocatorList locators;
+  eprosima::fastrtps::rtps::IPFinder::getIP4Address(&locators);
+  std::uint16_t id = 0;
+  if (locators.size() > 0) {
+    MD5 md5;
+    for (auto& locator : locators) md5.update(locator.address, sizeof(locator.address));
+    md5.finalize();
+    for (std::size_t k = 0; k < sizeof(md5.digest); k += 2) {
+      id = static_cast<std::uint16_t>(id ^ ((static_cast<std::uint16_t>(md5.digest[k]) << 8) |
+                                            static_cast<std::uint16_t>(md5.digest[k + 1])));
+    }
+  } else {
+    id = static_cast<std::uint16_t>(127 | (1 << 8));
+  }
+  return id;
+}
+
+Locator_t shm_locator(std::uint32_t port) {  // port 0: Fast DDS fills in the well-known port
+  static const std::uint16_t host_id = fastdds_host_id();
+  Locator_t locator;
+  locator.kind = LOCATOR_KIND_SHM;
+  locator.port = port;
+  locator.address[0] = 'U';
+  locator.address[1] = static_cast<eprosima::fastrtps::rtps::octet>(host_id & 0xFF);
+  locator.address[2] = static_cast<eprosima::fastrtps::rtps::octet>(host_id >> 8);
+  return locator;
+}
+
+Locator_t udp_loopback_locator(std::uint32_t port) {
+  Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(locator, 127, 0, 0, 1);
+  locator.port = port;
+  return locator;
+}
+
+}  // namespace
+
+bool parse_transport_mode(const std::string& text, TransportMode& out) {
+  if (text == "shm") out = TransportMode::kShm;
+  else if (text == "udp") out = TransportMode::kUdp;
+  else if (text == "both") out = TransportMode::kBoth;
+  else return false;
+  return true;
+}
+
+const char* transport_mode_name(TransportMode mode) {
+  switch (mode) {
+    case TransportMode::kShm: return "shm";
+    case TransportMode::kUdp: return "udp";
+    case TransportMode::kBoth: return "both";
+  }
+  return "?";
+}
+
+void harden_fastdds_environment() {
+  ::setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  ::unsetenv("FASTDDS_DEFAULT_PROFILES_FILE");
+  ::unsetenv("FASTDDS_ENVIRONMENT_FILE");
+  ::unsetenv("ROS_DISCOVERY_SERVER");
+  ::unsetenv("ROS_SUPER_CLIENT");
+  ::unsetenv("FASTDDS_STATISTICS");
+}
+
+eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error) {
+  using namespace eprosima::fastdds::dds;
+  harden_fastdds_environment();
+  if (options.domain_id > 232) {
+    error = "DDS domain id must be 0..232 (got " + std::to_string(options.domain_id) + ")";
+    return nullptr;
+  }
+  DomainParticipantQos qos;
+  qos.name(options.name);
+  const bool use_shm = options.transport != TransportMode::kUdp;
+  const bool use_udp = options.transport != TransportMode::kShm;
+
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.clear();
+  if (use_shm) {
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    shm->maxInitialPeersRange = kMaxParticipants;
+    qos.transport().user_transports.push_back(shm);
+  }
+  if (use_udp) {
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList = {"127.0.0.1"};
+    udp->maxInitialPeersRange = kMaxParticipants;
+    qos.transport().user_transports.push_back(udp);
+  }
+
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE;
+  builtin.discovery_config.leaseDuration = to_duration(options.lease_duration_s);
+  builtin.discovery_config.leaseDuration_announcementperiod = to_duration(options.announce_period_s);
+  builtin.avoid_builtin_multicast = true;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  if (use_shm) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
+  if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_loopback_locator(0));
+  for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) {
+    const std::uint32_t port = discovery_port(options.domain_id, pid);
+    if (use_shm) builtin.initialPeersList.push_back(shm_locator(port));
+    if (use_udp) builtin.initialPeersList.push_back(udp_loopback_locator(port));
+  }
+  qos.wire_protocol().default_multicast_locator_list.clear();
+  qos.wire_protocol().default_unicast_locator_list.clear();
+  if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));
+  if (use_udp) qos.wire_protocol().default_unicast_locator_list.push_back(udp_loopback_locator(0));
+  qos.wire_protocol().participant_id = options.participant_id;
+
+  DomainParticipant* participant =
+      DomainParticipantFactory::get_instance()->create_participant(options.domain_id, qos, nullptr, StatusMask::none());
+  if (participant == nullptr) {
+    error = "Fast DDS refused to create the participant (domain " + std::to_string(options.domain_id) +
+            ", participant id " + std::to_string(options.participant_id) + ", transport " +
+            transport_mode_name(options.transport) + "); is another process using that id?";
+  }
+  return participant;
+}
+
+void destroy_participant(eprosima::fastdds::dds::DomainParticipant* participant) {
+  if (participant == nullptr) return;
+  participant->delete_contained_entities();
+  eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+}
+
+}  // namespace flotilla::dds

@@ -1,0 +1,52 @@
+// Every DDS participant of Flotilla is made here, loopback only: shared memory and/or UDPv4 on
+// 127.0.0.1, unicast discovery to the well-known ports of participant ids 0..max_participants-1,
+// no multicast locator anywhere, no XML profile read. Fast DDS's default (multicast on every
+// interface) is never used.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+}
+
+namespace flotilla::dds {
+
+enum class TransportMode {
+  kShm,   // shared memory only (discovery and data)
+  kUdp,   // UDPv4 on 127.0.0.1 only
+  kBoth,  // both, for discovery and data (DDS tools of other vendors can join over UDP)
+};
+
+// "shm" | "udp" | "both"; false on anything else.
+bool parse_transport_mode(const std::string& text, TransportMode& out);
+const char* transport_mode_name(TransportMode mode);
+
+// Participant ids: fixed per role so that discovery peers are known and ports never race.
+inline constexpr std::int32_t kPlantParticipantId = 0;
+inline constexpr std::int32_t kGatewayParticipantId = 1;
+inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { return 1 + vessel_id; }
+inline constexpr std::int32_t kFirstToolParticipantId = 20;  // test and diagnostic tools: 20..
+inline constexpr std::uint32_t kMaxParticipants = 28;
+
+struct ParticipantOptions {
+  std::uint32_t domain_id = 0;
+  TransportMode transport = TransportMode::kBoth;
+  std::int32_t participant_id = -1;  // -1: the library picks the first free one
+  std::string name = "flotilla";
+  double lease_duration_s = 3.0;     // a killed peer is forgotten after this
+  double announce_period_s = 0.5;
+};
+
+// Clears the environment variables through which Fast DDS would read XML profiles or switch
+// discovery mode. Called by make_participant.
+void harden_fastdds_environment();
+
+// An enabled participant, or nullptr (with the reason in `error`).
+eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error);
+
+// Deletes every entity of the participant, then the participant.
+void destroy_participant(eprosima::fastdds::dds::DomainParticipant* participant);
+
+}  // namespace flotilla::dds

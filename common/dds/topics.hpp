@@ -1,0 +1,59 @@
+// Topic names, partitions and QoS of the fleet (idl/README.md is the table). Per-vessel topics
+// and per-vessel publisher partitions are chosen so that DDS Security permissions can later say
+// "vessel 3 may write only vessel 3's data".
+#pragma once
+
+#include <cstdint>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <string>
+
+namespace flotilla::dds {
+
+std::string sensor_topic_name(std::int32_t vessel_id);    // plant -> vessel i
+std::string actuator_topic_name(std::int32_t vessel_id);  // vessel i -> plant
+inline constexpr const char* kNavTopic = "flotilla/nav";                // vessel -> neighbours, gateway
+inline constexpr const char* kFormationTopic = "flotilla/formation";    // gateway -> fleet
+inline constexpr const char* kTelemetryTopic = "flotilla/telemetry";    // vessel -> gateway
+inline constexpr const char* kTruthTopic = "flotilla/truth";            // plant -> gateway
+
+std::string vessel_partition(std::int32_t vessel_id);  // "vessel_3": the publisher partition of vessel 3
+inline constexpr const char* kAnyVesselPartition = "vessel_*";
+inline constexpr const char* kPlantPartition = "plant";
+inline constexpr const char* kGatewayPartition = "gateway";
+
+eprosima::fastdds::dds::PublisherQos publisher_qos(const std::string& partition);
+eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partition);
+
+// States (SensorState, ActuatorCommand, NavState): best effort, keep last 1 in real time; in
+// lockstep, where a lost sample would stall the tick, reliable with a short history.
+eprosima::fastdds::dds::DataWriterQos state_writer_qos(bool lockstep);
+eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
+// FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).
+eprosima::fastdds::dds::DataWriterQos formation_writer_qos();
+eprosima::fastdds::dds::DataReaderQos formation_reader_qos();
+// Telemetry and PlantTruth: reliable, keep last `depth` (recorded, so not to be lost).
+eprosima::fastdds::dds::DataWriterQos record_writer_qos(std::int32_t depth);
+eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
+
+// Registers the type (once per participant) and creates or finds the topic; nullptr on failure.
+template <typename PubSubType>
+eprosima::fastdds::dds::Topic* make_topic(eprosima::fastdds::dds::DomainParticipant* participant,
+                                          const std::string& name) {
+  using namespace eprosima::fastdds::dds;
+  TypeSupport type(new PubSubType());
+  if (participant->find_type(type.get_type_name()).empty()) {
+    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) return nullptr;
+  }
+  if (TopicDescription* existing = participant->lookup_topicdescription(name)) {
+    return dynamic_cast<Topic*>(existing);
+  }
+  return participant->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+}
+
+}  // namespace flotilla::dds
