@@ -40,3 +40,4 @@ add_subdirectory(tests)
 # logging, so the offline reproduction and the vessel process run the very same code.
 flotilla_forbid_links(flotilla_model fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
 flotilla_forbid_links(flotilla_control fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
+flotilla_forbid_links(flotilla_executive fastrtps fastcdr flotilla_dds yaml-cpp spdlog::spdlog spdlog)

@@ -106,14 +106,20 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   }
   DomainParticipantQos qos;
   qos.name(options.name);
+  // kBoth: discovery over UDP (SHM discovery is slow to open peers' ports), data over SHM between
+  // Flotilla's processes (readers offer only SHM, so no sample travels twice), and UDP towards any
+  // reader that offers only UDP, such as another vendor's tool.
   const bool use_shm = options.transport != TransportMode::kUdp;
   const bool use_udp = options.transport != TransportMode::kShm;
+  const bool shm_discovery = options.transport == TransportMode::kShm;
+  const bool udp_data_locator = options.transport == TransportMode::kUdp;
 
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
   if (use_shm) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     shm->maxInitialPeersRange = kMaxParticipants;
+    shm->healthy_check_timeout_ms(250);  // the library's 1000 ms makes a peer's port slow to open
     qos.transport().user_transports.push_back(shm);
   }
   if (use_udp) {
@@ -131,17 +137,17 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   builtin.metatrafficMulticastLocatorList.clear();
   builtin.metatrafficUnicastLocatorList.clear();
   builtin.initialPeersList.clear();
-  if (use_shm) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
+  if (shm_discovery) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
   if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_loopback_locator(0));
   for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) {
     const std::uint32_t port = discovery_port(options.domain_id, pid);
-    if (use_shm) builtin.initialPeersList.push_back(shm_locator(port));
+    if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
     if (use_udp) builtin.initialPeersList.push_back(udp_loopback_locator(port));
   }
   qos.wire_protocol().default_multicast_locator_list.clear();
   qos.wire_protocol().default_unicast_locator_list.clear();
   if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));
-  if (use_udp) qos.wire_protocol().default_unicast_locator_list.push_back(udp_loopback_locator(0));
+  if (udp_data_locator) qos.wire_protocol().default_unicast_locator_list.push_back(udp_loopback_locator(0));
   qos.wire_protocol().participant_id = options.participant_id;
 
   DomainParticipant* participant =

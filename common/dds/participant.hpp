@@ -16,7 +16,8 @@ namespace flotilla::dds {
 enum class TransportMode {
   kShm,   // shared memory only (discovery and data)
   kUdp,   // UDPv4 on 127.0.0.1 only
-  kBoth,  // both, for discovery and data (DDS tools of other vendors can join over UDP)
+  kBoth,  // discovery over UDP, data over SHM between Flotilla processes and over UDP to readers
+          // that offer only UDP (DDS tools of other vendors can join and read over UDP)
 };
 
 // "shm" | "udp" | "both"; false on anything else.
@@ -35,8 +36,8 @@ struct ParticipantOptions {
   TransportMode transport = TransportMode::kBoth;
   std::int32_t participant_id = -1;  // -1: the library picks the first free one
   std::string name = "flotilla";
-  double lease_duration_s = 3.0;     // a killed peer is forgotten after this
-  double announce_period_s = 0.5;
+  double lease_duration_s = 2.0;     // a killed peer is forgotten after this
+  double announce_period_s = 0.25;   // short, so that a late joiner is found quickly
 };
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch

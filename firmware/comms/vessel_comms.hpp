@@ -1,0 +1,50 @@
+// The vessel's DDS side, in two non-real-time threads:
+//   receive: takes SensorState, NavState and FormationCommand samples (WaitSet), validates them
+//            (sample_validation.hpp), counts rejections, fills the mailboxes and the neighbour
+//            snapshot; in lockstep it releases a tick when the own SensorState k and every
+//            neighbour's NavState k-1 are in (or the lockstep timeout passed);
+//   transmit: on each control step's report, publishes ActuatorCommand and NavState, and
+//            Telemetry at the fleet's telemetry rate.
+// The control thread never calls anything here: it only reads and writes the mailboxes.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <string>
+
+#include "common/config/process_options.hpp"
+#include "firmware/comms/sample_validation.hpp"
+#include "firmware/executive/control_loop.hpp"
+
+namespace flotilla {
+
+struct RejectCounters {
+  std::atomic<std::uint64_t> non_finite{0}, bad_id{0}, bad_stamp{0}, impossible{0}, out_of_order{0}, accepted{0};
+  void count(RejectReason reason) noexcept;
+};
+
+class VesselComms {
+ public:
+  VesselComms(const ProcessOptions& options, std::int32_t vessel_id, VesselMailboxes& mailboxes,
+              TransitionRing& transitions);
+  ~VesselComms();
+  VesselComms(const VesselComms&) = delete;
+  VesselComms& operator=(const VesselComms&) = delete;
+
+  bool start(std::string& error);  // participant and endpoints
+  void receive_loop(const std::atomic<bool>& keep_running);
+  void transmit_loop(const std::atomic<bool>& keep_running);
+  void wake();  // unblocks receive_loop for shutdown
+  void stop();  // after both loops returned
+
+  const RejectCounters& rejects() const { return rejects_; }
+  std::uint64_t lockstep_timeouts() const { return lockstep_timeouts_.load(); }
+
+ private:
+  struct Impl;
+  Impl* impl_;
+  RejectCounters rejects_;
+  std::atomic<std::uint64_t> lockstep_timeouts_{0};
+};
+
+}  // namespace flotilla

@@ -1,0 +1,107 @@
+#include "firmware/executive/vessel_executive.hpp"
+
+#include <algorithm>
+
+namespace flotilla {
+
+const char* vessel_mode_name(VesselMode mode) noexcept {
+  switch (mode) {
+    case VesselMode::kWaiting: return "waiting";
+    case VesselMode::kNominal: return "nominal";
+    case VesselMode::kDegraded: return "degraded";
+    case VesselMode::kFailsafe: return "failsafe";
+  }
+  return "?";
+}
+
+VesselExecutive::VesselExecutive(const ExecutiveConfig& config) noexcept
+    : config_(config), controller_(config.controller, config.theta_hat_initial) {}
+
+void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept {
+  if (mode != mode_) transitions_.push(ModeTransitionEvent{stamp_s, mode_, mode, reasons});
+  mode_ = mode;
+  reasons_ = reasons;
+}
+
+StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnapshot& neighbours,
+                                 const MissionSnapshot& mission, std::int64_t now_ns) noexcept {
+  StepReport report;
+  report.step = ++steps_;
+  report.sensor_seq = sensor.seq;
+  report.sensor_plant_send_ns = sensor.plant_send_ns;
+  report.stamp_s = sensor.stamp_s;
+  report.eta = sensor.eta;
+  report.nu = sensor.nu;
+  const double t_s = sensor.stamp_s;
+
+  // The neighbours of the mission whose states are fresh enough (also while waiting, so that
+  // Telemetry shows who is seen before the mission starts).
+  const int max_id = mission.valid ? mission.vessel_count : kMaxVessels;
+  table_.clear();
+  for (int k = 0; k < neighbours.count; ++k) {
+    const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
+    if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
+    if (!config_.lockstep && now_ns - n.received_ns > config_.nav_timeout_ns) continue;
+    const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
+    if (table_.upsert(NeighbourEntry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s})) {
+      const std::size_t slot = static_cast<std::size_t>(report.neighbour_count++);
+      report.neighbour_ids[slot] = n.vessel_id;
+      report.neighbour_age_s[slot] = static_cast<double>(now_ns - n.received_ns) * 1e-9;
+    }
+  }
+
+  const bool running = sensor.valid && sensor.mission_running && mission.valid && mission.state == 1;
+  if (!running) {
+    enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), t_s);
+    report.mode = mode_;
+    report.mode_reasons = reasons_;
+    report.theta_hat = controller_.theta_hat();
+    return report;
+  }
+
+  std::uint32_t reasons = 0;
+  const bool sensor_stale = !config_.lockstep && now_ns - sensor.received_ns > config_.sensor_timeout_ns;
+  if (sensor_stale) reasons |= reason_bit(ModeReason::kSensorStale);
+  if (table_.size() < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
+
+  Vector3 tau = Vector3::Zero();
+  if (!sensor_stale) {
+    if (stepped_ && sensor.seq == last_stepped_seq_) {
+      tau = last_tau_n_;  // no new measurement since the last step: hold, do not integrate again
+      report.diagnostics = last_diagnostics_;
+    } else {
+      const double ticks = stepped_ ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
+      const double dt_s = std::clamp(ticks, 1.0, 5.0) * config_.control_period_s;
+      ControllerInput input;
+      input.t_s = t_s;
+      input.vessel_id = config_.vessel_id;
+      input.eta = sensor.eta;
+      input.nu = sensor.nu;
+      input.offset_m = mission.formation.offset(config_.vessel_id, t_s);
+      input.reference = reference_for_offset(evaluate_reference(mission.reference, t_s), input.offset_m);
+      input.neighbours = &table_;
+      const ControllerOutput out = controller_.step(input, dt_s);
+      tau = out.tau_n;
+      report.diagnostics = out.diagnostics;
+      last_diagnostics_ = out.diagnostics;
+      stepped_ = true;
+      last_stepped_seq_ = sensor.seq;
+    }
+    if (report.diagnostics.faults & kFatalControllerFaults) reasons |= reason_bit(ModeReason::kControllerFault);
+  }
+  last_tau_n_ = tau;
+
+  const VesselMode mode = (reasons & (reason_bit(ModeReason::kSensorStale) | reason_bit(ModeReason::kControllerFault)))
+                              ? VesselMode::kFailsafe
+                              : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
+  if (mode == VesselMode::kFailsafe) tau = Vector3::Zero();
+  enter(mode, reasons, t_s);
+  report.publish_command = true;
+  report.tau_n = tau;
+  report.mode = mode_;
+  report.mode_reasons = reasons_;
+  report.theta_hat = controller_.theta_hat();
+  return report;
+}
+
+}  // namespace flotilla

@@ -1,0 +1,47 @@
+// The vessel computer's control step, as the control thread runs it: take the latest own state,
+// neighbour table and mission; decide the mode; step the sampled-data formation controller;
+// produce the command. No DDS, no logging, no heap, noexcept.
+#pragma once
+
+#include "firmware/executive/mailboxes.hpp"
+
+namespace flotilla {
+
+struct ExecutiveConfig {
+  std::int32_t vessel_id = 1;
+  ControllerConfig controller;
+  ParameterVector theta_hat_initial = ParameterVector::Zero();
+  double control_period_s = 0.01;
+  bool lockstep = false;                // no wall-clock ageing: the tick brings its samples
+  std::int64_t sensor_timeout_ns = 50'000'000;
+  std::int64_t nav_timeout_ns = 100'000'000;
+};
+
+class VesselExecutive {
+ public:
+  explicit VesselExecutive(const ExecutiveConfig& config) noexcept;
+
+  StepReport step(const SensorSample& sensor, const NeighbourSnapshot& neighbours, const MissionSnapshot& mission,
+                  std::int64_t now_ns) noexcept;
+
+  VesselMode mode() const noexcept { return mode_; }
+  TransitionRing& transitions() noexcept { return transitions_; }
+  const SampledFormationController& controller() const noexcept { return controller_; }
+
+ private:
+  void enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept;
+
+  ExecutiveConfig config_;
+  SampledFormationController controller_;
+  VesselMode mode_ = VesselMode::kWaiting;
+  std::uint32_t reasons_ = reason_bit(ModeReason::kNoMission);
+  bool stepped_ = false;
+  std::uint64_t last_stepped_seq_ = 0;
+  Vector3 last_tau_n_ = Vector3::Zero();
+  ControllerDiagnostics last_diagnostics_;
+  std::uint64_t steps_ = 0;
+  NeighbourTable table_;
+  TransitionRing transitions_;
+};
+
+}  // namespace flotilla

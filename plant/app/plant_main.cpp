@@ -1,0 +1,288 @@
+// flotilla-plant: the water of the whole fleet as one DDS process. Integrates every vessel's
+// dynamics at plant.step_hz (RK4, zero-order hold of each vessel's last command), publishes each
+// vessel's SensorState at the control rate and the ground truth for recording, and zeroes a
+// silent vessel's thrust (actuator watchdog). Clocks: realtime (the wall clock paces the steps)
+// or lockstep (a tick advances when every vessel's command for it has arrived).
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <vector>
+
+#include "common/config/process_options.hpp"
+#include "common/dds/participant.hpp"
+#include "common/dds/reader_waitset.hpp"
+#include "common/dds/topics.hpp"
+#include "common/rt/mono_clock.hpp"
+#include "flotillaPubSubTypes.h"
+#include "plant/simulation/fleet_plant.hpp"
+
+namespace {
+
+using namespace eprosima::fastdds::dds;
+namespace msg = flotilla::msg;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+bool finite3(const std::array<double, 3>& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+class PlantProcess {
+ public:
+  PlantProcess(const flotilla::ProcessOptions& options) : options_(options), plant_(options.scenario) {}
+
+  bool start(std::string& error) {
+    const flotilla::Scenario& s = options_.scenario;
+    flotilla::dds::ParticipantOptions p;
+    p.domain_id = s.fleet.domain_id;
+    flotilla::dds::parse_transport_mode(s.fleet.transport, p.transport);
+    p.participant_id = flotilla::dds::kPlantParticipantId;
+    p.name = "flotilla-plant";
+    participant_ = flotilla::dds::make_participant(p, error);
+    if (participant_ == nullptr) return false;
+    const bool lockstep = options_.clock == flotilla::ClockMode::kLockstep;
+    publisher_ = participant_->create_publisher(flotilla::dds::publisher_qos(flotilla::dds::kPlantPartition));
+    vessel_subscriber_ = participant_->create_subscriber(flotilla::dds::subscriber_qos(flotilla::dds::kAnyVesselPartition));
+    gateway_subscriber_ = participant_->create_subscriber(flotilla::dds::subscriber_qos(flotilla::dds::kGatewayPartition));
+    for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
+      const std::int32_t id = plant_.vessel(i).id;
+      Topic* sensor = flotilla::dds::make_topic<msg::SensorStatePubSubType>(participant_, flotilla::dds::sensor_topic_name(id));
+      Topic* actuator = flotilla::dds::make_topic<msg::ActuatorCommandPubSubType>(participant_, flotilla::dds::actuator_topic_name(id));
+      if (sensor == nullptr || actuator == nullptr) return fail(error, "cannot create the topics of vessel " + std::to_string(id));
+      sensor_writers_.push_back(publisher_->create_datawriter(sensor, flotilla::dds::state_writer_qos(lockstep)));
+      actuator_readers_.push_back(vessel_subscriber_->create_datareader(actuator, flotilla::dds::state_reader_qos(lockstep)));
+      if (sensor_writers_.back() == nullptr || actuator_readers_.back() == nullptr)
+        return fail(error, "cannot create the endpoints of vessel " + std::to_string(id));
+      waitset_.add(actuator_readers_.back());
+    }
+    Topic* truth = flotilla::dds::make_topic<msg::PlantTruthPubSubType>(participant_, flotilla::dds::kTruthTopic);
+    Topic* formation = flotilla::dds::make_topic<msg::FormationCommandPubSubType>(participant_, flotilla::dds::kFormationTopic);
+    if (truth == nullptr || formation == nullptr) return fail(error, "cannot create the truth and formation topics");
+    truth_writer_ = publisher_->create_datawriter(truth, flotilla::dds::record_writer_qos(256));
+    formation_reader_ = gateway_subscriber_->create_datareader(formation, flotilla::dds::formation_reader_qos());
+    if (truth_writer_ == nullptr || formation_reader_ == nullptr) return fail(error, "cannot create the truth/formation endpoints");
+    waitset_.add(formation_reader_);
+    last_command_seq_.assign(plant_.vessel_count(), -1);
+    return true;
+  }
+
+  void stop() {
+    waitset_.detach_all();
+    flotilla::dds::destroy_participant(participant_);
+    participant_ = nullptr;
+  }
+
+  // Publishes the initial state until the gateway starts the mission. False if stopped first.
+  bool wait_for_mission() {
+    spdlog::info("waiting for the mission ({} vessels)", plant_.vessel_count());
+    while (!g_stop) {
+      publish_sensors(false);
+      publish_truth();
+      waitset_.wait(0.1);
+      drain_formation();
+      if (mission_state_ == msg::kMissionRunning) return true;
+      if (mission_state_ == msg::kMissionStopped) return false;
+    }
+    return false;
+  }
+
+  void run_realtime() {
+    const flotilla::Scenario& s = options_.scenario;
+    const std::int64_t step_ns = std::llround(1e9 / s.plant.step_hz);
+    const double watchdog_s = s.plant.actuator_watchdog_ms / 1000.0;
+    const std::int64_t start_ns = flotilla::rt::monotonic_now_ns();
+    plant_.reset_watchdog_clock(0.0);
+    std::int64_t late_steps = 0;
+    spdlog::info("mission running, real time, {} Hz plant, {} ticks", s.plant.step_hz, plant_.final_tick());
+    while (!g_stop && mission_state_ != msg::kMissionStopped) {
+      if (plant_.step_index() % plant_.substeps_per_tick() == 0) {
+        publish_sensors(true);
+        publish_truth();
+        if (plant_.tick() >= plant_.final_tick()) break;
+        drain_formation();
+      }
+      const double now_s = static_cast<double>(flotilla::rt::monotonic_now_ns() - start_ns) * 1e-9;
+      drain_commands(now_s, -1);
+      plant_.update_watchdog(now_s, watchdog_s);
+      plant_.step();
+      const std::int64_t deadline_ns = start_ns + plant_.step_index() * step_ns;
+      if (flotilla::rt::monotonic_now_ns() > deadline_ns + 20 * step_ns) ++late_steps;
+      flotilla::rt::sleep_until_ns(deadline_ns);
+    }
+    spdlog::info("mission done at t = {:.3f} s; {} steps ran more than 20 steps late", plant_.time_s(), late_steps);
+  }
+
+  void run_lockstep() {
+    const flotilla::Scenario& s = options_.scenario;
+    const double watchdog_s = s.plant.actuator_watchdog_ms / 1000.0;
+    const double timeout_s = s.fleet.lockstep_timeout_ms / 1000.0;
+    plant_.reset_watchdog_clock(0.0);
+    long long timeouts = 0;
+    spdlog::info("mission running, lockstep, {} ticks", plant_.final_tick());
+    while (!g_stop && mission_state_ != msg::kMissionStopped) {
+      const long long tick = plant_.tick();
+      publish_sensors(true);
+      if (tick >= plant_.final_tick()) {
+        publish_truth();
+        break;
+      }
+      // Every vessel's command answering this tick, or the timeout.
+      const std::int64_t give_up_ns = flotilla::rt::monotonic_now_ns() + std::llround(timeout_s * 1e9);
+      std::size_t answered = drain_commands(plant_.time_s(), tick);
+      while (answered < plant_.vessel_count() && !g_stop) {
+        const std::int64_t left_ns = give_up_ns - flotilla::rt::monotonic_now_ns();
+        if (left_ns <= 0) {
+          ++timeouts;
+          spdlog::warn("tick {}: {} of {} commands after {:.1f} s; holding the others", tick, answered,
+                       plant_.vessel_count(), timeout_s);
+          break;
+        }
+        waitset_.wait(std::min(0.05, static_cast<double>(left_ns) * 1e-9));
+        answered += drain_commands(plant_.time_s(), tick);
+        drain_formation();
+      }
+      plant_.update_watchdog(plant_.time_s(), watchdog_s);
+      publish_truth();
+      plant_.advance_tick();
+    }
+    spdlog::info("mission done at t = {:.3f} s; {} lockstep timeouts", plant_.time_s(), timeouts);
+  }
+
+  // After the last tick: idle until the gateway stops the mission or a signal arrives.
+  void idle_until_stopped() {
+    while (!g_stop && mission_state_ != msg::kMissionStopped) {
+      waitset_.wait(0.1);
+      drain_formation();
+      drain_commands(plant_.time_s(), -2);
+    }
+  }
+
+  std::uint64_t rejected() const { return rejected_; }
+
+ private:
+  bool fail(std::string& error, const std::string& message) {
+    error = message;
+    return false;
+  }
+
+  void publish_sensors(bool running) {
+    const std::int64_t now_ns = flotilla::rt::monotonic_now_ns();
+    const unsigned long long seq = running ? static_cast<unsigned long long>(plant_.tick()) : 0ULL;
+    for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
+      const flotilla::VesselState measured = plant_.measure(i);
+      msg::SensorState sample;
+      sample.vessel_id(plant_.vessel(i).id);
+      sample.seq(seq);
+      sample.stamp_s(running ? plant_.time_s() : 0.0);
+      sample.plant_send_ns(now_ns);
+      sample.mission_running(running);
+      sample.eta({measured.eta(0), measured.eta(1), measured.eta(2)});
+      sample.nu({measured.nu(0), measured.nu(1), measured.nu(2)});
+      sensor_writers_[i]->write(&sample);
+    }
+  }
+
+  void publish_truth() {
+    for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
+      const flotilla::PlantVessel& v = plant_.vessel(i);
+      msg::PlantTruth truth;
+      truth.vessel_id(v.id);
+      truth.seq(static_cast<unsigned long long>(plant_.tick()));
+      truth.stamp_s(plant_.time_s());
+      truth.eta({v.state.eta(0), v.state.eta(1), v.state.eta(2)});
+      truth.nu({v.state.nu(0), v.state.nu(1), v.state.nu(2)});
+      truth.tau_applied({v.applied_tau_n(0), v.applied_tau_n(1), v.applied_tau_n(2)});
+      truth.watchdog_tripped(v.watchdog_tripped);
+      truth.commands_received(v.commands_received);
+      truth_writer_->write(&truth);
+    }
+  }
+
+  // Takes every pending command; applies the valid ones. In lockstep (tick >= 0) only commands
+  // answering `tick` are applied; returns how many vessels answered it. tick == -1: real time.
+  std::size_t drain_commands(double now_s, long long tick) {
+    std::size_t answered = 0;
+    msg::ActuatorCommand command;
+    SampleInfo info;
+    for (std::size_t i = 0; i < actuator_readers_.size(); ++i) {
+      while (actuator_readers_[i]->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        const bool valid = command.vessel_id() == plant_.vessel(i).id && finite3(command.tau());
+        const long long seq = static_cast<long long>(command.sensor_seq());
+        if (!valid) {
+          ++rejected_;
+          continue;
+        }
+        if (tick == -2 || command.mode() == msg::kModeWaiting) continue;  // mission over, or not started there
+        if (tick >= 0 && seq != tick) continue;  // lockstep: an old tick's command
+        if (tick == -1 && seq < last_command_seq_[i]) continue;  // real time: out of order
+        last_command_seq_[i] = seq;
+        plant_.apply_command(i, flotilla::Vector3(command.tau()[0], command.tau()[1], command.tau()[2]), now_s);
+        if (tick >= 0) ++answered;
+      }
+    }
+    return answered;
+  }
+
+  void drain_formation() {
+    msg::FormationCommand command;
+    SampleInfo info;
+    while (formation_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data && command.epoch() >= last_epoch_) {
+        last_epoch_ = command.epoch();
+        mission_state_ = command.mission_state();
+      }
+    }
+  }
+
+  const flotilla::ProcessOptions& options_;
+  flotilla::FleetPlant plant_;
+  DomainParticipant* participant_ = nullptr;
+  Publisher* publisher_ = nullptr;
+  Subscriber* vessel_subscriber_ = nullptr;
+  Subscriber* gateway_subscriber_ = nullptr;
+  std::vector<DataWriter*> sensor_writers_;
+  std::vector<DataReader*> actuator_readers_;
+  DataWriter* truth_writer_ = nullptr;
+  DataReader* formation_reader_ = nullptr;
+  flotilla::dds::ReaderWaitSet waitset_;
+  std::vector<long long> last_command_seq_;
+  std::uint32_t last_epoch_ = 0;
+  std::uint8_t mission_state_ = msg::kMissionWaiting;
+  std::uint64_t rejected_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {}, {});
+  if (!options) return 2;
+  spdlog::set_pattern("[%H:%M:%S.%e] [plant] [%l] %v");
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  PlantProcess plant(*options);
+  std::string error;
+  if (!plant.start(error)) {
+    spdlog::error("{}", error);
+    plant.stop();
+    return 1;
+  }
+  if (plant.wait_for_mission()) {
+    if (options->clock == flotilla::ClockMode::kLockstep) plant.run_lockstep();
+    else plant.run_realtime();
+    plant.idle_until_stopped();
+  }
+  spdlog::info("stopping; {} invalid commands rejected", plant.rejected());
+  plant.stop();
+  return 0;
+}

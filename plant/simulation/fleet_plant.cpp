@@ -1,0 +1,73 @@
+#include "plant/simulation/fleet_plant.hpp"
+
+#include <cmath>
+
+namespace flotilla {
+
+FleetPlant::FleetPlant(const Scenario& scenario)
+    : dynamics_(scenario.vessel_model, scenario.disturbance),
+      step_hz_(scenario.plant.step_hz),
+      substeps_(std::llround(scenario.plant.step_hz / scenario.firmware.control_rate_hz)),
+      final_tick_(std::llround(scenario.duration_s * scenario.firmware.control_rate_hz)),
+      noise_(scenario.plant.sensor_noise),
+      rng_(scenario.plant.sensor_noise.seed) {
+  for (const VesselSpec& spec : scenario.vessels) {
+    PlantVessel v;
+    v.id = spec.id;
+    v.state = VesselState{spec.initial_pose, spec.initial_velocity};
+    vessels_.push_back(v);
+  }
+}
+
+int FleetPlant::index_of(std::int32_t vessel_id) const {
+  for (std::size_t k = 0; k < vessels_.size(); ++k) {
+    if (vessels_[k].id == vessel_id) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+void FleetPlant::apply_command(std::size_t index, const Vector3& tau_n, double now_s) {
+  PlantVessel& v = vessels_[index];
+  v.commanded_tau_n = tau_n;
+  v.applied_tau_n = tau_n;
+  v.last_command_s = now_s;
+  v.watchdog_tripped = false;
+  ++v.commands_received;
+}
+
+void FleetPlant::update_watchdog(double now_s, double timeout_s) {
+  for (PlantVessel& v : vessels_) {
+    if (!v.watchdog_tripped && now_s - v.last_command_s > timeout_s) {
+      v.watchdog_tripped = true;
+      v.applied_tau_n = Vector3::Zero();
+    }
+  }
+}
+
+void FleetPlant::reset_watchdog_clock(double now_s) {
+  for (PlantVessel& v : vessels_) v.last_command_s = now_s;
+}
+
+void FleetPlant::step() {
+  const double t_s = time_s();
+  for (PlantVessel& v : vessels_) v.state = dynamics_.rk4_step(t_s, 1.0 / step_hz_, v.state, v.applied_tau_n);
+  ++step_index_;
+}
+
+void FleetPlant::advance_tick() {
+  for (long long k = 0; k < substeps_; ++k) step();
+}
+
+VesselState FleetPlant::measure(std::size_t index) {
+  VesselState measured = vessels_[index].state;
+  if (!noise_.enabled()) return measured;
+  measured.eta(0) += noise_.position_std_m * normal_(rng_);
+  measured.eta(1) += noise_.position_std_m * normal_(rng_);
+  measured.eta(2) += noise_.heading_std_rad * normal_(rng_);
+  measured.nu(0) += noise_.velocity_std_mps * normal_(rng_);
+  measured.nu(1) += noise_.velocity_std_mps * normal_(rng_);
+  measured.nu(2) += noise_.yaw_rate_std_radps * normal_(rng_);
+  return measured;
+}
+
+}  // namespace flotilla
