@@ -100,6 +100,19 @@ firmware:
 # The water: fixed-step RK4, a whole multiple of the control rate.
 plant:
   step_hz: 1000.0
+  actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
+  # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
+
+# The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.
+fleet:
+  domain_id: 0
+  transport: both                   # shm | udp | both (UDP discovery, SHM data; other vendors' tools read over UDP)
+  telemetry_rate_hz: 5.0
+  nav_timeout_ms: 100.0             # a neighbour unheard this long is lost: degraded
+  sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
+  lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
+  startup_timeout_s: 30.0           # launch to mission start, at most
+  phase_lock_lead_ms: 0.5           # each vessel's cycle starts this long after the plant sends (0: free-running)
 
 # Acceptance bounds on metrics.json; a run that misses one exits 1.
 checks:
@@ -115,3 +128,6 @@ checks:
   sampled:
     min_pairwise_distance_m: {min: 3.5}
     max_pos_error_after_30s_m: {max: 0.02}
+  fleet:
+    min_pairwise_distance_m: {min: 3.5}
+    max_pos_error_after_30s_m: {max: 0.05}

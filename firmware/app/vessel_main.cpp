@@ -54,7 +54,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
-  flotilla::ControlLoop loop(*executive, *mailboxes, period_ns, lockstep);
+  flotilla::ControlLoop loop(*executive, *mailboxes, period_ns, lockstep,
+                            std::llround(scenario.fleet.phase_lock_lead_ms * 1e6));
 
   std::atomic<bool> keep_running{true};
   std::thread receive([&] { comms.receive_loop(keep_running); });

@@ -276,8 +276,9 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
       }
     }
     bool neighbours_changed = false;
+    const InstanceHandle_t own_writer = d.nav_writer->get_instance_handle();
     while (d.nav_reader->take_next_sample(&nav, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+      if (!info.valid_data || info.publication_handle == own_writer) continue;  // our own broadcast
       const StateFields fields = state_fields(nav);
       const int vessel_count = d.mission.valid ? d.mission.vessel_count : 0;
       const double own_time_s = d.sensor_seen ? d.sensor.stamp_s : -1.0;
