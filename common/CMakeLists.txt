@@ -11,3 +11,8 @@ target_link_libraries(flotilla_allocation_counter PRIVATE flotilla_warnings)
 add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp)
 target_include_directories(flotilla_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_dds PUBLIC flotilla_msgs fastrtps fastcdr PRIVATE flotilla_warnings)
+
+# Real-time set-up and process statistics (no DDS, no logging: warnings are returned as text).
+add_library(flotilla_realtime rt/realtime_setup.cpp)
+target_include_directories(flotilla_realtime PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_realtime PUBLIC Threads::Threads PRIVATE flotilla_warnings)

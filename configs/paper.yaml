@@ -96,6 +96,12 @@ firmware:
     x_mps: 0.5
     y_mps: 0.5
     heading_radps: 0.5
+  realtime:                         # the control thread's real-time set-up (each falls back with a warning)
+    lock_memory: true               # mlockall
+    fifo_priority: 80               # SCHED_FIFO 1..99; 0: normal scheduling
+    cpu: -1                         # pin the control thread to this CPU; -1: no pinning
+    prefault_stack_kib: 256
+    warmup_cycles: 100              # timing, allocations and page faults are counted after these
 
 # The water: fixed-step RK4, a whole multiple of the control rate.
 plant:

@@ -3,7 +3,8 @@ add_subdirectory(control)
 # The executive: the control thread's step and loop, mailboxes. No DDS, yaml-cpp or spdlog.
 add_library(flotilla_executive executive/vessel_executive.cpp executive/control_loop.cpp)
 target_include_directories(flotilla_executive PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flotilla_executive PUBLIC flotilla_control Threads::Threads PRIVATE flotilla_warnings)
+target_link_libraries(flotilla_executive PUBLIC flotilla_control flotilla_realtime flotilla_allocation_counter Threads::Threads
+  PRIVATE flotilla_warnings)
 
 # Comms: validation (pure) and the vessel's DDS side.
 add_library(flotilla_sample_validation comms/sample_validation.cpp)
@@ -17,6 +18,6 @@ target_link_libraries(flotilla_vessel_comms
   PRIVATE spdlog::spdlog flotilla_warnings)
 
 add_executable(flotilla-vessel app/vessel_main.cpp)
-target_link_libraries(flotilla-vessel PRIVATE flotilla_vessel_comms flotilla_executive flotilla_config
+target_link_libraries(flotilla-vessel PRIVATE flotilla_vessel_comms flotilla_executive flotilla_config flotilla_results
   spdlog::spdlog Threads::Threads flotilla_warnings)
 set_target_properties(flotilla-vessel PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

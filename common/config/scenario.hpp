@@ -20,8 +20,19 @@ struct VesselSpec {
   BodyVelocity initial_velocity = BodyVelocity::Zero();
 };
 
+// Real-time set-up of a vessel's control thread (firmware.realtime). Each request falls back
+// with a warning where the machine refuses it.
+struct RealtimeSpec {
+  bool lock_memory = true;        // mlockall
+  int fifo_priority = 80;         // SCHED_FIFO priority 1..99; 0: normal scheduling
+  int cpu = -1;                   // CPU to pin the control thread to; -1: none
+  double prefault_stack_kib = 256.0;
+  int warmup_cycles = 100;        // timing, allocations and page faults are counted after these
+};
+
 // The sampled-data law of the vessel computers (control-law.md section 5).
 struct FirmwareSpec {
+  RealtimeSpec realtime;
   double control_rate_hz = 100.0;
   ControllerConfig controller;  // the scenario's controller with the firmware's virtual control
 };

@@ -608,9 +608,33 @@ ControllerSection read_controller(const Field& field, const std::vector<VesselSp
   return out;
 }
 
+// An optional number: the default when the key is absent.
+double optional_number(const Section& section, const std::string& key, const Range& range, double fallback) {
+  return section.has(key) ? section[key].number(range) : fallback;
+}
+
+RealtimeSpec read_realtime(const Field& field) {
+  const Section section(field, {"lock_memory", "fifo_priority", "cpu", "prefault_stack_kib", "warmup_cycles"});
+  RealtimeSpec spec;
+  if (section.has("lock_memory")) spec.lock_memory = section["lock_memory"].boolean();
+  auto whole = [&](const std::string& key, double lo, double hi, int fallback) {
+    if (!section.has(key)) return fallback;
+    const double value = section[key].number(closed(lo, hi));
+    if (value != std::floor(value)) fail(section.child_path(key), format_number(value) + " is not a whole number",
+                                         "a whole number in " + closed(lo, hi).text());
+    return static_cast<int>(value);
+  };
+  spec.fifo_priority = whole("fifo_priority", 0, 99, spec.fifo_priority);
+  spec.cpu = whole("cpu", -1, 1023, spec.cpu);
+  spec.warmup_cycles = whole("warmup_cycles", 0, 1e6, spec.warmup_cycles);
+  spec.prefault_stack_kib = optional_number(section, "prefault_stack_kib", closed(0.0, 65536.0), spec.prefault_stack_kib);
+  return spec;
+}
+
 FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controller) {
-  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit"});
+  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit", "realtime"});
   FirmwareSpec spec;
+  if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"]);
   spec.control_rate_hz = section["control_rate_hz"].number(closed(1.0, 2000.0));
   spec.controller = controller;
   spec.controller.virtual_control = section["virtual_control"].choice<VirtualControl>(
@@ -621,11 +645,6 @@ FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controlle
   const double heading_radps = limit["heading_radps"].number(positive(100.0));
   spec.controller.virtual_speed_limit = Vector3(x_mps, y_mps, heading_radps);
   return spec;
-}
-
-// An optional number: the default when the key is absent.
-double optional_number(const Section& section, const std::string& key, const Range& range, double fallback) {
-  return section.has(key) ? section[key].number(range) : fallback;
 }
 
 SensorNoiseSpec read_sensor_noise(const Field& field) {

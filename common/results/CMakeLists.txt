@@ -1,5 +1,5 @@
 # Run records and metrics shared by the offline reproduction and the gateway: trajectory.csv,
 # lyapunov.csv, metrics.json with the scenario's checks. Standard library and Eigen only.
-add_library(flotilla_results run_recorder.cpp)
+add_library(flotilla_results run_recorder.cpp timing_json.cpp)
 target_include_directories(flotilla_results PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_results PUBLIC flotilla_config flotilla_model PRIVATE flotilla_warnings)

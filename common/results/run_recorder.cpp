@@ -1,5 +1,7 @@
 #include "common/results/run_recorder.hpp"
 
+#include "common/results/json_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,42 +13,14 @@
 namespace flotilla {
 namespace {
 
-std::string format_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.9g", value);
-  return buffer;
-}
-
 std::string format_metric_value(const Metric& metric) {
-  if (!metric.is_list) return metric.values.empty() ? "null" : format_number(metric.values.front());
+  if (!metric.is_list) return metric.values.empty() ? "null" : json_number(metric.values.front());
   std::string out = "[";
   for (std::size_t k = 0; k < metric.values.size(); ++k) {
     if (k > 0) out += ", ";
-    out += format_number(metric.values[k]);
+    out += json_number(metric.values[k]);
   }
   return out + "]";
-}
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof(buffer), "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
 }
 
 Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false}; }

@@ -10,12 +10,45 @@
 #include <memory>
 #include <thread>
 
+#include <fstream>
+
 #include "common/config/process_options.hpp"
+#include "common/results/json_text.hpp"
+#include "common/results/timing_json.hpp"
 #include "firmware/comms/vessel_comms.hpp"
 #include "firmware/executive/control_loop.hpp"
 
+namespace {
+
+// The control thread's measurements as JSON (tools/flotilla timing reads these).
+bool write_timing_report(const std::string& path, std::int32_t vessel_id, const flotilla::ControlThreadReport& r,
+                         long rss_kib, int threads) {
+  using flotilla::json_number;
+  std::ofstream file(path);
+  if (!file) return false;
+  file << "{\"vessel\": " << vessel_id << ", \"clock\": " << (r.lockstep ? "\"lockstep\"" : "\"realtime\"")
+       << ", \"cycles\": " << r.stats.cycles << ", \"warmup_cycles\": " << r.warmup_cycles
+       << ", \"measured_cycles\": " << r.measured_cycles << ", \"overruns\": " << r.stats.overruns
+       << ", \"control_thread_allocations\": " << r.allocations.allocations
+       << ", \"control_thread_frees\": " << r.allocations.frees
+       << ", \"control_thread_minor_faults\": " << r.page_faults.minor
+       << ", \"control_thread_major_faults\": " << r.page_faults.major << ", \"rss_kib\": " << rss_kib
+       << ", \"threads\": " << threads << ",\n \"granted\": {\"memory_locked\": " << (r.grant.memory_locked ? "true" : "false")
+       << ", \"fifo\": " << (r.grant.fifo ? "true" : "false") << ", \"fifo_priority\": " << r.grant.fifo_priority
+       << ", \"pinned\": " << (r.grant.pinned ? "true" : "false") << ", \"cpu\": " << r.grant.cpu
+       << ", \"stack_prefaulted\": " << (r.grant.stack_prefaulted ? "true" : "false") << ", \"warnings\": [";
+  for (std::size_t k = 0; k < r.grant.warnings.size(); ++k) file << (k ? ", " : "") << flotilla::json_string(r.grant.warnings[k]);
+  file << "]},\n \"wakeup_latency_us\": " << flotilla::histogram_json(r.wakeup_latency)
+       << ",\n \"compute_us\": " << flotilla::histogram_json(r.compute_time)
+       << ",\n \"period_us\": " << flotilla::histogram_json(r.period) << "}\n";
+  return static_cast<bool>(file);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id"}, {"--vessel-id"});
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id", "--timing-out"},
+                                                 {"--vessel-id"});
   if (!options) return 2;
   const flotilla::Scenario& scenario = options->scenario;
   char* end = nullptr;
@@ -36,6 +69,15 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   const bool lockstep = options->clock == flotilla::ClockMode::kLockstep;
+  const flotilla::RealtimeSpec& rt_spec = scenario.firmware.realtime;
+  flotilla::rt::RealtimeRequest realtime;
+  realtime.lock_memory = rt_spec.lock_memory;
+  realtime.fifo_priority = rt_spec.fifo_priority;
+  realtime.cpu = rt_spec.cpu;
+  realtime.prefault_stack_bytes = static_cast<std::size_t>(rt_spec.prefault_stack_kib * 1024.0);
+  flotilla::rt::RealtimeGrant memory_grant;
+  flotilla::rt::lock_process_memory(realtime, memory_grant);
+  for (const auto& warning : memory_grant.warnings) spdlog::warn("{}", warning);
   flotilla::ExecutiveConfig config;
   config.vessel_id = vessel_id;
   config.controller = scenario.firmware.controller;
@@ -54,13 +96,15 @@ int main(int argc, char** argv) {
     return 1;
   }
   const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
-  flotilla::ControlLoop loop(*executive, *mailboxes, period_ns, lockstep,
-                            std::llround(scenario.fleet.phase_lock_lead_ms * 1e6));
+  auto loop = std::make_unique<flotilla::ControlLoop>(
+      *executive, *mailboxes, period_ns, lockstep, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6), realtime,
+      static_cast<std::uint64_t>(rt_spec.warmup_cycles));
 
   std::atomic<bool> keep_running{true};
   std::thread receive([&] { comms.receive_loop(keep_running); });
   std::thread transmit([&] { comms.transmit_loop(keep_running); });
-  std::thread control([&] { loop.run(keep_running); });
+  // Created after the participant, so that Fast DDS's threads keep normal scheduling.
+  std::thread control([&] { loop->run(keep_running); });
   spdlog::info("up: {} clock, {} Hz control, transport {}, domain {}", lockstep ? "lockstep" : "realtime",
                scenario.firmware.control_rate_hz, scenario.fleet.transport, scenario.fleet.domain_id);
 
@@ -74,6 +118,20 @@ int main(int argc, char** argv) {
   control.join();
   receive.join();
   transmit.join();
+  flotilla::ControlThreadReport report = loop->report();
+  report.grant.memory_locked = memory_grant.memory_locked;
+  for (const auto& warning : report.grant.warnings) spdlog::warn("{}", warning);
+  spdlog::info("control thread: {} cycles, {} overruns, {} allocations and {} minor / {} major page faults after "
+               "{} warm-up cycles; SCHED_FIFO {}, memory locked {}",
+               report.stats.cycles, report.stats.overruns, report.allocations.allocations, report.page_faults.minor,
+               report.page_faults.major, report.warmup_cycles, report.grant.fifo ? std::to_string(report.grant.fifo_priority) : "no",
+               report.grant.memory_locked ? "yes" : "no");
+  const auto timing_out = options->extra.find("--timing-out");
+  if (timing_out != options->extra.end() &&
+      !write_timing_report(timing_out->second, vessel_id, report, flotilla::rt::process_rss_kib(),
+                           flotilla::rt::process_thread_count())) {
+    spdlog::error("cannot write {}", timing_out->second);
+  }
   const auto& r = comms.rejects();
   spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, "
                "out of order {}; lockstep timeouts {}",

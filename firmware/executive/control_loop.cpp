@@ -24,30 +24,62 @@ std::int64_t ControlLoop::phase_correction_ns(std::int64_t wake_ns) const noexce
   return std::clamp(-error_ns / 2, -period_ns_ / 4, period_ns_ / 4);
 }
 
-void ControlLoop::run(const std::atomic<bool>& keep_running) noexcept {
-  if (lockstep_) {
-    while (keep_running.load(std::memory_order_relaxed)) {
-      if (!mailboxes_.tick_ready.wait_for_ns(100'000'000)) continue;
-      const std::int64_t start_ns = rt::monotonic_now_ns();
-      step_once(start_ns);
-      const double compute_us = static_cast<double>(rt::monotonic_now_ns() - start_ns) * 1e-3;
-      ++stats_.cycles;
-      stats_.compute_total_us += compute_us;
-      stats_.compute_max_us = std::max(stats_.compute_max_us, compute_us);
-      mailboxes_.stats.write(stats_);
-    }
-    return;
+void ControlLoop::end_of_cycle(std::uint64_t cycle) noexcept {
+  if (cycle == report_.warmup_cycles) {
+    report_.wakeup_latency.reset();
+    report_.compute_time.reset();
+    report_.period.reset();
+    faults_at_warmup_ = rt::thread_page_faults();
+    rt::reset_thread_allocation_counts();
+    rt::arm_allocation_counting();
   }
+  if (cycle >= report_.warmup_cycles) ++report_.measured_cycles;
+  mailboxes_.stats.write(stats_);
+}
+
+void ControlLoop::run(const std::atomic<bool>& keep_running) noexcept {
+  rt::apply_thread_realtime(realtime_, report_.grant);
+  if (report_.warmup_cycles == 0) end_of_cycle(0);
+  if (lockstep_) run_lockstep(keep_running);
+  else run_realtime(keep_running);
+  rt::disarm_allocation_counting();
+  report_.allocations = rt::thread_allocation_counts();
+  const rt::PageFaults now = rt::thread_page_faults();
+  report_.page_faults = rt::PageFaults{now.minor - faults_at_warmup_.minor, now.major - faults_at_warmup_.major};
+  if (report_.measured_cycles == 0) report_.allocations = rt::AllocationCounts{};
+  report_.stats = stats_;
+}
+
+void ControlLoop::run_lockstep(const std::atomic<bool>& keep_running) noexcept {
+  while (keep_running.load(std::memory_order_relaxed)) {
+    if (!mailboxes_.tick_ready.wait_for_ns(100'000'000)) continue;
+    const std::int64_t start_ns = rt::monotonic_now_ns();
+    step_once(start_ns);
+    const std::int64_t compute_ns = rt::monotonic_now_ns() - start_ns;
+    report_.compute_time.record_ns(compute_ns);
+    ++stats_.cycles;
+    stats_.compute_total_us += static_cast<double>(compute_ns) * 1e-3;
+    stats_.compute_max_us = std::max(stats_.compute_max_us, static_cast<double>(compute_ns) * 1e-3);
+    end_of_cycle(stats_.cycles);
+  }
+}
+
+void ControlLoop::run_realtime(const std::atomic<bool>& keep_running) noexcept {
   std::int64_t wake_ns = rt::monotonic_now_ns();  // the deadline this cycle was scheduled to start at
+  std::int64_t previous_start_ns = 0;
   while (keep_running.load(std::memory_order_relaxed)) {
     const std::int64_t start_ns = rt::monotonic_now_ns();
     step_once(start_ns);
     const std::int64_t end_ns = rt::monotonic_now_ns();
-    const double compute_us = static_cast<double>(end_ns - start_ns) * 1e-3;
+    const std::int64_t compute_ns = end_ns - start_ns;
+    report_.wakeup_latency.record_ns(start_ns - wake_ns);
+    report_.compute_time.record_ns(compute_ns);
+    if (previous_start_ns != 0) report_.period.record_ns(start_ns - previous_start_ns);
+    previous_start_ns = start_ns;
     ++stats_.cycles;
     stats_.wakeup_latency_max_us = std::max(stats_.wakeup_latency_max_us, static_cast<double>(start_ns - wake_ns) * 1e-3);
-    stats_.compute_total_us += compute_us;
-    stats_.compute_max_us = std::max(stats_.compute_max_us, compute_us);
+    stats_.compute_total_us += static_cast<double>(compute_ns) * 1e-3;
+    stats_.compute_max_us = std::max(stats_.compute_max_us, static_cast<double>(compute_ns) * 1e-3);
     std::int64_t next_ns = wake_ns + period_ns_;
     if (sensor_.seq != phase_seq_) {  // steer only on a new sample
       phase_seq_ = sensor_.seq;
@@ -58,7 +90,7 @@ void ControlLoop::run(const std::atomic<bool>& keep_running) noexcept {
       stats_.overruns += static_cast<std::uint64_t>(missed);
       next_ns += missed * period_ns_;
     }
-    mailboxes_.stats.write(stats_);
+    end_of_cycle(stats_.cycles);
     wake_ns = next_ns;
     rt::sleep_until_ns(next_ns);
   }

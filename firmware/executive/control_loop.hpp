@@ -6,7 +6,10 @@
 
 #include <atomic>
 
+#include "common/rt/allocation_counter.hpp"
+#include "common/rt/latency_histogram.hpp"
 #include "common/rt/mono_clock.hpp"
+#include "common/rt/realtime_setup.hpp"
 #include "firmware/executive/vessel_executive.hpp"
 
 namespace flotilla {
@@ -21,20 +24,46 @@ struct VesselMailboxes {
   rt::WakeSignal tick_ready;                     // comms -> control (lockstep): a tick's inputs are in
 };
 
+// What the control thread measured, read by the main thread after the loop has ended. Counted
+// from the end of the warm-up: wake-up latency (start minus deadline), compute time, period seen
+// (real time only; lockstep records compute time only), heap allocations and page faults.
+struct ControlThreadReport {
+  rt::RealtimeGrant grant;
+  bool lockstep = false;
+  std::uint64_t warmup_cycles = 0;
+  std::uint64_t measured_cycles = 0;
+  rt::LatencyHistogram wakeup_latency;
+  rt::LatencyHistogram compute_time;
+  rt::LatencyHistogram period;
+  rt::AllocationCounts allocations;
+  rt::PageFaults page_faults;
+  LoopStats stats;
+};
+
 class ControlLoop {
  public:
   // phase_lead_ns > 0 (real time): the loop's deadlines are phase-locked to the plant's sensor
   // stream, so that each cycle starts phase_lead_ns after the plant sent the sample it uses
   // (the deadlines stay absolute and the period fixed; only their phase is steered).
   ControlLoop(VesselExecutive& executive, VesselMailboxes& mailboxes, std::int64_t period_ns, bool lockstep,
-              std::int64_t phase_lead_ns) noexcept
+              std::int64_t phase_lead_ns, const rt::RealtimeRequest& realtime, std::uint64_t warmup_cycles) noexcept
       : executive_(executive), mailboxes_(mailboxes), period_ns_(period_ns), lockstep_(lockstep),
-        phase_lead_ns_(phase_lead_ns) {}
+        phase_lead_ns_(phase_lead_ns), realtime_(realtime) {
+    report_.lockstep = lockstep;
+    report_.warmup_cycles = warmup_cycles;
+  }
 
+  // The control thread's body: real-time set-up, then the loop until keep_running is false.
   void run(const std::atomic<bool>& keep_running) noexcept;
+
+  // Valid once run() has returned.
+  const ControlThreadReport& report() const noexcept { return report_; }
 
  private:
   void step_once(std::int64_t now_ns) noexcept;
+  void run_realtime(const std::atomic<bool>& keep_running) noexcept;
+  void run_lockstep(const std::atomic<bool>& keep_running) noexcept;
+  void end_of_cycle(std::uint64_t cycle) noexcept;  // starts the measurement after the warm-up
   // The correction of the next deadline that moves the loop's phase towards the sensor's.
   std::int64_t phase_correction_ns(std::int64_t wake_ns) const noexcept;
 
@@ -44,6 +73,9 @@ class ControlLoop {
   bool lockstep_;
   std::int64_t phase_lead_ns_;
   std::uint64_t phase_seq_ = 0;
+  rt::RealtimeRequest realtime_;
+  ControlThreadReport report_;
+  rt::PageFaults faults_at_warmup_;
   LoopStats stats_;
   SensorSample sensor_;
   NeighbourSnapshot neighbours_;

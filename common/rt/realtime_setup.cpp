@@ -1,0 +1,100 @@
+#include "common/rt/realtime_setup.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+namespace flotilla::rt {
+
+void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant) {
+  if (!request.lock_memory) return;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    grant.memory_locked = true;
+  } else {
+    grant.warnings.push_back(std::string("mlockall failed (") + std::strerror(errno) +
+                             "): memory may be paged; page faults in the loop are possible");
+  }
+}
+
+namespace {
+// Touches `bytes` of stack so that the pages are mapped (and locked) before the loop runs.
+__attribute__((noinline)) void touch_stack(std::size_t bytes) {
+  constexpr std::size_t kChunk = 16 * 1024;
+  volatile char buffer[kChunk];
+  for (std::size_t k = 0; k < kChunk; k += 512) buffer[k] = 0;
+  asm volatile("" : : "r"(buffer) : "memory");  // the writes must happen
+  if (bytes > kChunk) touch_stack(bytes - kChunk);
+}
+}  // namespace
+
+void apply_thread_realtime(const RealtimeRequest& request, RealtimeGrant& grant) {
+  if (request.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(request.cpu, &set);
+    const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (rc == 0) {
+      grant.pinned = true;
+      grant.cpu = request.cpu;
+    } else {
+      grant.warnings.push_back("CPU affinity to cpu " + std::to_string(request.cpu) + " failed (" +
+                               std::strerror(rc) + "): the scheduler places the control thread");
+    }
+  }
+  if (request.fifo_priority > 0) {
+    sched_param param{};
+    param.sched_priority = request.fifo_priority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+    if (rc == 0) {
+      grant.fifo = true;
+      grant.fifo_priority = request.fifo_priority;
+    } else {
+      grant.warnings.push_back("SCHED_FIFO priority " + std::to_string(request.fifo_priority) + " refused (" +
+                               std::strerror(rc) + "): the control thread runs at normal priority");
+    }
+  }
+  if (request.prefault_stack_bytes > 0) {
+    touch_stack(request.prefault_stack_bytes);
+    grant.stack_prefaulted = true;
+  }
+}
+
+PageFaults thread_page_faults() noexcept {
+  rusage usage{};
+  getrusage(RUSAGE_THREAD, &usage);
+  return PageFaults{usage.ru_minflt, usage.ru_majflt};
+}
+
+long process_rss_kib() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      long kib = 0;
+      status >> kib;
+      return kib;
+    }
+  }
+  return -1;
+}
+
+int process_thread_count() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "Threads:") {
+      int n = 0;
+      status >> n;
+      return n;
+    }
+  }
+  return -1;
+}
+
+}  // namespace flotilla::rt

@@ -1,0 +1,48 @@
+// Real-time set-up of a process and of its control thread: locked memory, SCHED_FIFO with a
+// priority, CPU affinity, a pre-faulted stack. Each request either succeeds or falls back and
+// says why in one line; what was granted is reported (Telemetry, timing report).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace flotilla::rt {
+
+struct RealtimeRequest {
+  bool lock_memory = true;           // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int fifo_priority = 0;             // 1..99: SCHED_FIFO at this priority; 0: normal scheduling
+  int cpu = -1;                      // pin to this CPU; -1: no pinning
+  std::size_t prefault_stack_bytes = 256 * 1024;
+};
+
+struct RealtimeGrant {
+  bool memory_locked = false;
+  bool fifo = false;
+  int fifo_priority = 0;
+  bool pinned = false;
+  int cpu = -1;
+  bool stack_prefaulted = false;
+  std::vector<std::string> warnings;  // one line per request that fell back
+};
+
+// Process-wide: locks current and future memory. Call once, early.
+void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant);
+
+// On the calling thread: affinity, SCHED_FIFO, a pre-faulted stack. Call from the control thread
+// before its loop starts (after the DDS participant exists: its threads inherit the creator's
+// scheduling, and they must stay at normal priority).
+void apply_thread_realtime(const RealtimeRequest& request, RealtimeGrant& grant);
+
+// Minor and major page faults of the calling thread so far (getrusage(RUSAGE_THREAD)).
+struct PageFaults {
+  long minor = 0;
+  long major = 0;
+};
+PageFaults thread_page_faults() noexcept;
+
+// Resident set size of this process, KiB (/proc/self/status VmRSS), and its thread count.
+long process_rss_kib();
+int process_thread_count();
+
+}  // namespace flotilla::rt
