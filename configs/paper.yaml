@@ -118,7 +118,8 @@ fleet:
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
   lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
   startup_timeout_s: 30.0           # launch to mission start, at most
-  phase_lock_lead_ms: 0.5           # each vessel's cycle starts this long after the plant sends (0: free-running)
+  phase_lock_lead_ms: 0.1           # each vessel's cycle wakes this long after the plant sends (0: free-running)
+  max_sample_wait_ms: 2.0           # and waits at most this long for that sample if it is not in yet (0: never)
 
 # Acceptance bounds on metrics.json; a run that misses one exits 1.
 checks:

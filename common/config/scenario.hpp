@@ -60,7 +60,8 @@ struct FleetSpec {
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
   double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe (zero thrust)
   double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
-  double phase_lock_lead_ms = 0.5;     // real time: vessels start a cycle this long after the plant sends (0: free-running)
+  double phase_lock_lead_ms = 0.1;     // real time: vessels wake this long after the plant sends (0: free-running)
+  double max_sample_wait_ms = 2.0;     // real time: a cycle waits at most this long for its sample (0: never)
   double startup_timeout_s = 30.0;     // launch to mission start, at most
 };
 

@@ -677,7 +677,8 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz) {
   const Section section(field, {"domain_id", "transport", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
-                                "lockstep_timeout_ms", "startup_timeout_s", "phase_lock_lead_ms"});
+                                "lockstep_timeout_ms", "startup_timeout_s", "phase_lock_lead_ms",
+                                "max_sample_wait_ms"});
   FleetSpec spec;
   const double period_ms = 1000.0 / control_rate_hz;
   spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, 232.0), spec.domain_id));
@@ -692,6 +693,7 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz) {
   spec.lockstep_timeout_ms = optional_number(section, "lockstep_timeout_ms", closed(10.0, 600000.0), spec.lockstep_timeout_ms);
   spec.startup_timeout_s = optional_number(section, "startup_timeout_s", closed(1.0, 3600.0), spec.startup_timeout_s);
   spec.phase_lock_lead_ms = optional_number(section, "phase_lock_lead_ms", closed(0.0, 0.5 * period_ms), spec.phase_lock_lead_ms);
+  spec.max_sample_wait_ms = optional_number(section, "max_sample_wait_ms", closed(0.0, 0.5 * period_ms), spec.max_sample_wait_ms);
   return spec;
 }
 

@@ -1,5 +1,6 @@
-// CLOCK_MONOTONIC helpers, and a binary wake-up signal between threads (POSIX semaphore:
-// sem_post is async-signal-safe and does not allocate, so the control thread may post it).
+// CLOCK_MONOTONIC helpers, and a wake-up signal between threads: a counting POSIX semaphore
+// (each post lets one wait through; sem_post is async-signal-safe and does not allocate, so the
+// control thread may post it).
 #pragma once
 
 #include <semaphore.h>

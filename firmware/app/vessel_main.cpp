@@ -40,7 +40,9 @@ bool write_timing_report(const std::string& path, std::int32_t vessel_id, const 
   for (std::size_t k = 0; k < r.grant.warnings.size(); ++k) file << (k ? ", " : "") << flotilla::json_string(r.grant.warnings[k]);
   file << "]},\n \"wakeup_latency_us\": " << flotilla::histogram_json(r.wakeup_latency)
        << ",\n \"compute_us\": " << flotilla::histogram_json(r.compute_time)
-       << ",\n \"period_us\": " << flotilla::histogram_json(r.period) << "}\n";
+       << ",\n \"period_us\": " << flotilla::histogram_json(r.period)
+       << ",\n \"sample_wait_us\": " << flotilla::histogram_json(r.sample_wait)
+       << ", \"sample_wait_timeouts\": " << r.sample_wait_timeouts << "}\n";
   return static_cast<bool>(file);
 }
 
@@ -97,7 +99,8 @@ int main(int argc, char** argv) {
   }
   const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
   auto loop = std::make_unique<flotilla::ControlLoop>(
-      *executive, *mailboxes, period_ns, lockstep, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6), realtime,
+      *executive, *mailboxes, period_ns, lockstep, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6),
+      std::llround(scenario.fleet.max_sample_wait_ms * 1e6), realtime,
       static_cast<std::uint64_t>(rt_spec.warmup_cycles));
 
   std::atomic<bool> keep_running{true};

@@ -273,6 +273,7 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
         d.tick_pending_since_ns = d.sensor.received_ns;
       } else {
         d.mailboxes.sensor.write(d.sensor);
+        d.mailboxes.sensor_ready.post();
       }
     }
     bool neighbours_changed = false;

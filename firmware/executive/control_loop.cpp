@@ -4,8 +4,27 @@
 
 namespace flotilla {
 
-void ControlLoop::step_once(std::int64_t now_ns) noexcept {
+void ControlLoop::await_sample() noexcept {
+  const std::uint64_t last_used = sensor_.seq;
+  const bool had_sample = sensor_.valid;
   mailboxes_.sensor.read(sensor_);
+  if (max_sample_wait_ns_ <= 0 || !had_sample || sensor_.seq != last_used || !sensor_.mission_running) return;
+  const std::int64_t start_ns = rt::monotonic_now_ns();
+  const std::int64_t give_up_ns = start_ns + max_sample_wait_ns_;
+  while (sensor_.seq == last_used) {
+    const std::int64_t left_ns = give_up_ns - rt::monotonic_now_ns();
+    if (left_ns <= 0) {
+      ++report_.sample_wait_timeouts;
+      return;
+    }
+    mailboxes_.sensor_ready.wait_for_ns(left_ns);
+    mailboxes_.sensor.read(sensor_);
+  }
+  report_.sample_wait.record_ns(rt::monotonic_now_ns() - start_ns);
+}
+
+void ControlLoop::step_once(std::int64_t now_ns) noexcept {
+  if (lockstep_) mailboxes_.sensor.read(sensor_);
   mailboxes_.neighbours.read(neighbours_);
   mailboxes_.mission.read(mission_);
   const StepReport report = executive_.step(sensor_, neighbours_, mission_, now_ns);
@@ -29,6 +48,8 @@ void ControlLoop::end_of_cycle(std::uint64_t cycle) noexcept {
     report_.wakeup_latency.reset();
     report_.compute_time.reset();
     report_.period.reset();
+    report_.sample_wait.reset();
+    report_.sample_wait_timeouts = 0;
     faults_at_warmup_ = rt::thread_page_faults();
     rt::reset_thread_allocation_counts();
     rt::arm_allocation_counting();
@@ -68,16 +89,18 @@ void ControlLoop::run_realtime(const std::atomic<bool>& keep_running) noexcept {
   std::int64_t wake_ns = rt::monotonic_now_ns();  // the deadline this cycle was scheduled to start at
   std::int64_t previous_start_ns = 0;
   while (keep_running.load(std::memory_order_relaxed)) {
+    const std::int64_t woke_ns = rt::monotonic_now_ns();
+    await_sample();
     const std::int64_t start_ns = rt::monotonic_now_ns();
     step_once(start_ns);
     const std::int64_t end_ns = rt::monotonic_now_ns();
     const std::int64_t compute_ns = end_ns - start_ns;
-    report_.wakeup_latency.record_ns(start_ns - wake_ns);
+    report_.wakeup_latency.record_ns(woke_ns - wake_ns);
     report_.compute_time.record_ns(compute_ns);
-    if (previous_start_ns != 0) report_.period.record_ns(start_ns - previous_start_ns);
-    previous_start_ns = start_ns;
+    if (previous_start_ns != 0) report_.period.record_ns(woke_ns - previous_start_ns);
+    previous_start_ns = woke_ns;
     ++stats_.cycles;
-    stats_.wakeup_latency_max_us = std::max(stats_.wakeup_latency_max_us, static_cast<double>(start_ns - wake_ns) * 1e-3);
+    stats_.wakeup_latency_max_us = std::max(stats_.wakeup_latency_max_us, static_cast<double>(woke_ns - wake_ns) * 1e-3);
     stats_.compute_total_us += static_cast<double>(compute_ns) * 1e-3;
     stats_.compute_max_us = std::max(stats_.compute_max_us, static_cast<double>(compute_ns) * 1e-3);
     std::int64_t next_ns = wake_ns + period_ns_;

@@ -22,6 +22,7 @@ struct VesselMailboxes {
   rt::LatestValue<LoopStats> stats;              // control -> comms
   rt::WakeSignal report_ready;                   // control -> comms: a report was written
   rt::WakeSignal tick_ready;                     // comms -> control (lockstep): a tick's inputs are in
+  rt::WakeSignal sensor_ready;                   // comms -> control (real time): a new SensorState is in
 };
 
 // What the control thread measured, read by the main thread after the loop has ended. Counted
@@ -35,6 +36,8 @@ struct ControlThreadReport {
   rt::LatencyHistogram wakeup_latency;
   rt::LatencyHistogram compute_time;
   rt::LatencyHistogram period;
+  rt::LatencyHistogram sample_wait;  // real time: from the wake-up to the tick's sample being in
+  std::uint64_t sample_wait_timeouts = 0;
   rt::AllocationCounts allocations;
   rt::PageFaults page_faults;
   LoopStats stats;
@@ -42,13 +45,16 @@ struct ControlThreadReport {
 
 class ControlLoop {
  public:
-  // phase_lead_ns > 0 (real time): the loop's deadlines are phase-locked to the plant's sensor
-  // stream, so that each cycle starts phase_lead_ns after the plant sent the sample it uses
-  // (the deadlines stay absolute and the period fixed; only their phase is steered).
+  // Real time: phase_lead_ns > 0 phase-locks the loop's deadlines to the plant's sensor stream,
+  // so that each cycle wakes phase_lead_ns after the plant sent the sample it will use (the
+  // deadlines stay absolute and the period fixed; only their phase is steered). If that sample is
+  // not in yet at the wake-up, the cycle waits for it at most max_sample_wait_ns, then runs with
+  // what it has.
   ControlLoop(VesselExecutive& executive, VesselMailboxes& mailboxes, std::int64_t period_ns, bool lockstep,
-              std::int64_t phase_lead_ns, const rt::RealtimeRequest& realtime, std::uint64_t warmup_cycles) noexcept
+              std::int64_t phase_lead_ns, std::int64_t max_sample_wait_ns, const rt::RealtimeRequest& realtime,
+              std::uint64_t warmup_cycles) noexcept
       : executive_(executive), mailboxes_(mailboxes), period_ns_(period_ns), lockstep_(lockstep),
-        phase_lead_ns_(phase_lead_ns), realtime_(realtime) {
+        phase_lead_ns_(phase_lead_ns), max_sample_wait_ns_(max_sample_wait_ns), realtime_(realtime) {
     report_.lockstep = lockstep;
     report_.warmup_cycles = warmup_cycles;
   }
@@ -61,6 +67,8 @@ class ControlLoop {
 
  private:
   void step_once(std::int64_t now_ns) noexcept;
+  // Real time: reads the sensor mailbox, waiting (bounded) for a sample newer than the last used.
+  void await_sample() noexcept;
   void run_realtime(const std::atomic<bool>& keep_running) noexcept;
   void run_lockstep(const std::atomic<bool>& keep_running) noexcept;
   void end_of_cycle(std::uint64_t cycle) noexcept;  // starts the measurement after the warm-up
@@ -72,6 +80,7 @@ class ControlLoop {
   std::int64_t period_ns_;
   bool lockstep_;
   std::int64_t phase_lead_ns_;
+  std::int64_t max_sample_wait_ns_;
   std::uint64_t phase_seq_ = 0;
   rt::RealtimeRequest realtime_;
   ControlThreadReport report_;

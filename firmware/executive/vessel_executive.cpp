@@ -70,7 +70,8 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
       tau = last_tau_n_;  // no new measurement since the last step: hold, do not integrate again
       report.diagnostics = last_diagnostics_;
     } else {
-      const double ticks = stepped_ ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
+      // A sequence that went backwards (a restarted plant) starts a new stream: one period.
+      const double ticks = stepped_ && sensor.seq > last_stepped_seq_ ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
       const double dt_s = std::clamp(ticks, 1.0, 5.0) * config_.control_period_s;
       ControllerInput input;
       input.t_s = t_s;

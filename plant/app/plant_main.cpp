@@ -21,8 +21,15 @@
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
 #include "common/rt/mono_clock.hpp"
+#include "common/rt/realtime_setup.hpp"
 #include "flotillaPubSubTypes.h"
+#include "common/results/json_text.hpp"
+#include "common/results/timing_json.hpp"
+#include "plant/simulation/actuator_latency.hpp"
 #include "plant/simulation/fleet_plant.hpp"
+
+#include <chrono>
+#include <fstream>
 
 namespace {
 
@@ -72,6 +79,7 @@ class PlantProcess {
     if (truth_writer_ == nullptr || formation_reader_ == nullptr) return fail(error, "cannot create the truth/formation endpoints");
     waitset_.add(formation_reader_);
     last_command_seq_.assign(plant_.vessel_count(), -1);
+    latency_.resize(plant_.vessel_count());
     return true;
   }
 
@@ -168,10 +176,33 @@ class PlantProcess {
 
   std::uint64_t rejected() const { return rejected_; }
 
+  // Sensor-to-actuator latency per vessel as JSON (tools/flotilla timing reads it).
+  bool write_latency_report(const std::string& path) {
+    std::ofstream file(path);
+    if (!file) return false;
+    file << "{\"clock\": " << (options_.clock == flotilla::ClockMode::kLockstep ? "\"lockstep\"" : "\"realtime\"")
+         << ", \"rss_kib\": " << rss_kib_ << ", \"vessels\": [";
+    for (std::size_t i = 0; i < latency_.size(); ++i) {
+      flotilla::ActuatorLatency& l = latency_[i];
+      l.finish();
+      file << (i ? ",\n  " : "\n  ") << "{\"id\": " << plant_.vessel(i).id << ", \"samples_sent\": " << l.samples_sent()
+           << ", \"answered\": " << l.answered() << ", \"answered_late\": " << l.late()
+           << ", \"unanswered\": " << l.unanswered()
+           << ", \"sensor_to_actuator_us\": " << flotilla::histogram_json(l.histogram()) << "}";
+    }
+    file << "]}\n";
+    return static_cast<bool>(file);
+  }
+  void note_rss(long rss_kib) { rss_kib_ = rss_kib; }
+
  private:
   bool fail(std::string& error, const std::string& message) {
     error = message;
     return false;
+  }
+
+  static std::int64_t realtime_now_ns() {  // the clock of DDS's reception timestamps
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   }
 
   void publish_sensors(bool running) {
@@ -188,6 +219,7 @@ class PlantProcess {
       sample.eta({measured.eta(0), measured.eta(1), measured.eta(2)});
       sample.nu({measured.nu(0), measured.nu(1), measured.nu(2)});
       sensor_writers_[i]->write(&sample);
+      if (running) latency_[i].on_sample_sent(seq, realtime_now_ns());
     }
   }
 
@@ -225,6 +257,7 @@ class PlantProcess {
         if (tick == -2 || command.mode() == msg::kModeWaiting) continue;  // mission over, or not started there
         if (tick >= 0 && seq != tick) continue;  // lockstep: an old tick's command
         if (tick == -1 && seq < last_command_seq_[i]) continue;  // real time: out of order
+        latency_[i].on_command(command.sensor_seq(), info.reception_timestamp.to_ns());
         last_command_seq_[i] = seq;
         plant_.apply_command(i, flotilla::Vector3(command.tau()[0], command.tau()[1], command.tau()[2]), now_s);
         if (tick >= 0) ++answered;
@@ -259,12 +292,14 @@ class PlantProcess {
   std::uint32_t last_epoch_ = 0;
   std::uint8_t mission_state_ = msg::kMissionWaiting;
   std::uint64_t rejected_ = 0;
+  std::vector<flotilla::ActuatorLatency> latency_;
+  long rss_kib_ = 0;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {}, {});
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {"--timing-out"}, {});
   if (!options) return 2;
   spdlog::set_pattern("[%H:%M:%S.%e] [plant] [%l] %v");
   std::signal(SIGINT, on_signal);
@@ -283,6 +318,11 @@ int main(int argc, char** argv) {
     plant.idle_until_stopped();
   }
   spdlog::info("stopping; {} invalid commands rejected", plant.rejected());
+  const auto timing_out = options->extra.find("--timing-out");
+  if (timing_out != options->extra.end()) {
+    plant.note_rss(flotilla::rt::process_rss_kib());
+    if (!plant.write_latency_report(timing_out->second)) spdlog::error("cannot write {}", timing_out->second);
+  }
   plant.stop();
   return 0;
 }

@@ -1,0 +1,578 @@
+// Tests of the vessel computer's control step (firmware/executive/vessel_executive): the mode
+// logic (waiting, nominal, degraded, failsafe) and its reasons, the transitions ring, the
+// sample-hold and the clamped dt of the sampled-data controller, and a step that never allocates.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/rt/allocation_counter.hpp"
+#include "firmware/executive/vessel_executive.hpp"
+
+namespace flotilla {
+namespace {
+
+constexpr double kPeriodS = 0.01;
+constexpr std::int64_t kPeriodNs = 10'000'000;
+constexpr std::int64_t kSensorTimeoutNs = 50'000'000;
+constexpr std::int64_t kNavTimeoutNs = 100'000'000;
+constexpr std::int64_t kTransportDelayNs = 1'000'000;  // a fresh sample arrived this long before the step
+constexpr std::int64_t kEpochNs = 1'000'000'000'000;   // the monotonic clock at seq 0
+constexpr std::int32_t kOwnId = 1;
+constexpr int kFleetSize = 4;
+constexpr std::uint64_t kFirstSeq = 10;
+// The executive and a directly stepped controller do the same arithmetic on the same input.
+constexpr double kEstimateTolerance = 1e-12;  // relative to the magnitude of Theta_hat
+
+const Vector2 kOffsets[kFleetSize] = {{3.0, 2.0}, {1.0, -2.0}, {-3.0, -2.0}, {-1.0, 2.0}};
+
+constexpr std::uint32_t kNoMission = reason_bit(ModeReason::kNoMission);
+constexpr std::uint32_t kSensorStale = reason_bit(ModeReason::kSensorStale);
+constexpr std::uint32_t kNeighbourLost = reason_bit(ModeReason::kNeighbourLost);
+constexpr std::uint32_t kControllerFault = reason_bit(ModeReason::kControllerFault);
+
+std::int64_t now_at(std::uint64_t seq) { return kEpochNs + static_cast<std::int64_t>(seq) * kPeriodNs; }
+
+ExecutiveConfig make_config(bool lockstep) {
+  ExecutiveConfig config;
+  config.vessel_id = kOwnId;
+  config.controller.virtual_control = VirtualControl::kBounded;
+  config.control_period_s = kPeriodS;
+  config.lockstep = lockstep;
+  config.sensor_timeout_ns = kSensorTimeoutNs;
+  config.nav_timeout_ns = kNavTimeoutNs;
+  return config;
+}
+
+MissionSnapshot running_mission() {
+  MissionSnapshot mission;
+  mission.valid = true;
+  mission.epoch = 1;
+  mission.state = 1;  // running
+  mission.vessel_count = kFleetSize;
+  mission.duration_s = 120.0;
+  mission.formation.vessel_count = kFleetSize;
+  mission.formation.phase_count = 1;
+  for (int i = 0; i < kFleetSize; ++i) mission.formation.phases[0].offsets_m[static_cast<std::size_t>(i)] = kOffsets[i];
+  return mission;
+}
+
+// Own state at tick `seq`, near but off its formation slot and moving (so that tau and
+// Theta_hat_dot are non-zero), received `age_ns` before the step at now_at(seq).
+SensorSample sensor_at(std::uint64_t seq, std::int64_t age_ns = kTransportDelayNs) {
+  SensorSample s;
+  s.valid = true;
+  s.mission_running = true;
+  s.seq = seq;
+  s.stamp_s = static_cast<double>(seq) * kPeriodS;
+  s.plant_send_ns = now_at(seq) - age_ns;
+  s.received_ns = now_at(seq) - age_ns;
+  s.eta << kOffsets[0] + Vector2(0.5 + 0.001 * static_cast<double>(seq), -0.2), 0.05;
+  s.nu << 0.1, 0.02, 0.01;
+  return s;
+}
+
+// Vessels 2..4 near their slots, each received `age_ns[j]` before now_at(seq).
+NeighbourSnapshot neighbours_at(std::uint64_t seq, const std::array<std::int64_t, 3>& age_ns) {
+  NeighbourSnapshot snapshot;
+  for (int j = 0; j < 3; ++j) {
+    NeighbourSample& n = snapshot.entries[static_cast<std::size_t>(j)];
+    n.vessel_id = j + 2;
+    n.seq = seq;
+    n.stamp_s = static_cast<double>(seq) * kPeriodS;
+    n.received_ns = now_at(seq) - age_ns[static_cast<std::size_t>(j)];
+    n.eta << kOffsets[j + 1] + Vector2(-0.1 * j, 0.2), 0.0;
+    n.nu << 0.05, 0.0, 0.0;
+  }
+  snapshot.count = 3;
+  return snapshot;
+}
+
+NeighbourSnapshot fresh_neighbours(std::uint64_t seq) {
+  return neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kTransportDelayNs});
+}
+
+// What the executive must hand its controller for this step (the specification, built here
+// independently of the executive).
+ControllerInput expected_input(const SensorSample& s, const NeighbourSnapshot& n, const MissionSnapshot& m,
+                               NeighbourTable& table) {
+  table.clear();
+  for (int k = 0; k < n.count; ++k) {
+    const NeighbourSample& e = n.entries[static_cast<std::size_t>(k)];
+    table.upsert(NeighbourEntry{e.vessel_id, e.eta, e.nu, m.formation.offset(e.vessel_id, s.stamp_s), e.stamp_s});
+  }
+  ControllerInput input;
+  input.t_s = s.stamp_s;
+  input.vessel_id = kOwnId;
+  input.eta = s.eta;
+  input.nu = s.nu;
+  input.offset_m = m.formation.offset(kOwnId, s.stamp_s);
+  input.reference = reference_for_offset(evaluate_reference(m.reference, s.stamp_s), input.offset_m);
+  input.neighbours = &table;
+  return input;
+}
+
+bool all_finite(const Vector3& v) { return v.allFinite(); }
+
+void expect_near_estimate(const ParameterVector& actual, const ParameterVector& expected) {
+  const double scale = 1.0 + expected.cwiseAbs().maxCoeff();
+  EXPECT_LE((actual - expected).cwiseAbs().maxCoeff(), kEstimateTolerance * scale);
+}
+
+std::vector<ModeTransitionEvent> drain(TransitionRing& ring) {
+  std::vector<ModeTransitionEvent> events;
+  ModeTransitionEvent e;
+  while (ring.pop(e)) events.push_back(e);
+  return events;
+}
+
+// ---- waiting ---------------------------------------------------------------------------------
+
+TEST(ExecutiveWaiting, WithoutARunningMissionOrBeforeThePlantRunsNothingIsCommanded) {
+  struct Case {
+    const char* what;
+    bool sensor_valid;
+    bool plant_running;
+    bool mission_valid;
+    std::uint8_t mission_state;
+  };
+  const Case cases[] = {
+      {"no mission received", true, true, false, 1},
+      {"mission still waiting", true, true, true, 0},
+      {"mission stopped", true, true, true, 2},
+      {"no sensor sample yet", false, true, true, 1},
+      {"plant not running the mission yet", true, false, true, 1},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    // GIVEN a fresh executive and inputs that lack one precondition of a running mission
+    ExecutiveConfig config = make_config(false);
+    config.theta_hat_initial = ParameterVector::Constant(0.25);
+    VesselExecutive executive(config);
+    SensorSample sensor = sensor_at(kFirstSeq);
+    sensor.valid = c.sensor_valid;
+    sensor.mission_running = c.plant_running;
+    MissionSnapshot mission = running_mission();
+    mission.valid = c.mission_valid;
+    mission.state = c.mission_state;
+
+    // WHEN it steps
+    const StepReport report = executive.step(sensor, fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+
+    // THEN it waits for the mission: no command, no adaptation, no transition (it started waiting),
+    // but the neighbours it hears are reported
+    EXPECT_EQ(report.mode, VesselMode::kWaiting);
+    EXPECT_EQ(executive.mode(), VesselMode::kWaiting);
+    EXPECT_EQ(report.mode_reasons, kNoMission);
+    EXPECT_FALSE(report.publish_command);
+    EXPECT_TRUE(report.tau_n.isZero(0.0));
+    EXPECT_EQ(report.theta_hat, config.theta_hat_initial);
+    EXPECT_EQ(executive.controller().theta_hat(), config.theta_hat_initial);
+    EXPECT_EQ(report.neighbour_count, 3);
+    EXPECT_TRUE(drain(executive.transitions()).empty());
+  }
+}
+
+// ---- nominal ---------------------------------------------------------------------------------
+
+TEST(ExecutiveNominal, AllNeighboursFreshGivesNominalControl) {
+  // GIVEN a running mission, a fresh own sensor and three fresh neighbours
+  VesselExecutive executive(make_config(false));
+  const MissionSnapshot mission = running_mission();
+
+  // WHEN the executive steps
+  const StepReport report = executive.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+
+  // THEN it is nominal with no reasons, commands a finite non-zero tau and uses all three neighbours
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.mode_reasons, 0u);
+  EXPECT_TRUE(report.publish_command);
+  EXPECT_TRUE(all_finite(report.tau_n));
+  EXPECT_GT(report.tau_n.norm(), 0.0);
+  EXPECT_EQ(report.diagnostics.faults & kFatalControllerFaults, 0u);
+  EXPECT_EQ(report.diagnostics.neighbours_used, 3);
+  ASSERT_EQ(report.neighbour_count, 3);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(report.neighbour_ids[static_cast<std::size_t>(k)], k + 2);
+    EXPECT_DOUBLE_EQ(report.neighbour_age_s[static_cast<std::size_t>(k)], static_cast<double>(kTransportDelayNs) * 1e-9);
+  }
+  EXPECT_EQ(report.sensor_seq, kFirstSeq);
+}
+
+// ---- degraded --------------------------------------------------------------------------------
+
+TEST(ExecutiveDegraded, AStaleNeighbourDegradesAndItsReturnRestoresNominal) {
+  // GIVEN a real-time executive in nominal mode
+  VesselExecutive executive(make_config(false));
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
+
+  // WHEN vessel 4's last state is exactly nav_timeout old THEN it still counts (the bound is inclusive)
+  ++seq;
+  StepReport report =
+      executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs}), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.neighbour_count, 3);
+
+  // WHEN it is one nanosecond older than nav_timeout
+  ++seq;
+  report = executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1}),
+                          mission, now_at(seq));
+
+  // THEN the vessel is degraded for a lost neighbour, still controls, and no longer uses vessel 4
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
+  EXPECT_EQ(report.mode_reasons, kNeighbourLost);
+  EXPECT_TRUE(report.publish_command);
+  EXPECT_TRUE(all_finite(report.tau_n));
+  EXPECT_GT(report.tau_n.norm(), 0.0);
+  ASSERT_EQ(report.neighbour_count, 2);
+  EXPECT_EQ(report.neighbour_ids[0], 2);
+  EXPECT_EQ(report.neighbour_ids[1], 3);
+  EXPECT_EQ(report.diagnostics.neighbours_used, 2);
+
+  // WHEN vessel 4 is heard again THEN the vessel is nominal with three neighbours
+  ++seq;
+  report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.mode_reasons, 0u);
+  EXPECT_EQ(report.neighbour_count, 3);
+}
+
+TEST(ExecutiveDegraded, ANeighbourMissingFromTheSnapshotDegradesInLockstepToo) {
+  // GIVEN a lockstep executive whose snapshot holds only vessels 2 and 3
+  VesselExecutive executive(make_config(true));
+  NeighbourSnapshot two = fresh_neighbours(kFirstSeq);
+  two.count = 2;
+
+  // WHEN it steps
+  const StepReport report = executive.step(sensor_at(kFirstSeq), two, running_mission(), now_at(kFirstSeq));
+
+  // THEN it is degraded for the lost neighbour
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
+  EXPECT_EQ(report.mode_reasons, kNeighbourLost);
+}
+
+TEST(ExecutiveNominal, OwnIdAndIdsOutsideTheMissionAreNotNeighbours) {
+  // GIVEN a snapshot with vessels 2..4 plus our own id 1 and id 7 of a four-vessel mission
+  VesselExecutive executive(make_config(false));
+  NeighbourSnapshot snapshot = fresh_neighbours(kFirstSeq);
+  snapshot.entries[3] = snapshot.entries[0];
+  snapshot.entries[3].vessel_id = kOwnId;
+  snapshot.entries[4] = snapshot.entries[1];
+  snapshot.entries[4].vessel_id = 7;
+  snapshot.count = 5;
+
+  // WHEN the executive steps
+  const StepReport report = executive.step(sensor_at(kFirstSeq), snapshot, running_mission(), now_at(kFirstSeq));
+
+  // THEN only vessels 2..4 reach the controller and the report, and nothing is rejected there
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  ASSERT_EQ(report.neighbour_count, 3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(report.neighbour_ids[static_cast<std::size_t>(k)], k + 2);
+  EXPECT_EQ(report.diagnostics.neighbours_used, 3);
+  EXPECT_EQ(report.diagnostics.faults & fault_bit(ControllerFault::kNeighbourRejected), 0u);
+}
+
+// ---- failsafe: stale own sensor ----------------------------------------------------------------
+
+TEST(ExecutiveFailsafe, AStaleOwnSensorZeroesThrustAndAFreshOneRestoresNominal) {
+  // GIVEN a real-time executive in nominal mode
+  VesselExecutive executive(make_config(false));
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
+
+  // WHEN the own sensor sample is exactly sensor_timeout old THEN it is still fresh
+  ++seq;
+  StepReport report = executive.step(sensor_at(seq, kSensorTimeoutNs), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  const ParameterVector theta_before = executive.controller().theta_hat();
+
+  // WHEN it is one nanosecond older than sensor_timeout
+  ++seq;
+  report = executive.step(sensor_at(seq, kSensorTimeoutNs + 1), fresh_neighbours(seq), mission, now_at(seq));
+
+  // THEN failsafe: a zero command is published, the estimate is not integrated
+  EXPECT_EQ(report.mode, VesselMode::kFailsafe);
+  EXPECT_EQ(report.mode_reasons, kSensorStale);
+  EXPECT_TRUE(report.publish_command);
+  EXPECT_TRUE(report.tau_n.isZero(0.0));
+  EXPECT_EQ(executive.controller().theta_hat(), theta_before);
+
+  // WHEN a fresh sample arrives THEN nominal control resumes
+  ++seq;
+  report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.mode_reasons, 0u);
+  EXPECT_GT(report.tau_n.norm(), 0.0);
+  EXPECT_NE(executive.controller().theta_hat(), theta_before);
+}
+
+TEST(ExecutiveFailsafe, LockstepDoesNotAgeSamplesByTheWallClock) {
+  // GIVEN samples received at time 0 and a step ten minutes later
+  const std::int64_t late_now_ns = 600'000'000'000;
+  SensorSample sensor = sensor_at(kFirstSeq);
+  sensor.received_ns = 0;
+  NeighbourSnapshot neighbours = fresh_neighbours(kFirstSeq);
+  for (NeighbourSample& n : neighbours.entries) n.received_ns = 0;
+  VesselExecutive lockstep(make_config(true));
+  VesselExecutive realtime(make_config(false));
+
+  // WHEN a lockstep and a real-time executive step on them
+  const StepReport in_lockstep = lockstep.step(sensor, neighbours, running_mission(), late_now_ns);
+  const StepReport in_realtime = realtime.step(sensor, neighbours, running_mission(), late_now_ns);
+
+  // THEN lockstep is nominal with every neighbour; real time finds everything stale
+  EXPECT_EQ(in_lockstep.mode, VesselMode::kNominal);
+  EXPECT_EQ(in_lockstep.mode_reasons, 0u);
+  EXPECT_EQ(in_lockstep.neighbour_count, 3);
+  EXPECT_GT(in_lockstep.tau_n.norm(), 0.0);
+  EXPECT_EQ(in_realtime.mode, VesselMode::kFailsafe);
+  EXPECT_EQ(in_realtime.mode_reasons, kSensorStale | kNeighbourLost);
+  EXPECT_EQ(in_realtime.neighbour_count, 0);
+}
+
+// ---- failsafe: fatal controller fault ----------------------------------------------------------
+
+TEST(ExecutiveFailsafe, AFatalControllerFaultZeroesThrustWithoutNaN) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* what;
+    Pose eta_delta;
+    BodyVelocity nu_delta;
+  };
+  const Case cases[] = {
+      {"NaN position", Pose(nan, 0.0, 0.0), BodyVelocity::Zero()},
+      {"NaN heading", Pose(0.0, 0.0, nan), BodyVelocity::Zero()},
+      {"infinite yaw rate", Pose::Zero(), BodyVelocity(0.0, 0.0, inf)},
+      {"impossible speed", Pose::Zero(), BodyVelocity(500.0, 0.0, 0.0)},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    // GIVEN a nominal executive
+    VesselExecutive executive(make_config(false));
+    const MissionSnapshot mission = running_mission();
+    std::uint64_t seq = kFirstSeq;
+    ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
+    const ParameterVector theta_before = executive.controller().theta_hat();
+
+    // WHEN a sensor sample that the controller must refuse reaches it (validation would normally stop it)
+    ++seq;
+    SensorSample bad = sensor_at(seq);
+    bad.eta += c.eta_delta;
+    bad.nu += c.nu_delta;
+    StepReport report = executive.step(bad, fresh_neighbours(seq), mission, now_at(seq));
+
+    // THEN failsafe for a controller fault: zero thrust, finite report, estimate held
+    EXPECT_EQ(report.mode, VesselMode::kFailsafe);
+    EXPECT_EQ(report.mode_reasons, kControllerFault);
+    EXPECT_NE(report.diagnostics.faults & fault_bit(ControllerFault::kOwnStateInvalid), 0u);
+    EXPECT_TRUE(report.publish_command);
+    EXPECT_TRUE(report.tau_n.isZero(0.0));
+    EXPECT_TRUE(report.theta_hat.allFinite());
+    EXPECT_EQ(executive.controller().theta_hat(), theta_before);
+
+    // WHEN the same bad sample is seen again THEN the held result is still failsafe
+    report = executive.step(bad, fresh_neighbours(seq), mission, now_at(seq) + kPeriodNs);
+    EXPECT_EQ(report.mode, VesselMode::kFailsafe);
+    EXPECT_TRUE(report.tau_n.isZero(0.0));
+
+    // WHEN a good sample follows THEN nominal control resumes
+    ++seq;
+    report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+    EXPECT_EQ(report.mode, VesselMode::kNominal);
+    EXPECT_GT(report.tau_n.norm(), 0.0);
+    EXPECT_TRUE(executive.controller().theta_hat().allFinite());
+  }
+}
+
+// ---- the sampled-data step ---------------------------------------------------------------------
+
+TEST(ExecutiveSampling, TheSameSensorSampleTwiceHoldsTauAndDoesNotIntegrateAgain) {
+  // GIVEN an executive that has stepped on sample kFirstSeq
+  VesselExecutive executive(make_config(false));
+  const MissionSnapshot mission = running_mission();
+  const StepReport first = executive.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+  const ParameterVector theta_after_first = executive.controller().theta_hat();
+  ASSERT_GT(first.tau_n.norm(), 0.0);
+
+  // WHEN the next cycle finds no newer sample (same seq, neighbours moved on)
+  NeighbourSnapshot moved = fresh_neighbours(kFirstSeq + 1);
+  for (NeighbourSample& n : moved.entries) n.eta(0) += 0.3;
+  const StepReport held = executive.step(sensor_at(kFirstSeq), moved, mission, now_at(kFirstSeq) + kPeriodNs / 2);
+
+  // THEN the command is held exactly and Theta_hat is not integrated a second time
+  EXPECT_EQ(held.mode, VesselMode::kNominal);
+  EXPECT_TRUE(held.publish_command);
+  EXPECT_EQ(held.tau_n, first.tau_n);
+  EXPECT_EQ(held.diagnostics.sigma, first.diagnostics.sigma);
+  EXPECT_EQ(executive.controller().theta_hat(), theta_after_first);
+  EXPECT_EQ(held.theta_hat, theta_after_first);
+
+  // WHEN a new sample arrives THEN the controller steps again
+  const StepReport next = executive.step(sensor_at(kFirstSeq + 1), moved, mission, now_at(kFirstSeq + 1));
+  EXPECT_NE(next.tau_n, first.tau_n);
+  EXPECT_NE(executive.controller().theta_hat(), theta_after_first);
+}
+
+struct DtCase {
+  std::uint64_t seq_gap;
+  double expected_periods;
+};
+
+class ExecutiveDt : public ::testing::TestWithParam<DtCase> {};
+
+TEST_P(ExecutiveDt, DtIsTheSeqDifferenceClampedToOneToFivePeriods) {
+  const DtCase c = GetParam();
+  // GIVEN an executive and a directly stepped SampledFormationController with the same config
+  const ExecutiveConfig config = make_config(false);
+  VesselExecutive executive(config);
+  SampledFormationController reference(config.controller, config.theta_hat_initial);
+  const MissionSnapshot mission = running_mission();
+  NeighbourTable table;
+
+  // WHEN the first sample is stepped THEN dt is one period, whatever its seq
+  const SensorSample first = sensor_at(kFirstSeq);
+  executive.step(first, fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+  reference.step(expected_input(first, fresh_neighbours(kFirstSeq), mission, table), kPeriodS);
+  expect_near_estimate(executive.controller().theta_hat(), reference.theta_hat());
+
+  // WHEN the next sample comes seq_gap ticks later
+  const std::uint64_t seq = kFirstSeq + c.seq_gap;
+  const SensorSample next = sensor_at(seq);
+  const ControllerInput input = expected_input(next, fresh_neighbours(seq), mission, table);
+  const ParameterVector theta_before = executive.controller().theta_hat();
+  const ParameterVector theta_hat_dot = reference.law().compute(input, theta_before).theta_hat_dot;
+  ASSERT_GT(theta_hat_dot.cwiseAbs().maxCoeff(), 0.0) << "the check below needs a moving estimate";
+  executive.step(next, fresh_neighbours(seq), mission, now_at(seq));
+  reference.step(input, c.expected_periods * kPeriodS);
+
+  // THEN Theta_hat moved by dt * Theta_hat_dot with dt = clamp(gap, 1, 5) periods, as the controller does
+  const double dt_s = c.expected_periods * kPeriodS;
+  expect_near_estimate(executive.controller().theta_hat() - theta_before, dt_s * theta_hat_dot);
+  expect_near_estimate(executive.controller().theta_hat(), reference.theta_hat());
+}
+
+INSTANTIATE_TEST_SUITE_P(Gaps, ExecutiveDt,
+                         ::testing::Values(DtCase{1, 1.0}, DtCase{2, 2.0}, DtCase{5, 5.0}, DtCase{6, 5.0},
+                                           DtCase{1000, 5.0}),
+                         [](const ::testing::TestParamInfo<DtCase>& gap_info) {
+                           return "gap" + std::to_string(gap_info.param.seq_gap);
+                         });
+
+// ---- the transitions ring ----------------------------------------------------------------------
+
+TEST(ExecutiveTransitions, EveryModeChangeIsRecordedInOrderWithItsReasons) {
+  // GIVEN a real-time executive
+  VesselExecutive executive(make_config(false));
+  MissionSnapshot mission = running_mission();
+  const std::array<std::int64_t, 3> vessel4_lost{kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1};
+
+  // WHEN it goes nominal, stays nominal, degrades, fails safe, recovers, and the mission stops
+  executive.step(sensor_at(10), fresh_neighbours(10), mission, now_at(10));
+  executive.step(sensor_at(11), fresh_neighbours(11), mission, now_at(11));
+  executive.step(sensor_at(12), neighbours_at(12, vessel4_lost), mission, now_at(12));
+  executive.step(sensor_at(13, kSensorTimeoutNs + 1), neighbours_at(13, vessel4_lost), mission, now_at(13));
+  executive.step(sensor_at(14), fresh_neighbours(14), mission, now_at(14));
+  mission.state = 2;  // stopped
+  const StepReport last = executive.step(sensor_at(15), fresh_neighbours(15), mission, now_at(15));
+
+  // THEN the ring holds exactly the five changes, oldest first, each with the new mode's reasons
+  // and the stamp of the sample that caused it
+  EXPECT_EQ(last.mode, VesselMode::kWaiting);
+  const std::vector<ModeTransitionEvent> events = drain(executive.transitions());
+  struct Expected {
+    double stamp_s;
+    VesselMode from, to;
+    std::uint32_t reasons;
+  };
+  const Expected expected[] = {
+      {0.10, VesselMode::kWaiting, VesselMode::kNominal, 0u},
+      {0.12, VesselMode::kNominal, VesselMode::kDegraded, kNeighbourLost},
+      {0.13, VesselMode::kDegraded, VesselMode::kFailsafe, kSensorStale | kNeighbourLost},
+      {0.14, VesselMode::kFailsafe, VesselMode::kNominal, 0u},
+      {0.15, VesselMode::kNominal, VesselMode::kWaiting, kNoMission},
+  };
+  ASSERT_EQ(events.size(), std::size(expected));
+  for (std::size_t k = 0; k < events.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_DOUBLE_EQ(events[k].stamp_s, expected[k].stamp_s);
+    EXPECT_EQ(events[k].from, expected[k].from);
+    EXPECT_EQ(events[k].to, expected[k].to);
+    EXPECT_EQ(events[k].reasons, expected[k].reasons);
+  }
+  EXPECT_EQ(executive.transitions().dropped(), 0u);
+}
+
+// ---- no heap -----------------------------------------------------------------------------------
+
+constexpr int kAllocationSteps = 10000;
+
+TEST(ExecutiveNoHeap, TheCounterCatchesADeliberateAllocationInThisBinary) {
+  // GIVEN counting armed WHEN the test allocates THEN each allocation is counted
+  // (a volatile sink keeps the compiler from eliding them)
+  static void* volatile sink = nullptr;
+  rt::ScopedAllocationCount scope;
+  auto owned = std::make_unique<double>(1.0);
+  sink = owned.get();
+  std::vector<int> grown(16);
+  sink = grown.data();
+  sink = std::malloc(64);
+  std::free(sink);
+  EXPECT_EQ(scope.counts().allocations, 3u);
+  EXPECT_GE(scope.counts().frees, 1u);
+}
+
+TEST(ExecutiveNoHeap, TenThousandStepsWithThreeNeighboursAllocateNothing) {
+  // GIVEN an executive and its inputs, set up before counting starts
+  VesselExecutive executive(make_config(false));
+  const MissionSnapshot mission = running_mission();
+  SensorSample sensor = sensor_at(kFirstSeq);
+  NeighbourSnapshot neighbours = fresh_neighbours(kFirstSeq);
+  const std::array<std::int64_t, 3> vessel4_lost{kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1};
+
+  // WHEN 10,000 steps run while allocations are counted, through every mode and the hold path
+  Eigen::internal::set_is_malloc_allowed(false);
+  rt::ScopedAllocationCount scope;
+  double checksum = 0.0;
+  int nominal_steps = 0;
+  for (int k = 0; k < kAllocationSteps; ++k) {
+    const std::uint64_t seq = kFirstSeq + static_cast<std::uint64_t>(k / 2 * 2);  // every seq twice: hold
+    const int phase = (k / 100) % 4;  // nominal, degraded, sensor stale, nominal
+    sensor.seq = seq;
+    sensor.stamp_s = static_cast<double>(seq) * kPeriodS;
+    sensor.received_ns = now_at(seq) - (phase == 2 ? kSensorTimeoutNs + 1 : kTransportDelayNs);
+    sensor.eta(0) = kOffsets[0](0) + 0.5 * std::cos(0.01 * k);
+    for (int j = 0; j < 3; ++j) {
+      NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(j)];
+      n.seq = seq;
+      n.stamp_s = sensor.stamp_s;
+      n.received_ns = now_at(seq) - (phase == 1 ? vessel4_lost[static_cast<std::size_t>(j)] : kTransportDelayNs);
+    }
+    const StepReport report = executive.step(sensor, neighbours, mission, now_at(seq));
+    checksum += report.tau_n.sum();
+    if (report.mode == VesselMode::kNominal) ++nominal_steps;
+  }
+  const rt::AllocationCounts counts = scope.counts();
+  Eigen::internal::set_is_malloc_allowed(true);
+
+  // THEN nothing was allocated or freed, and the loop really controlled
+  EXPECT_EQ(counts.allocations, 0u);
+  EXPECT_EQ(counts.frees, 0u);
+  EXPECT_TRUE(std::isfinite(checksum));
+  EXPECT_NE(checksum, 0.0);
+  EXPECT_GT(nominal_steps, 0);
+  EXPECT_GT(executive.transitions().dropped() + drain(executive.transitions()).size(), 0u);
+}
+
+}  // namespace
+}  // namespace flotilla

@@ -1,0 +1,17 @@
+# Tests of the firmware's executive and validation, the real-time mailboxes (common/rt) and the
+# fleet plant, included from tests/CMakeLists.txt.
+include(GoogleTest)
+
+function(flotilla_firmware_test name)
+  add_executable(${name} ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main flotilla_warnings)
+  target_compile_definitions(${name} PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# The allocation counter replaces operator new and malloc in this binary (no-heap test).
+flotilla_firmware_test(executive_test flotilla_executive flotilla_allocation_counter)
+flotilla_firmware_test(sample_validation_test flotilla_sample_validation)
+flotilla_firmware_test(mailbox_test Threads::Threads)
+target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
+flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
