@@ -1,1 +1,33 @@
 # The shore side (issue 3): mission commands, telemetry, recording.
+#   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking
+#   flotilla_gateway_comms      Fast DDS: the gateway's participant, writer, readers, conversions
+#   flotilla-gateway            the process (gateway/app)
+
+add_library(flotilla_gateway_recording STATIC
+  recording/truth_assembler.cpp
+  recording/mission_recorder.cpp
+  recording/telemetry_log.cpp
+  recording/startup_tracker.cpp)
+target_include_directories(flotilla_gateway_recording PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_gateway_recording
+  PUBLIC flotilla_results flotilla_config flotilla_control flotilla_model
+  PRIVATE flotilla_warnings)
+# The recording logic is tested without DDS: keep transport and logging out of it.
+flotilla_forbid_links(flotilla_gateway_recording fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
+
+add_library(flotilla_gateway_comms STATIC
+  comms/gateway_comms.cpp
+  comms/formation_command.cpp)
+target_include_directories(flotilla_gateway_comms PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_gateway_comms
+  PUBLIC flotilla_gateway_recording flotilla_dds flotilla_msgs flotilla_config
+  PRIVATE flotilla_warnings)
+
+add_executable(flotilla-gateway
+  app/gateway_main.cpp
+  app/mission_runner.cpp)
+target_link_libraries(flotilla-gateway PRIVATE
+  flotilla_gateway_comms flotilla_gateway_recording
+  flotilla_dds flotilla_config flotilla_results
+  spdlog::spdlog Threads::Threads flotilla_warnings)
+set_target_properties(flotilla-gateway PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

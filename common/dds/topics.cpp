@@ -21,12 +21,19 @@ SubscriberQos subscriber_qos(const std::string& partition) {
 }
 
 namespace {
+// Every vessel id plus room for test tools that publish under other ids.
+constexpr std::int32_t kMaxKeyedInstances = 32;
+
 template <typename Qos>
 Qos configure(Qos qos, ReliabilityQosPolicyKind reliability, DurabilityQosPolicyKind durability, std::int32_t depth) {
   qos.reliability().kind = reliability;
   qos.durability().kind = durability;
   qos.history().kind = KEEP_LAST_HISTORY_QOS;
   qos.history().depth = depth;
+  // One instance per vessel on the keyed topics: Fast DDS's default allows only 10.
+  qos.resource_limits().max_instances = kMaxKeyedInstances;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().max_samples = depth * kMaxKeyedInstances;
   qos.data_sharing().off();  // data sharing would bypass the chosen transport
   return qos;
 }
@@ -36,9 +43,11 @@ DataWriterQos state_writer_qos(bool lockstep) {
   return lockstep ? configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8)
                   : configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
 }
+// Readers keep more than the writers send between two takes, so that a burst of forged samples
+// under a real vessel's key cannot push the real one out before validation has seen it.
 DataReaderQos state_reader_qos(bool lockstep) {
-  return lockstep ? configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8)
-                  : configure(DATAREADER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
+  return lockstep ? configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 32)
+                  : configure(DATAREADER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8);
 }
 DataWriterQos formation_writer_qos() {
   return configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1);

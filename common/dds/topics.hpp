@@ -30,8 +30,8 @@ inline constexpr const char* kGatewayPartition = "gateway";
 eprosima::fastdds::dds::PublisherQos publisher_qos(const std::string& partition);
 eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partition);
 
-// States (SensorState, ActuatorCommand, NavState): best effort, keep last 1 in real time; in
-// lockstep, where a lost sample would stall the tick, reliable with a short history.
+// States (SensorState, ActuatorCommand, NavState): best effort, writers keep last 1, readers 8,
+// in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32).
 eprosima::fastdds::dds::DataWriterQos state_writer_qos(bool lockstep);
 eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
 // FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).

@@ -312,6 +312,17 @@ int main(int argc, char** argv) {
     plant.stop();
     return 1;
   }
+  // The loop runs on this thread: raise it now, after the participant exists (Fast DDS's threads
+  // inherit their creator's scheduling and stay at normal priority).
+  const flotilla::RealtimeSpec& rt_spec = options->scenario.plant.realtime;
+  flotilla::rt::RealtimeRequest realtime{rt_spec.lock_memory, rt_spec.fifo_priority, rt_spec.cpu,
+                                         static_cast<std::size_t>(rt_spec.prefault_stack_kib * 1024.0)};
+  flotilla::rt::RealtimeGrant grant;
+  flotilla::rt::lock_process_memory(realtime, grant);
+  flotilla::rt::apply_thread_realtime(realtime, grant);
+  for (const auto& warning : grant.warnings) spdlog::warn("{}", warning);
+  spdlog::info("loop thread: SCHED_FIFO {}, memory locked {}", grant.fifo ? std::to_string(grant.fifo_priority) : "no",
+               grant.memory_locked ? "yes" : "no");
   if (plant.wait_for_mission()) {
     if (options->clock == flotilla::ClockMode::kLockstep) plant.run_lockstep();
     else plant.run_realtime();

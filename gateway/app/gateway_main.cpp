@@ -1,0 +1,200 @@
+// flotilla-gateway: the shore side of a fleet run.
+//   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
+//                    [--domain D] [--transport shm|udp|both]
+// Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
+// the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
+// Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
+// failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
+// 2 bad command line or config (nothing started). Status lines on stdout, log on stderr.
+#include <spdlog/pattern_formatter.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "common/config/scenario_loader.hpp"
+#include "common/dds/participant.hpp"
+#include "gateway/app/mission_runner.hpp"
+#include "gateway/comms/gateway_comms.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
+    "                        [--domain D] [--transport shm|udp|both]\n";
+
+int usage_error(const std::string& message) {
+  std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
+  return 2;
+}
+
+struct Arguments {
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+  std::string out_dir;
+  std::string clock;
+  std::string domain;
+  std::string transport;
+};
+
+// The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
+// is reset after it, so a second signal ends the process at once.
+std::atomic<bool> g_stop_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag must be lock-free to be signal-safe");
+
+extern "C" void on_stop_signal(int) { g_stop_requested.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// "[gateway] " for info, "[gateway] warning: " / "error: " otherwise.
+class LevelPrefix : public spdlog::custom_flag_formatter {
+ public:
+  void format(const spdlog::details::log_msg& msg, const std::tm&, spdlog::memory_buf_t& dest) override {
+    const char* text = msg.level >= spdlog::level::err    ? "error: "
+                       : msg.level == spdlog::level::warn ? "warning: "
+                                                          : "";
+    dest.append(text, text + std::char_traits<char>::length(text));
+  }
+  std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<LevelPrefix>(); }
+};
+
+void setup_logging() {
+  auto logger = spdlog::stderr_logger_mt("gateway");
+  auto formatter = std::make_unique<spdlog::pattern_formatter>();
+  formatter->add_flag<LevelPrefix>('*').set_pattern("[gateway] %*%v");
+  logger->set_formatter(std::move(formatter));
+  logger->flush_on(spdlog::level::info);
+  spdlog::set_default_logger(logger);
+}
+
+bool parse_domain(const std::string& text, std::uint32_t& out) {
+  if (text.empty() || text.size() > 3) return false;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return false;
+  }
+  const unsigned long value = std::strtoul(text.c_str(), nullptr, 10);
+  if (value > 232) return false;
+  out = static_cast<std::uint32_t>(value);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto gateway_start = std::chrono::steady_clock::now();
+  Arguments args;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    if (arg == "--help" || arg == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (arg == "--scenario" || arg == "--set" || arg == "--out" || arg == "--clock" || arg == "--domain" ||
+        arg == "--transport") {
+      if (k + 1 >= argc) return usage_error(arg + " needs a value");
+      const std::string value = argv[++k];
+      if (arg == "--scenario") args.scenario_path = value;
+      if (arg == "--set") args.overrides.push_back(value);
+      if (arg == "--out") args.out_dir = value;
+      if (arg == "--clock") args.clock = value;
+      if (arg == "--domain") args.domain = value;
+      if (arg == "--transport") args.transport = value;
+    } else {
+      return usage_error((!arg.empty() && arg[0] == '-' ? "unknown option " : "unexpected argument ") + arg);
+    }
+  }
+  if (args.scenario_path.empty()) return usage_error("--scenario FILE is required");
+  if (args.out_dir.empty()) return usage_error("--out DIR is required");
+  if (args.clock != "realtime" && args.clock != "lockstep") {
+    return usage_error("--clock must be realtime or lockstep (got '" + args.clock + "')");
+  }
+  std::uint32_t domain_override = 0;
+  if (!args.domain.empty() && !parse_domain(args.domain, domain_override)) {
+    return usage_error("--domain must be a whole number in [0, 232] (got '" + args.domain + "')");
+  }
+  flotilla::dds::TransportMode transport_override{};
+  if (!args.transport.empty() && !flotilla::dds::parse_transport_mode(args.transport, transport_override)) {
+    return usage_error("--transport must be shm, udp or both (got '" + args.transport + "')");
+  }
+
+  auto loaded = flotilla::load_scenario(args.scenario_path, args.overrides);
+  if (const auto* error = std::get_if<flotilla::ConfigError>(&loaded)) {
+    std::fprintf(stderr, "flotilla-gateway: %s\n", error->message.c_str());
+    return 2;
+  }
+  flotilla::Scenario& scenario = std::get<flotilla::Scenario>(loaded);
+  if (!args.domain.empty()) scenario.fleet.domain_id = domain_override;
+  if (!args.transport.empty()) scenario.fleet.transport = args.transport;
+  flotilla::dds::TransportMode transport{};
+  if (!flotilla::dds::parse_transport_mode(scenario.fleet.transport, transport)) {
+    std::fprintf(stderr, "flotilla-gateway: %s: fleet.transport: '%s' is not a transport; allowed: shm, udp, both\n",
+                 scenario.source_path.c_str(), scenario.fleet.transport.c_str());
+    return 2;
+  }
+  if (scenario.vessels.empty()) {
+    std::fprintf(stderr, "flotilla-gateway: %s: vessels: the fleet is empty\n", scenario.source_path.c_str());
+    return 2;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(args.out_dir, ec);
+  if (ec) return usage_error("cannot create --out " + args.out_dir + ": " + ec.message());
+
+  flotilla::gateway::RunSettings settings;
+  settings.lockstep = args.clock == "lockstep";
+  settings.transport_name = flotilla::dds::transport_mode_name(transport);
+  settings.domain_id = scenario.fleet.domain_id;
+  settings.out_dir = args.out_dir;
+  settings.overrides = args.overrides;
+
+  std::string error;
+  flotilla::gateway::MissionRunner runner(scenario, settings, g_stop_requested, gateway_start);
+  if (!runner.open_outputs(error)) return usage_error("--out " + args.out_dir + ": " + error);
+
+  setup_logging();
+  install_signal_handlers();
+  auto comms = flotilla::gateway::GatewayComms::create(
+      flotilla::gateway::CommsOptions{scenario.fleet.domain_id, transport, settings.lockstep}, error);
+  if (!comms) {
+    spdlog::error("{}", error);
+    return 1;
+  }
+
+  // The watcher turns the handler's flag into a wake-up of the wait set (no DDS call in the handler).
+  std::atomic<bool> watcher_done{false};
+  std::thread watcher([&] {
+    bool woken = false;
+    while (!watcher_done.load()) {
+      if (!woken && g_stop_requested.load()) {
+        comms->wake();
+        woken = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+
+  const int code = runner.run(*comms);
+  if (g_stop_requested.load()) spdlog::warn("interrupted by a signal");
+
+  watcher_done.store(true);
+  watcher.join();
+  comms->shutdown();
+  spdlog::info("exit {}", code);
+  return code;
+}

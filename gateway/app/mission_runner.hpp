@@ -1,0 +1,76 @@
+// One mission, start to end: publish the waiting mission, wait for the fleet, start it, record it,
+// stop it, write the outputs. Owns the time line; the DDS side is GatewayComms, the recording is
+// gateway/recording. Single-threaded: only the stop flag and GatewayComms::wake() cross threads.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario.hpp"
+#include "gateway/comms/gateway_comms.hpp"
+#include "gateway/recording/mission_recorder.hpp"
+#include "gateway/recording/startup_tracker.hpp"
+#include "gateway/recording/telemetry_log.hpp"
+
+namespace flotilla::gateway {
+
+struct RunSettings {
+  bool lockstep = false;
+  std::string transport_name;
+  std::uint32_t domain_id = 0;
+  std::string out_dir;
+  std::vector<std::string> overrides;
+};
+
+enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
+
+class MissionRunner {
+  using Clock = std::chrono::steady_clock;
+
+ public:
+  MissionRunner(const Scenario& scenario, const RunSettings& settings, const std::atomic<bool>& stop_requested,
+                Clock::time_point gateway_start);
+
+  // Opens DIR/telemetry.csv; false (with the reason) if it cannot.
+  bool open_outputs(std::string& error);
+
+  // The whole mission; returns the exit code (0 completed and checks passed, 1 otherwise).
+  int run(GatewayComms& comms);
+
+ private:
+  void drain();
+  void publish(std::uint8_t mission_state);
+  void print_status() const;
+  double seconds_since(Clock::time_point t0) const;
+  bool write_outputs(EndReason reason, bool& checks_pass);
+
+  const Scenario& scenario_;
+  RunSettings settings_;
+  GatewayComms* comms_ = nullptr;
+  const std::atomic<bool>& stop_requested_;
+  Clock::time_point gateway_start_;
+  std::optional<Clock::time_point> mission_start_;
+  std::optional<Clock::time_point> mission_end_;
+  std::uint32_t epoch_ = 0;
+  int vessel_count_;
+
+  MissionRecorder recorder_;
+  TelemetryLog telemetry_;
+  StartupTracker startup_;
+  std::vector<std::optional<NavRecord>> nav_;  // newest NavState per vessel
+  std::uint64_t nav_samples_ = 0;
+  std::ofstream telemetry_csv_;
+
+  std::vector<VesselTruth> truth_batch_;
+  std::vector<TelemetryRecord> telemetry_batch_;
+  std::vector<NavRecord> nav_batch_;
+};
+
+const char* end_reason_name(EndReason reason);
+
+}  // namespace flotilla::gateway

@@ -1,0 +1,177 @@
+#include "gateway/comms/gateway_comms.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+#include "common/dds/topics.hpp"
+#include "firmware/control/formation_schedule.hpp"
+#include "flotillaPubSubTypes.h"
+
+namespace flotilla::gateway {
+
+using namespace eprosima::fastdds::dds;
+
+namespace {
+
+constexpr std::int32_t kTruthDepth = 256;     // per vessel: ~2.5 s of ticks at 100 Hz
+constexpr std::int32_t kTelemetryDepth = 64;  // per vessel: ~13 s at 5 Hz
+
+Vector3 to_vector3(const std::array<double, 3>& a) { return Vector3(a[0], a[1], a[2]); }
+
+// Fast DDS's default resource limits hold 10 instances, and these topics have one instance per
+// vessel (up to kMaxVessels): lift the limits to the fleet's size, keeping the preset's depth.
+DataReaderQos for_every_vessel(DataReaderQos qos) {
+  const std::int32_t depth = std::max<std::int32_t>(qos.history().depth, 1);
+  qos.resource_limits().max_instances = kMaxVessels;
+  qos.resource_limits().max_samples_per_instance = depth;
+  qos.resource_limits().max_samples = kMaxVessels * depth;
+  qos.resource_limits().allocated_samples = std::min<std::int32_t>(kMaxVessels * depth, 1024);
+  return qos;
+}
+
+template <typename Sample, typename Record, typename Convert>
+void take_all(DataReader* reader, std::vector<Record>& out, Convert convert) {
+  if (reader == nullptr) return;
+  Sample sample;
+  SampleInfo info;
+  while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) out.push_back(convert(sample));
+  }
+}
+
+}  // namespace
+
+VesselTruth to_vessel_truth(const msg::PlantTruth& s) {
+  VesselTruth t;
+  t.vessel_id = s.vessel_id();
+  t.seq = s.seq();
+  t.stamp_s = s.stamp_s();
+  t.eta = to_vector3(s.eta());
+  t.nu = to_vector3(s.nu());
+  t.tau_applied_n = to_vector3(s.tau_applied());
+  t.watchdog_tripped = s.watchdog_tripped();
+  return t;
+}
+
+TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
+  TelemetryRecord r;
+  r.vessel_id = s.vessel_id();
+  r.seq = s.seq();
+  r.stamp_s = s.stamp_s();
+  r.mode = s.mode();
+  r.mode_reasons = s.mode_reasons();
+  r.transition_count = s.transition_count();
+  r.recent_transition_count = s.recent_transition_count();
+  for (std::size_t k = 0; k < r.recent_transitions.size() && k < s.recent_transitions().size(); ++k) {
+    const msg::ModeTransition& m = s.recent_transitions()[k];
+    r.recent_transitions[k] = ModeTransitionRecord{m.stamp_s(), m.from_mode(), m.to_mode(), m.reason()};
+  }
+  r.cycles = s.cycles();
+  r.overruns = s.overruns();
+  r.rt_granted = s.rt_granted();
+  r.rt_fifo_priority = s.rt_fifo_priority();
+  r.wakeup_latency_max_us = s.wakeup_latency_max_us();
+  r.compute_mean_us = s.compute_mean_us();
+  r.compute_max_us = s.compute_max_us();
+  r.neighbour_count = s.neighbour_count();
+  r.rejected_non_finite = s.rejected_non_finite();
+  r.rejected_bad_id = s.rejected_bad_id();
+  r.rejected_bad_stamp = s.rejected_bad_stamp();
+  r.rejected_impossible = s.rejected_impossible();
+  r.rejected_out_of_order = s.rejected_out_of_order();
+  r.accepted_samples = s.accepted_samples();
+  r.controller_faults = s.controller_faults();
+  return r;
+}
+
+NavRecord to_nav_record(const msg::NavState& s) { return NavRecord{s.vessel_id(), s.seq(), s.stamp_s(), s.mode()}; }
+
+std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, std::string& error) {
+  std::unique_ptr<GatewayComms> comms(new GatewayComms());
+  dds::ParticipantOptions participant_options;
+  participant_options.domain_id = options.domain_id;
+  participant_options.transport = options.transport;
+  participant_options.participant_id = dds::kGatewayParticipantId;
+  participant_options.name = "flotilla-gateway";
+  comms->participant_ = dds::make_participant(participant_options, error);
+  if (comms->participant_ == nullptr) return nullptr;
+  DomainParticipant* p = comms->participant_;
+
+  Topic* formation_topic = dds::make_topic<msg::FormationCommandPubSubType>(p, dds::kFormationTopic);
+  Topic* truth_topic = dds::make_topic<msg::PlantTruthPubSubType>(p, dds::kTruthTopic);
+  Topic* telemetry_topic = dds::make_topic<msg::TelemetryPubSubType>(p, dds::kTelemetryTopic);
+  Topic* nav_topic = dds::make_topic<msg::NavStatePubSubType>(p, dds::kNavTopic);
+  if (!formation_topic || !truth_topic || !telemetry_topic || !nav_topic) {
+    error = "cannot create the gateway's DDS topics";
+    return nullptr;  // the destructor destroys the participant
+  }
+  Publisher* publisher = p->create_publisher(dds::publisher_qos(dds::kGatewayPartition));
+  Subscriber* vessel_subscriber = p->create_subscriber(dds::subscriber_qos(dds::kAnyVesselPartition));
+  Subscriber* plant_subscriber = p->create_subscriber(dds::subscriber_qos(dds::kPlantPartition));
+  if (!publisher || !vessel_subscriber || !plant_subscriber) {
+    error = "cannot create the gateway's DDS publisher or subscribers";
+    return nullptr;
+  }
+  comms->formation_writer_ = publisher->create_datawriter(formation_topic, dds::formation_writer_qos());
+  comms->truth_reader_ =
+      plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::record_reader_qos(kTruthDepth)));
+  comms->telemetry_reader_ =
+      vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));
+  comms->nav_reader_ =
+      vessel_subscriber->create_datareader(nav_topic, for_every_vessel(dds::state_reader_qos(options.lockstep)));
+  if (!comms->formation_writer_ || !comms->truth_reader_ || !comms->telemetry_reader_ || !comms->nav_reader_) {
+    error = "cannot create the gateway's DDS writer or readers";
+    return nullptr;
+  }
+  comms->waitset_.add(comms->truth_reader_);
+  comms->waitset_.add(comms->telemetry_reader_);
+  comms->waitset_.add(comms->nav_reader_);
+  return comms;
+}
+
+GatewayComms::~GatewayComms() { shutdown(); }
+
+void GatewayComms::shutdown() {
+  waitset_.detach_all();
+  if (participant_ != nullptr) dds::destroy_participant(participant_);
+  participant_ = nullptr;
+  formation_writer_ = nullptr;
+  truth_reader_ = telemetry_reader_ = nav_reader_ = nullptr;
+}
+
+bool GatewayComms::publish(const msg::FormationCommand& command) {
+  if (formation_writer_ == nullptr) return false;
+  msg::FormationCommand copy = command;  // write() takes a non-const pointer
+  return formation_writer_->write(&copy);
+}
+
+bool GatewayComms::wait_for_acknowledgments(double timeout_s) {
+  if (formation_writer_ == nullptr) return false;
+  const double whole = std::floor(timeout_s);
+  const eprosima::fastrtps::Duration_t timeout(static_cast<std::int32_t>(whole),
+                                               static_cast<std::uint32_t>((timeout_s - whole) * 1e9));
+  return formation_writer_->wait_for_acknowledgments(timeout) == ReturnCode_t::RETCODE_OK;
+}
+
+int GatewayComms::formation_readers_matched() const {
+  if (formation_writer_ == nullptr) return 0;
+  PublicationMatchedStatus status;
+  formation_writer_->get_publication_matched_status(status);
+  return status.current_count;
+}
+
+void GatewayComms::take_truth(std::vector<VesselTruth>& out) {
+  take_all<msg::PlantTruth>(truth_reader_, out, to_vessel_truth);
+}
+void GatewayComms::take_telemetry(std::vector<TelemetryRecord>& out) {
+  take_all<msg::Telemetry>(telemetry_reader_, out, to_telemetry_record);
+}
+void GatewayComms::take_nav(std::vector<NavRecord>& out) { take_all<msg::NavState>(nav_reader_, out, to_nav_record); }
+
+}  // namespace flotilla::gateway

@@ -1,0 +1,80 @@
+// The gateway's DDS side: one loopback participant (id kGatewayParticipantId) with
+//   writer  FormationCommand  flotilla/formation  partition "gateway"   reliable, transient local, keep last 1
+//   reader  PlantTruth        flotilla/truth      partition "plant"     reliable, keep last 256
+//   reader  Telemetry         flotilla/telemetry  partition "vessel_*"  reliable, keep last 64
+//   reader  NavState          flotilla/nav        partition "vessel_*"  state QoS (best effort / lockstep reliable)
+// and a WaitSet over the three readers. Samples leave as the pure records of gateway/recording.
+// One thread (the gateway's main loop) calls everything except wake(), which any thread may call.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/dds/participant.hpp"
+#include "common/dds/reader_waitset.hpp"
+#include "flotilla.h"
+#include "gateway/recording/telemetry_log.hpp"
+#include "gateway/recording/truth_assembler.hpp"
+
+namespace eprosima::fastdds::dds {
+class DataWriter;
+class DataReader;
+}  // namespace eprosima::fastdds::dds
+
+namespace flotilla::gateway {
+
+struct NavRecord {
+  std::int32_t vessel_id = 0;
+  std::uint64_t seq = 0;
+  double stamp_s = 0.0;
+  std::uint8_t mode = 0;
+};
+
+struct CommsOptions {
+  std::uint32_t domain_id = 0;
+  dds::TransportMode transport = dds::TransportMode::kBoth;
+  bool lockstep = false;
+};
+
+VesselTruth to_vessel_truth(const msg::PlantTruth& sample);
+TelemetryRecord to_telemetry_record(const msg::Telemetry& sample);
+NavRecord to_nav_record(const msg::NavState& sample);
+
+class GatewayComms {
+ public:
+  // nullptr with the reason in `error` if the participant or an entity could not be made.
+  static std::unique_ptr<GatewayComms> create(const CommsOptions& options, std::string& error);
+  ~GatewayComms();
+  GatewayComms(const GatewayComms&) = delete;
+  GatewayComms& operator=(const GatewayComms&) = delete;
+
+  bool publish(const msg::FormationCommand& command);
+  // Waits (at most timeout_s) until the readers acknowledged everything written.
+  bool wait_for_acknowledgments(double timeout_s);
+  int formation_readers_matched() const;
+
+  // Append every unread valid sample.
+  void take_truth(std::vector<VesselTruth>& out);
+  void take_telemetry(std::vector<TelemetryRecord>& out);
+  void take_nav(std::vector<NavRecord>& out);
+
+  void wait(double timeout_s) { waitset_.wait(timeout_s); }
+  void wake() { waitset_.wake(); }
+
+  // Detaches the wait conditions and destroys the participant; idempotent, also run by the destructor.
+  void shutdown();
+
+ private:
+  GatewayComms() = default;
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* formation_writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* telemetry_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* nav_reader_ = nullptr;
+  dds::ReaderWaitSet waitset_;
+};
+
+}  // namespace flotilla::gateway

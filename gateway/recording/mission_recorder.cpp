@@ -1,0 +1,62 @@
+#include "gateway/recording/mission_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "firmware/control/reference.hpp"
+
+namespace flotilla::gateway {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a diverged vessel shows, not hides
+}  // namespace
+
+MissionRecorder::MissionRecorder(const Scenario& scenario)
+    : reference_(scenario.reference),
+      formation_(scenario.formation),
+      schedule_(SampleSchedule::make(scenario.duration_s, scenario.sample_period_s, scenario.firmware.control_rate_hz)),
+      assembler_(static_cast<int>(scenario.vessels.size()), schedule_.final_seq),
+      run_(scenario.formation) {
+  positions_m_.reserve(scenario.vessels.size());
+}
+
+std::size_t MissionRecorder::process() {
+  std::size_t moved = 0;
+  CompleteTick tick;
+  while (assembler_.pop_complete(tick)) {
+    ++moved;
+    ++ticks_recorded_;
+    const double t_s = schedule_.time_s(tick.seq);
+    const ReferenceState origin = evaluate_reference(reference_, t_s);
+
+    positions_m_.clear();
+    double max_error_m = 0.0;
+    int tripped = 0;
+    for (const VesselTruth& v : tick.vessels) {
+      positions_m_.push_back(v.eta.head<2>());
+      const Pose eta_d = reference_for_offset(origin, formation_.offset(v.vessel_id, t_s)).eta_d;
+      const double error_m = (v.eta.head<2>() - eta_d.head<2>()).norm();
+      max_error_m = std::isnan(error_m) || std::isnan(max_error_m) ? kNaN : std::max(max_error_m, error_m);
+      if (v.watchdog_tripped) ++tripped;
+      if (schedule_.records(tick.seq)) {
+        run_.add_row(TrajectoryRow{t_s, v.vessel_id, v.eta, v.nu, eta_d, v.tau_applied_n});
+      }
+    }
+    if (schedule_.records(tick.seq)) ++sample_times_;
+    run_.track_separation(positions_m_);
+
+    double min_distance_m = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < positions_m_.size(); ++i) {
+      for (std::size_t j = i + 1; j < positions_m_.size(); ++j) {
+        const double d_m = (positions_m_[i] - positions_m_[j]).norm();
+        min_distance_m = std::isnan(d_m) || std::isnan(min_distance_m) ? kNaN : std::min(min_distance_m, d_m);
+      }
+    }
+    latest_ = FleetSnapshot{true, tick.seq, t_s, min_distance_m, max_error_m, tripped};
+    if (tick.seq == schedule_.final_seq) final_recorded_ = true;
+  }
+  return moved;
+}
+
+}  // namespace flotilla::gateway

@@ -1,0 +1,429 @@
+#!/usr/bin/python3
+"""Tests of `tools/flotilla run`: the fleet of real processes (plant, vessels, gateway) on loopback.
+
+Each test case uses its own DDS domain id (101, 102, ...). They assert outcomes: exit codes, the
+processes of processes.json, trajectory.csv against the offline reproduction, no process left
+alive, no Fast DDS shared-memory segment left behind. Run outputs go under one temporary folder,
+removed when every test passed and kept (its path printed) otherwise.
+"""
+import csv
+import glob
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
+PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
+HEADER = "t_s,vessel,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,x_d_m,y_d_m,psi_d_rad,tau_x_n,tau_y_n,tau_n_nm"
+FLEET_BINARIES = ("flotilla-plant", "flotilla-vessel", "flotilla-gateway")
+SAMPLE_PERIOD_S = 0.5           # paper.yaml output.sample_period_s
+LOCKSTEP_EQUALS_OFFLINE_M = 1e-9  # lockstep fleet vs offline sampled reproduction, per coordinate
+REALTIME_NEAR_OFFLINE_M = 0.05    # real-time fleet vs offline sampled reproduction, position
+RUN_TIMEOUT_S = 600
+
+WORK = tempfile.mkdtemp(prefix="flotilla-fleet-test-")
+
+
+# ------------------------------------------------------------------------------ helpers
+
+def flotilla(*args, timeout=RUN_TIMEOUT_S):
+    return subprocess.run([FLOTILLA, *args], capture_output=True, text=True, timeout=timeout,
+                          stdin=subprocess.DEVNULL)
+
+
+def out_dir(name):
+    path = os.path.join(WORK, name)
+    shutil.rmtree(path, ignore_errors=True)
+    return path
+
+
+def shm_files():
+    return set(glob.glob("/dev/shm/fastrtps_*"))
+
+
+def shm_files_held_by_live_processes():
+    held = set()
+    for proc in glob.glob("/proc/[0-9]*"):
+        try:
+            with open(os.path.join(proc, "maps")) as f:
+                for line in f:
+                    i = line.find("/dev/shm/fastrtps_")
+                    if i >= 0:
+                        held.add(line[i:].split()[0])
+        except OSError:
+            pass
+        for fd in glob.glob(os.path.join(proc, "fd", "*")):
+            try:
+                target = os.readlink(fd)
+            except OSError:
+                continue
+            if target.startswith("/dev/shm/fastrtps_"):
+                held.add(target.split()[0])
+    return held
+
+
+def leaked_shm(before):
+    """New /dev/shm/fastrtps_* files that no live process holds: left behind by the run (the
+    run's processes are all gone, so a held file belongs to someone else on this machine)."""
+    new = shm_files() - before
+    return sorted(new - shm_files_held_by_live_processes()) if new else []
+
+
+def pid_alive(pid):
+    """True if pid is still a process of the fleet (running or an unreaped zombie)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            state = f.read().rsplit(")", 1)[1].split()[0]
+        with open(f"/proc/{pid}/cmdline", "rb") as f:
+            cmdline = f.read()
+    except OSError:
+        return False
+    return state == "Z" or b"flotilla-" in cmdline
+
+
+def fleet_processes_on_domain(domain):
+    """Pids of live flotilla-plant/vessel/gateway processes started with --domain <domain>."""
+    found = []
+    for proc in glob.glob("/proc/[0-9]*"):
+        try:
+            with open(os.path.join(proc, "cmdline"), "rb") as f:
+                argv = [a.decode(errors="replace") for a in f.read().split(b"\0")]
+        except OSError:
+            continue
+        if not argv or os.path.basename(argv[0]) not in FLEET_BINARIES:
+            continue
+        if any(a == "--domain" and b == str(domain) for a, b in zip(argv, argv[1:])):
+            found.append(int(os.path.basename(proc)))
+    return found
+
+
+def kill_leftovers(domain):
+    for pid in fleet_processes_on_domain(domain):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
+def read_processes(directory):
+    with open(os.path.join(directory, "processes.json")) as f:
+        return json.load(f)
+
+
+def read_trajectory(path):
+    """(header line, {(sample index, vessel id): (x_m, y_m)}, row count)."""
+    with open(path, newline="") as f:
+        header = f.readline().rstrip("\r\n")
+        rows = list(csv.DictReader(f, fieldnames=header.split(",")))
+    table = {}
+    for row in rows:
+        key = (round(float(row["t_s"]) / SAMPLE_PERIOD_S), int(row["vessel"]))
+        table[key] = (float(row["x_m"]), float(row["y_m"]))
+    return header, table, len(rows)
+
+
+def non_finite_rows(table):
+    """The (sample index, vessel id) keys whose position is NaN or infinite, in order."""
+    return sorted(k for k, (x, y) in table.items() if not (math.isfinite(x) and math.isfinite(y)))
+
+
+def log_excerpt(directory, lines=15):
+    """The last lines of every log of a run, for failure messages."""
+    parts = []
+    for log in sorted(glob.glob(os.path.join(directory, "logs", "*.log"))):
+        try:
+            with open(log, errors="replace") as f:
+                tail = f.read().splitlines()[-lines:]
+        except OSError:
+            continue
+        parts.append(f"--- {os.path.basename(log)}\n" + "\n".join(tail))
+    return "\n".join(parts)
+
+
+def describe(result, directory=None):
+    text = f"exit {result.returncode}\n--- stderr (tail)\n{result.stderr[-3000:]}"
+    if directory:
+        text += "\n" + log_excerpt(directory)
+    return text
+
+
+_offline = {}
+
+
+def offline_trajectory(duration_s):
+    """The offline sampled reproduction of paper.yaml over duration_s (run once per duration)."""
+    if duration_s not in _offline:
+        d = out_dir(f"offline-{duration_s:g}s")
+        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", d,
+                          "--set", f"duration_s={duration_s:g}", "--no-plots")
+        assert result.returncode == 0, describe(result)
+        _offline[duration_s] = read_trajectory(os.path.join(d, "trajectory.csv"))
+    return _offline[duration_s]
+
+
+def sixteen_vessel_scenario(path):
+    """paper.yaml with 16 vessels (a 4 x 4 grid of offsets 5 m apart centred on the origin, each
+    starting 1 m back in x and y from its offset) and without the checks section."""
+    with open(PAPER) as f:
+        lines = f.read().splitlines()
+    kept, skipping = [], False
+    for line in lines:
+        top_level = line and not line[0].isspace() and not line.startswith("#")
+        if top_level:
+            skipping = line.startswith("vessels:") or line.startswith("checks:")
+            if line.startswith("vessels:"):
+                kept.append("vessels:")
+                for y in (7.5, 2.5, -2.5, -7.5):
+                    for x in (-7.5, -2.5, 2.5, 7.5):
+                        kept.append(f"  - {{offset_m: [{x}, {y}], initial_position_m: "
+                                    f"[{x - 1.0}, {y - 1.0}], initial_heading_rad: 0.0}}")
+                continue
+        if not skipping:
+            kept.append(line)
+    with open(path, "w") as f:
+        f.write("\n".join(kept) + "\n")
+
+
+# ------------------------------------------------------------------------------ tests
+
+class FleetRun(unittest.TestCase):
+    domain = None
+
+    def tearDown(self):
+        if self.domain is not None:
+            kill_leftovers(self.domain)  # never let one failed case disturb the next
+
+    def assert_nothing_left(self, directory, pids, shm_before=None):
+        alive = [p for p in pids if pid_alive(p)]
+        self.assertEqual(alive, [], "processes of the run still alive")
+        self.assertEqual(fleet_processes_on_domain(self.domain), [],
+                         f"fleet processes on domain {self.domain} still alive")
+        if shm_before is not None:
+            self.assertEqual(leaked_shm(shm_before), [], "Fast DDS shared memory left behind")
+
+    def assert_clean_fleet(self, directory, vessel_ids):
+        processes = read_processes(directory)
+        roles = [(p["role"], p["vessel_id"]) for p in processes]
+        self.assertEqual(roles, [("plant", None)] + [("vessel", i) for i in vessel_ids]
+                         + [("gateway", None)])
+        self.assertEqual(len({p["pid"] for p in processes}), len(vessel_ids) + 2)
+        for p in processes:
+            self.assertEqual((p["status"], p["exit_code"], p["signal"]), ("exited", 0, None),
+                             f"{p['role']} {p['vessel_id']}\n" + log_excerpt(directory))
+            self.assertTrue(os.path.isfile(p["log"]), p["log"])
+        return processes
+
+    # a. bad command lines and configs: exit 2, a clear message, nothing started
+    def test_a_bad_usage_and_config_exit_2_and_start_nothing(self):
+        self.domain = 101
+        bad_config = os.path.join(WORK, "unknown_key.yaml")
+        with open(PAPER) as source, open(bad_config, "w") as target:
+            target.write(source.read() + "\nbogus_key_m: 1.0\n")
+        d = out_dir("a-bad")
+        common = ["--out", d, "--domain", "101"]
+        cases = [
+            (["run", "/no/such/scenario.yaml"] + common, "/no/such/scenario.yaml"),
+            (["run", PAPER, "--clock", "fast"] + common, "--clock"),
+            (["run", PAPER, "--duration", "-1"] + common, "--duration"),
+            (["run", PAPER, "--duration", "0"] + common, "--duration"),
+            (["run", PAPER, "--transport", "tcp"] + common, "--transport"),
+            (["run", PAPER, "--out", d, "--domain", "999"], "--domain"),
+            (["run", PAPER, "--domain", "101"], "--out"),
+            (["run", PAPER, "--set", "no_equals_sign"] + common, "KEY=VALUE"),
+            (["run", bad_config] + common, "bogus_key_m"),
+            (["run", PAPER, "--set", "firmware.control_rate_hz=0"] + common, "firmware.control_rate_hz"),
+            (["run", PAPER, "--duration", "1e6"] + common, "duration_s"),
+        ]
+        for args, expected in cases:
+            with self.subTest(args=args):
+                result = flotilla(*args, timeout=60)
+                self.assertEqual(result.returncode, 2, describe(result))
+                self.assertIn(expected, result.stderr)
+                self.assertNotIn("Traceback", result.stderr)
+                self.assertFalse(os.path.exists(os.path.join(d, "processes.json")))
+                self.assertFalse(os.path.exists(os.path.join(d, "logs")))
+                self.assertEqual(fleet_processes_on_domain(101), [])
+
+    # b. a short lockstep run: 6 processes, all exit 0, the whole trajectory, nothing left behind
+    def test_b_lockstep_run_is_complete_and_clean(self):
+        self.domain = 102
+        d = out_dir("b-lockstep")
+        shm_before = shm_files()
+        result = flotilla("run", PAPER, "--out", d, "--duration", "10", "--clock", "lockstep",
+                          "--domain", "102", "--no-plots")
+        processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
+        try:
+            self.assertEqual(result.returncode, 0, describe(result, d))
+            self.assert_clean_fleet(d, [1, 2, 3, 4])
+            with open(os.path.join(d, "trajectory.csv")) as f:
+                lines = f.read().splitlines()
+            self.assertEqual(lines[0], HEADER)
+            self.assertEqual(len(lines) - 1, 4 * 21)  # 4 vessels, every 0.5 s over 10 s
+            _, table, _ = read_trajectory(os.path.join(d, "trajectory.csv"))
+            self.assertEqual(len(table), 4 * 21)
+            self.assertEqual(non_finite_rows(table)[:8], [], "rows with NaN positions")
+            self.assertIn("Processes:", result.stdout)  # the summary
+        finally:
+            self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
+
+    # c. lockstep: the fleet of processes computes exactly the offline sampled reproduction
+    def test_c_lockstep_equals_offline(self):
+        self.domain = 103
+        _, offline, _ = offline_trajectory(20.0)
+        d = out_dir("c-lockstep-20s")
+        result = flotilla("run", PAPER, "--out", d, "--duration", "20", "--clock", "lockstep",
+                          "--domain", "103", "--no-plots")
+        self.assertEqual(result.returncode, 0, describe(result, d))
+        header, fleet, rows = read_trajectory(os.path.join(d, "trajectory.csv"))
+        self.assertEqual(header, HEADER)
+        self.assertEqual(rows, len(fleet), "duplicate (t_s, vessel) rows")
+        missing, extra = sorted(set(offline) - set(fleet)), sorted(set(fleet) - set(offline))
+        self.assertEqual((len(missing), len(extra)), (0, 0),
+                         f"(sample, vessel) rows missing {missing[:8]}, extra {extra[:8]}")
+        self.assertEqual(non_finite_rows(fleet)[:8], [], "(sample, vessel) rows with NaN positions")
+        worst = max(max(abs(a - b) for a, b in zip(fleet[k], offline[k])) for k in offline)
+        print(f"\n  lockstep vs offline: max |dx|,|dy| = {worst:.3g} m over {len(offline)} rows",
+              file=sys.stderr)
+        self.assertLessEqual(worst, LOCKSTEP_EQUALS_OFFLINE_M)
+
+    # d. real time: every vessel's rows, within a few cm of the offline reproduction
+    def test_d_realtime_run_near_offline(self):
+        self.domain = 104
+        _, offline, _ = offline_trajectory(10.0)
+        d = out_dir("d-realtime")
+        result = flotilla("run", PAPER, "--out", d, "--duration", "10", "--domain", "104")
+        self.assertEqual(result.returncode, 0, describe(result, d))
+        self.assert_clean_fleet(d, [1, 2, 3, 4])
+        header, fleet, _ = read_trajectory(os.path.join(d, "trajectory.csv"))
+        self.assertEqual(header, HEADER)
+        missing = sorted(set(offline) - set(fleet))
+        self.assertEqual(len(missing), 0, f"(sample, vessel) rows missing from the real-time run: "
+                                          f"{missing[:8]}")
+        self.assertEqual(non_finite_rows(fleet)[:8], [], "(sample, vessel) rows with NaN positions\n"
+                         + log_excerpt(d))
+        worst = max(((fleet[k][0] - offline[k][0]) ** 2 + (fleet[k][1] - offline[k][1]) ** 2) ** 0.5
+                    for k in offline)
+        print(f"\n  real time vs offline: max |p - p_offline| = {worst:.3g} m", file=sys.stderr)
+        self.assertLessEqual(worst, REALTIME_NEAR_OFFLINE_M)
+        for figure in ("fig1_paths.png", "fig4_distances_from_vessel1.png"):
+            self.assertTrue(os.path.isfile(os.path.join(d, figure)), figure)
+
+    def start_background_run(self, d, domain, duration_s):
+        os.makedirs(WORK, exist_ok=True)
+        stdout = open(d + ".stdout", "w")
+        stderr = open(d + ".stderr", "w")
+        launcher = subprocess.Popen([FLOTILLA, "run", PAPER, "--out", d, "--duration", str(duration_s),
+                                     "--domain", str(domain), "--no-plots"],
+                                    stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr)
+        stdout.close()
+        stderr.close()
+        return launcher
+
+    def wait_for_processes(self, d, launcher, n, timeout_s=60):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            try:
+                processes = read_processes(d)
+                if len(processes) >= n:
+                    return processes
+            except (OSError, ValueError):
+                pass
+            if launcher.poll() is not None:
+                with open(d + ".stderr") as f:
+                    self.fail(f"the launcher ended (exit {launcher.returncode}) before starting the "
+                              f"fleet:\n{f.read()[-3000:]}")
+            time.sleep(0.05)
+        self.fail("processes.json never listed the fleet")
+
+    # e. a vessel killed mid-run is reported, the run fails, nothing is left behind
+    def test_e_killed_vessel_is_reported(self):
+        self.domain = 105
+        d = out_dir("e-kill-vessel-2")
+        shm_before = shm_files()
+        launcher = self.start_background_run(d, 105, 15)
+        try:
+            processes = self.wait_for_processes(d, launcher, 6)
+            pid = next(p["pid"] for p in processes if p["role"] == "vessel" and p["vessel_id"] == 2)
+            time.sleep(5.0)
+            self.assertIsNone(launcher.poll(), "the run ended before the kill")
+            os.kill(pid, signal.SIGKILL)
+            rc = launcher.wait(timeout=120)
+        finally:
+            if launcher.poll() is None:
+                launcher.kill()
+                launcher.wait()
+        with open(d + ".stderr") as f:
+            stderr = f.read()
+        self.assertIn(f"vessel 2 (pid {pid}) died: killed by SIGKILL", stderr)
+        self.assertEqual(rc, 1, stderr[-3000:])
+        processes = read_processes(d)
+        vessel2 = next(p for p in processes if p["role"] == "vessel" and p["vessel_id"] == 2)
+        self.assertEqual((vessel2["status"], vessel2["signal"], vessel2["pid"]), ("died", "SIGKILL", pid))
+        self.assertTrue(all(p["status"] != "running" for p in processes))
+        self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
+
+    # f. Ctrl-C: the fleet is stopped, exit 130, nothing left behind
+    def test_f_interrupt_stops_everything(self):
+        self.domain = 106
+        d = out_dir("f-interrupt")
+        shm_before = shm_files()
+        launcher = self.start_background_run(d, 106, 60)
+        try:
+            self.wait_for_processes(d, launcher, 6)
+            time.sleep(4.0)
+            self.assertIsNone(launcher.poll(), "the run ended before the interrupt")
+            started = time.monotonic()
+            launcher.send_signal(signal.SIGINT)
+            rc = launcher.wait(timeout=60)
+            stop_s = time.monotonic() - started
+        finally:
+            if launcher.poll() is None:
+                launcher.kill()
+                launcher.wait()
+        with open(d + ".stderr") as f:
+            stderr = f.read()
+        self.assertEqual(rc, 130, stderr[-3000:])
+        self.assertLess(stop_s, 15.0)  # SIGTERM, at most 5 s, SIGKILL, clean-up
+        processes = read_processes(d)
+        self.assertEqual(len(processes), 6)
+        self.assertTrue(all(p["status"] != "running" for p in processes))
+        self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
+
+    # g. 16 vessels (the neighbour table's capacity) in lockstep: 18 processes, exit 0
+    def test_g_sixteen_vessels_lockstep(self):
+        self.domain = 107
+        scenario = os.path.join(WORK, "fleet16.yaml")
+        sixteen_vessel_scenario(scenario)
+        d = out_dir("g-sixteen")
+        result = flotilla("run", scenario, "--out", d, "--duration", "10", "--clock", "lockstep",
+                          "--domain", "107", "--set", "fleet.startup_timeout_s=60", "--no-plots")
+        processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
+        try:
+            self.assertEqual(len(processes), 18, describe(result, d))
+            self.assertEqual(result.returncode, 0, describe(result, d))
+            self.assert_clean_fleet(d, list(range(1, 17)))
+            header, table, rows = read_trajectory(os.path.join(d, "trajectory.csv"))
+            self.assertEqual(header, HEADER)
+            self.assertEqual((rows, len(table)), (16 * 21, 16 * 21))
+            self.assertEqual(non_finite_rows(table)[:8], [], "rows with NaN positions")
+        finally:
+            self.assert_nothing_left(d, [p["pid"] for p in processes])
+
+
+if __name__ == "__main__":
+    result = unittest.main(exit=False, verbosity=2).result
+    failed = len(result.failures) + len(result.errors)
+    print(f"{result.testsRun - failed} passed, {failed} failed")
+    if failed:
+        print(f"run outputs kept in {WORK}")
+    else:
+        shutil.rmtree(WORK, ignore_errors=True)
+    sys.exit(1 if failed else 0)

@@ -1,0 +1,73 @@
+// Tests of flotilla-gateway's command line: bad arguments and bad config exit 2 with one clear
+// line on stderr, before any DDS participant exists.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+const std::string kGateway = FLOTILLA_GATEWAY_BIN;
+const std::string kPaper = std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml";
+
+struct Result {
+  int code = -1;
+  std::string err;
+};
+
+Result run(const std::string& arguments) {
+  // One file per test process: ctest runs the tests of this binary in parallel.
+  const std::string err_path =
+      (std::filesystem::temp_directory_path() / ("gateway_cli_test." + std::to_string(::getpid()) + ".err")).string();
+  const std::string command = kGateway + " " + arguments + " >/dev/null 2>" + err_path;
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream file(err_path);
+  std::stringstream text;
+  text << file.rdbuf();
+  r.err = text.str();
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+std::string out_dir() {
+  return (std::filesystem::temp_directory_path() / ("gateway_cli_test_out." + std::to_string(::getpid()))).string();
+}
+
+TEST(GatewayCli, BadCommandLinesExit2) {
+  const std::string ok = " --out " + out_dir() + " --clock realtime";
+  EXPECT_EQ(run("--out x --clock realtime").code, 2) << "no --scenario";
+  EXPECT_EQ(run("--scenario " + kPaper + " --clock realtime").code, 2) << "no --out";
+  EXPECT_EQ(run("--scenario " + kPaper + " --out " + out_dir()).code, 2) << "no --clock";
+  EXPECT_EQ(run("--scenario " + kPaper + " --out " + out_dir() + " --clock fast").code, 2);
+  EXPECT_EQ(run("--scenario " + kPaper + ok + " --domain 233").code, 2);
+  EXPECT_EQ(run("--scenario " + kPaper + ok + " --domain x7").code, 2);
+  EXPECT_EQ(run("--scenario " + kPaper + ok + " --transport tcp").code, 2);
+  EXPECT_EQ(run("--scenario " + kPaper + ok + " --bogus").code, 2);
+  EXPECT_EQ(run("--scenario " + kPaper + ok + " --set").code, 2);
+  const Result r = run("--scenario " + kPaper + ok + " --transport tcp");
+  EXPECT_NE(r.err.find("--transport must be shm, udp or both"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+}
+
+TEST(GatewayCli, BadConfigExits2NamingTheKey) {
+  const Result missing = run("--scenario /nonexistent/s.yaml --out " + out_dir() + " --clock realtime");
+  EXPECT_EQ(missing.code, 2);
+  const Result bad =
+      run("--scenario " + kPaper + " --set firmware.control_rate_hz=0 --out " + out_dir() + " --clock lockstep");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("firmware.control_rate_hz"), std::string::npos) << bad.err;
+  // One line of error (plus nothing else: no DDS started, no log)
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+}
+
+TEST(GatewayCli, HelpExits0) { EXPECT_EQ(run("--help").code, 0); }
+
+}  // namespace

@@ -1,0 +1,379 @@
+// Tests of the gateway's recording layer (gateway/recording, no DDS): assembling the plant's
+// truth into complete ticks, turning ticks into trajectory rows, de-duplicating mode transitions
+// from Telemetry, and deciding when the fleet is up.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "common/config/scenario_loader.hpp"
+#include "firmware/control/reference.hpp"
+#include "gateway/recording/mission_recorder.hpp"
+#include "gateway/recording/startup_tracker.hpp"
+#include "gateway/recording/telemetry_log.hpp"
+#include "gateway/recording/truth_assembler.hpp"
+
+namespace flotilla::gateway {
+namespace {
+
+constexpr double kExact = 1e-12;
+
+VesselTruth truth(std::int32_t vessel, std::uint64_t seq, double x_m = 0.0) {
+  VesselTruth t;
+  t.vessel_id = vessel;
+  t.seq = seq;
+  t.stamp_s = static_cast<double>(seq) / 100.0;
+  t.eta = Pose(x_m, 10.0 * vessel, 0.0);
+  return t;
+}
+
+std::vector<std::uint64_t> drain_seqs(TruthAssembler& assembler) {
+  std::vector<std::uint64_t> seqs;
+  CompleteTick tick;
+  while (assembler.pop_complete(tick)) {
+    seqs.push_back(tick.seq);
+    for (std::size_t i = 0; i < tick.vessels.size(); ++i) {
+      EXPECT_EQ(tick.vessels[i].vessel_id, static_cast<std::int32_t>(i + 1)) << "vessel 1 first, in id order";
+      EXPECT_EQ(tick.vessels[i].seq, tick.seq);
+    }
+  }
+  return seqs;
+}
+
+TEST(TruthAssembler, TickCompletesWhenEveryVesselDeliveredItAndMovedOn) {
+  // GIVEN three vessels; WHEN each delivers tick 0 in a different order
+  TruthAssembler assembler(3, 10);
+  EXPECT_EQ(assembler.add(truth(2, 0)), TruthOutcome::kAccepted);
+  EXPECT_EQ(assembler.add(truth(3, 0)), TruthOutcome::kAccepted);
+  EXPECT_EQ(assembler.add(truth(1, 0)), TruthOutcome::kAccepted);
+  // THEN tick 0 waits: a repeat of it may still come
+  EXPECT_TRUE(drain_seqs(assembler).empty());
+  // WHEN every vessel delivers tick 1, THEN tick 0 is complete (tick 1 now waits)
+  for (int v = 1; v <= 3; ++v) assembler.add(truth(v, 1));
+  EXPECT_EQ(drain_seqs(assembler), (std::vector<std::uint64_t>{0}));
+  EXPECT_EQ(assembler.last_complete_seq(), 0u);
+  EXPECT_EQ(assembler.samples_missing(), 0u);
+}
+
+TEST(TruthAssembler, RepeatedWaitingSamplesAreReplacedByTheMissionsTickZero) {
+  // GIVEN the plant repeating tick 0 while the mission waits (zero thrust)
+  TruthAssembler assembler(2, 5);
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    for (int v = 1; v <= 2; ++v) assembler.add(truth(v, 0, 0.0));
+  }
+  // WHEN the mission's tick 0 arrives (with thrust) and then tick 1
+  for (int v = 1; v <= 2; ++v) {
+    VesselTruth t = truth(v, 0, 0.0);
+    t.tau_applied_n = Vector3(1.0, 2.0, 3.0);
+    EXPECT_EQ(assembler.add(t), TruthOutcome::kReplaced);
+  }
+  for (int v = 1; v <= 2; ++v) assembler.add(truth(v, 1));
+  // THEN tick 0 holds the mission's samples
+  CompleteTick tick;
+  ASSERT_TRUE(assembler.pop_complete(tick));
+  EXPECT_EQ(tick.seq, 0u);
+  EXPECT_NEAR(tick.vessels[0].tau_applied_n(0), 1.0, kExact);
+  EXPECT_NEAR(tick.vessels[1].tau_applied_n(2), 3.0, kExact);
+  // AND a late repeat of tick 0 is refused as too old
+  EXPECT_EQ(assembler.add(truth(1, 0)), TruthOutcome::kTooOld);
+}
+
+TEST(TruthAssembler, BatchesPerVesselCompleteInSeqOrder) {
+  // GIVEN samples taken vessel by vessel (a reader's take returns one instance after another)
+  TruthAssembler assembler(3, 20);
+  for (int v = 1; v <= 3; ++v) {
+    for (std::uint64_t k = 0; k <= 20; ++k) assembler.add(truth(v, k));
+  }
+  // THEN every tick, the final one too, completes once, in order
+  std::vector<std::uint64_t> expected;
+  for (std::uint64_t k = 0; k <= 20; ++k) expected.push_back(k);
+  EXPECT_EQ(drain_seqs(assembler), expected);
+  EXPECT_TRUE(assembler.final_complete());
+  EXPECT_EQ(assembler.pending_ticks(), 0u);
+}
+
+TEST(TruthAssembler, IncompleteTicksAreGivenUpAndCountedWhenNewerOnesComplete) {
+  // GIVEN 2 vessels; tick 1 lacks vessel 2, tick 2 was never seen at all
+  TruthAssembler assembler(2, 10);
+  for (int v = 1; v <= 2; ++v) assembler.add(truth(v, 0));
+  assembler.add(truth(1, 1));
+  for (std::uint64_t k = 3; k <= 4; ++k) {
+    for (int v = 1; v <= 2; ++v) assembler.add(truth(v, k));
+  }
+  // THEN ticks 0 and 3 complete; 1 (one sample) and 2 (two samples) are given up
+  EXPECT_EQ(drain_seqs(assembler), (std::vector<std::uint64_t>{0, 3}));
+  EXPECT_EQ(assembler.samples_missing(), 3u);
+  EXPECT_EQ(assembler.ticks_incomplete(), 2u);
+  // AND a straggler of a given-up tick is refused
+  EXPECT_EQ(assembler.add(truth(2, 1)), TruthOutcome::kTooOld);
+}
+
+TEST(TruthAssembler, RefusesBadIdsAndSeqsBeyondTheFinalTick) {
+  TruthAssembler assembler(2, 10);
+  EXPECT_EQ(assembler.add(truth(0, 1)), TruthOutcome::kBadVessel);
+  EXPECT_EQ(assembler.add(truth(3, 1)), TruthOutcome::kBadVessel);
+  EXPECT_EQ(assembler.add(truth(1, 11)), TruthOutcome::kBeyondFinal);
+  EXPECT_EQ(assembler.pending_ticks(), 0u);
+}
+
+TEST(TruthAssembler, MemoryIsBoundedWhenAVesselIsSilent) {
+  // GIVEN vessel 2 silent: no tick can complete; WHEN vessel 1 delivers 100 ticks with room for 8
+  TruthAssembler assembler(2, 1000, 8);
+  for (std::uint64_t k = 0; k < 100; ++k) assembler.add(truth(1, k));
+  // THEN at most 8 are held and the given-up ones are counted
+  EXPECT_LE(assembler.pending_ticks(), 8u);
+  EXPECT_EQ(assembler.samples_missing(), 92u);
+}
+
+TEST(SampleSchedule, RecordsEveryPeriodAndTheFinalTick) {
+  // GIVEN 120 s at 100 Hz sampled every 0.5 s; THEN 241 sample times
+  const SampleSchedule schedule = SampleSchedule::make(120.0, 0.5, 100.0);
+  EXPECT_EQ(schedule.stride, 50u);
+  EXPECT_EQ(schedule.final_seq, 12000u);
+  int count = 0;
+  for (std::uint64_t k = 0; k <= schedule.final_seq; ++k) count += schedule.records(k) ? 1 : 0;
+  EXPECT_EQ(count, 241);
+  // AND a final tick off the period grid is recorded too
+  const SampleSchedule odd = SampleSchedule::make(1.23, 0.5, 100.0);
+  EXPECT_TRUE(odd.records(123));
+  EXPECT_FALSE(odd.records(122));
+  EXPECT_NEAR(odd.time_s(123), 1.23, kExact);
+}
+
+class MissionRecorderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml",
+                                {"duration_s=2", "output.sample_period_s=0.5"});
+    ASSERT_TRUE(std::holds_alternative<Scenario>(loaded)) << std::get<ConfigError>(loaded).message;
+    scenario_ = std::get<Scenario>(loaded);
+  }
+  // Every vessel exactly on its reference at every tick 0..final.
+  void feed_ideal_fleet(MissionRecorder& recorder) {
+    const double rate_hz = scenario_.firmware.control_rate_hz;
+    const auto final_seq = static_cast<std::uint64_t>(std::llround(scenario_.duration_s * rate_hz));
+    for (std::uint64_t k = 0; k <= final_seq; ++k) {
+      const double t_s = static_cast<double>(k) / rate_hz;
+      const ReferenceState origin = evaluate_reference(scenario_.reference, t_s);
+      for (const VesselSpec& v : scenario_.vessels) {
+        VesselTruth t;
+        t.vessel_id = v.id;
+        t.seq = k;
+        t.stamp_s = t_s;
+        t.eta = reference_for_offset(origin, scenario_.formation.offset(v.id, t_s)).eta_d;
+        t.tau_applied_n = Vector3(1.0, 0.0, 0.0);
+        recorder.add_truth(t);
+      }
+      recorder.process();
+    }
+  }
+  Scenario scenario_;
+};
+
+TEST_F(MissionRecorderTest, RowsAtSampleTimesVesselOneFirstWithTheReference) {
+  // GIVEN a 2 s mission of 4 vessels that fly exactly on their references
+  MissionRecorder recorder(scenario_);
+  feed_ideal_fleet(recorder);
+  // THEN it is complete with 5 sample times (0, 0.5, 1, 1.5, 2) of 4 rows each
+  EXPECT_TRUE(recorder.complete());
+  EXPECT_EQ(recorder.ticks_recorded(), 201u);
+  EXPECT_EQ(recorder.sample_times_recorded(), 5u);
+  const auto& rows = recorder.run().rows();
+  ASSERT_EQ(rows.size(), 20u);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    EXPECT_NEAR(rows[r].t_s, 0.5 * static_cast<double>(r / 4), kExact);
+    EXPECT_EQ(rows[r].vessel, static_cast<std::int32_t>(r % 4 + 1));
+    EXPECT_NEAR((rows[r].eta - rows[r].eta_d).norm(), 0.0, kExact);
+    EXPECT_NEAR(rows[r].tau_n(0), 1.0, kExact);
+  }
+  // AND the status snapshot and metrics say: on the reference, separated as the formation
+  EXPECT_NEAR(recorder.latest().max_pos_error_m, 0.0, kExact);
+  EXPECT_NEAR(recorder.latest().t_s, 2.0, kExact);
+  double min_offset_distance_m = 1e9;
+  for (std::size_t i = 0; i < scenario_.vessels.size(); ++i) {
+    for (std::size_t j = i + 1; j < scenario_.vessels.size(); ++j) {
+      min_offset_distance_m =
+          std::min(min_offset_distance_m, (scenario_.vessels[i].offset_m - scenario_.vessels[j].offset_m).norm());
+    }
+  }
+  EXPECT_NEAR(recorder.latest().min_distance_m, min_offset_distance_m, 1e-9);
+  for (const Metric& m : recorder.run().metrics()) {
+    if (m.name == "final_pos_error_m") {
+      EXPECT_NEAR(m.values.at(0), 0.0, 1e-9);
+    }
+    if (m.name == "min_pairwise_distance_m") {
+      EXPECT_NEAR(m.values.at(0), min_offset_distance_m, 1e-9);
+    }
+  }
+}
+
+TEST_F(MissionRecorderTest, TrajectoryCsvHasTheCommonHeader) {
+  MissionRecorder recorder(scenario_);
+  feed_ideal_fleet(recorder);
+  const std::string path = (std::filesystem::temp_directory_path() / "gateway_recording_test_trajectory.csv").string();
+  std::string error;
+  ASSERT_TRUE(recorder.run().write_trajectory_csv(path, error)) << error;
+  std::ifstream file(path);
+  std::string header;
+  std::getline(file, header);
+  EXPECT_EQ(header, "t_s,vessel,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,x_d_m,y_d_m,psi_d_rad,tau_x_n,tau_y_n,tau_n_nm");
+  int lines = 0;
+  for (std::string line; std::getline(file, line);) ++lines;
+  EXPECT_EQ(lines, 20);
+  std::filesystem::remove(path);
+}
+
+TEST_F(MissionRecorderTest, ADivergedVesselShowsAsNaNInTheSnapshot) {
+  // GIVEN vessels 10 m apart, where vessel 3's state is NaN at tick 1 (a diverged plant)
+  MissionRecorder recorder(scenario_);
+  const auto feed_tick = [&](std::uint64_t k) {
+    for (const VesselSpec& v : scenario_.vessels) {
+      VesselTruth t;
+      t.vessel_id = v.id;
+      t.seq = k;
+      t.eta = Pose(10.0 * v.id, 0.0, 0.0);
+      if (v.id == 3 && k == 1) t.eta(0) = std::nan("");
+      recorder.add_truth(t);
+    }
+  };
+  feed_tick(0);
+  feed_tick(1);
+  recorder.process();
+  // THEN tick 0 (complete once tick 1 began) is finite
+  EXPECT_EQ(recorder.ticks_recorded(), 1u);
+  EXPECT_NEAR(recorder.latest().min_distance_m, 10.0, kExact);
+  // WHEN tick 1 completes, THEN its distance and error are NaN, not the others' minimum
+  feed_tick(2);
+  recorder.process();
+  EXPECT_EQ(recorder.ticks_recorded(), 2u);
+  EXPECT_TRUE(std::isnan(recorder.latest().min_distance_m));
+  EXPECT_TRUE(std::isnan(recorder.latest().max_pos_error_m));
+}
+
+TelemetryRecord telemetry(std::int32_t vessel, std::uint64_t seq, std::uint32_t total,
+                          const std::vector<ModeTransitionRecord>& recent) {
+  TelemetryRecord r;
+  r.vessel_id = vessel;
+  r.seq = seq;
+  r.cycles = seq * 20;
+  r.transition_count = total;
+  r.recent_transition_count = static_cast<std::uint16_t>(recent.size());
+  for (std::size_t k = 0; k < recent.size(); ++k) r.recent_transitions[k] = recent[k];
+  return r;
+}
+
+ModeTransitionRecord transition(double t_s, std::uint8_t from, std::uint8_t to) { return {t_s, from, to, 0x1}; }
+
+TEST(TelemetryLog, EachTransitionIsLoggedOnceAcrossRepeatedWindows) {
+  // GIVEN a vessel whose telemetry repeats its sliding window of recent transitions
+  TelemetryLog log(2);
+  const auto a = transition(0.5, 0, 1), b = transition(3.0, 1, 2), c = transition(4.0, 2, 1);
+  log.add(telemetry(1, 1, 1, {a}));
+  log.add(telemetry(1, 2, 1, {a}));
+  log.add(telemetry(1, 3, 3, {a, b, c}));
+  log.add(telemetry(1, 4, 3, {a, b, c}));
+  log.add(telemetry(2, 1, 1, {a}));
+  // THEN 3 + 1 transitions, in arrival order, none missed
+  ASSERT_EQ(log.transitions().size(), 4u);
+  EXPECT_EQ(log.transitions()[0].index, 0u);
+  EXPECT_EQ(log.transitions()[1].transition.to_mode, 2);
+  EXPECT_EQ(log.transitions()[2].index, 2u);
+  EXPECT_EQ(log.transitions()[3].vessel, 2);
+  EXPECT_EQ(log.transitions_missed(), 0u);
+  EXPECT_EQ(log.samples(), 5u);
+}
+
+TEST(TelemetryLog, TransitionsThatFellOutOfTheWindowAreCountedAsMissed) {
+  // GIVEN 11 transitions of which the telemetry carries only the newest 8
+  TelemetryLog log(1);
+  std::vector<ModeTransitionRecord> newest;
+  for (int k = 3; k < 11; ++k) newest.push_back(transition(k, 1, 2));
+  log.add(telemetry(1, 1, 11, newest));
+  EXPECT_EQ(log.transitions().size(), 8u);
+  EXPECT_EQ(log.transitions().front().index, 3u);
+  EXPECT_EQ(log.transitions_missed(), 3u);
+}
+
+TEST(TelemetryLog, ARestartedVesselCountsAfreshAndItsCountersAreCarried) {
+  // GIVEN a vessel with 2 transitions and 5 overruns, which then restarts (its counters drop)
+  TelemetryLog log(1);
+  TelemetryRecord before = telemetry(1, 50, 2, {transition(1.0, 0, 1), transition(2.0, 1, 2)});
+  before.overruns = 5;
+  before.rejected_bad_stamp = 4;
+  log.add(before);
+  TelemetryRecord after = telemetry(1, 1, 1, {transition(30.0, 0, 1)});
+  after.overruns = 1;
+  log.add(after);
+  // THEN its new first transition is logged and the fleet totals include both runs
+  EXPECT_EQ(log.restarts(), 1u);
+  ASSERT_EQ(log.transitions().size(), 3u);
+  EXPECT_NEAR(log.transitions().back().transition.stamp_s, 30.0, kExact);
+  EXPECT_EQ(log.overruns_total(), 6u);
+  EXPECT_EQ(log.rejected_total(), 4u);
+}
+
+TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
+  TelemetryLog log(2);
+  EXPECT_FALSE(log.add(telemetry(3, 1, 0, {})));
+  EXPECT_FALSE(log.add(telemetry(0, 1, 0, {})));
+  TelemetryRecord r = telemetry(2, 7, 0, {});
+  r.stamp_s = 1.5;
+  r.mode = 2;
+  r.neighbour_count = 1;
+  r.rejected_non_finite = 3;
+  EXPECT_TRUE(log.add(r));
+  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0\n");
+  EXPECT_EQ(std::string(kTelemetryHeader).find("t_s,vessel,mode,cycles,overruns,"), 0u);
+  EXPECT_EQ(mode_name(0), "waiting");
+  EXPECT_EQ(mode_name(3), "failsafe");
+  EXPECT_EQ(mode_name(9), "mode_9");
+  EXPECT_EQ(mode_letter(1), 'N');
+
+  // modes.csv: ordered by time, mode names
+  log.add(telemetry(1, 1, 2, {transition(2.0, 1, 2), transition(3.0, 2, 3)}));
+  log.add(telemetry(2, 8, 1, {transition(0.5, 0, 1)}));
+  const std::string path = (std::filesystem::temp_directory_path() / "gateway_recording_test_modes.csv").string();
+  std::string error;
+  ASSERT_TRUE(log.write_modes_csv(path, error)) << error;
+  std::ifstream file(path);
+  std::stringstream text;
+  text << file.rdbuf();
+  EXPECT_EQ(text.str(),
+            "t_s,vessel,from_mode,to_mode,reason\n"
+            "0.500000,2,waiting,nominal,1\n"
+            "2.000000,1,nominal,degraded,1\n"
+            "3.000000,1,degraded,failsafe,1\n");
+  std::filesystem::remove(path);
+}
+
+TEST(StartupTracker, UpWhenEveryVesselSeesAllOthersAndThePlantSentTruthOfAll) {
+  StartupTracker startup(3);
+  EXPECT_FALSE(startup.fleet_up());
+  EXPECT_EQ(startup.progress(), "vessels up 0/3, plant not up");
+  startup.note_telemetry(1, 2);
+  startup.note_telemetry(2, 1);  // sees only one of its two neighbours
+  startup.note_truth(1);
+  EXPECT_EQ(startup.vessels_up(), 1);
+  EXPECT_EQ(startup.progress(), "vessels up 1/3, plant: truth of 1/3 vessels");
+  EXPECT_EQ(startup.missing(),
+            "vessel 2: sees 1/2 neighbours; vessel 3: no telemetry; plant: no truth of vessel(s) 2, 3");
+  startup.note_telemetry(2, 2);
+  startup.note_telemetry(3, 2);
+  startup.note_truth(2);
+  startup.note_truth(3);
+  startup.note_truth(4);         // ignored: no vessel 4
+  startup.note_telemetry(0, 2);  // ignored
+  EXPECT_TRUE(startup.fleet_up());
+  EXPECT_EQ(startup.progress(), "vessels up 3/3, plant up");
+  // The newest telemetry counts: a vessel that loses a neighbour is no longer up
+  startup.note_telemetry(3, 1);
+  EXPECT_FALSE(startup.fleet_up());
+}
+
+}  // namespace
+}  // namespace flotilla::gateway
