@@ -99,14 +99,23 @@ firmware:
   realtime:                         # the control thread's real-time set-up (each falls back with a warning)
     lock_memory: true               # mlockall
     fifo_priority: 80               # SCHED_FIFO 1..99; 0: normal scheduling
+    comms_fifo_priority: 60         # the comms threads (DDS <-> mailboxes), below the control thread; 0: normal
     cpu: -1                         # pin the control thread to this CPU; -1: no pinning
     prefault_stack_kib: 256
     warmup_cycles: 100              # timing, allocations and page faults are counted after these
+  timing_budget:                    # what tools/flotilla timing judges a real-time run against
+    wakeup_p99_vs_cyclictest: 1.5   # each vessel's wake-up p99 <= 1.5 x cyclictest's p99 (same run)
+    sensor_to_actuator_p99_periods: 1.0   # p99 <= one control period
+    sensor_to_actuator_p50_vs_dds: 2.0    # p50 <= 2 x (bare DDS round trip p50 + compute p50)
+    max_overruns: 0
+    max_allocations: 0              # per control thread, after warm-up
+    max_page_faults: 0              # per control thread, after warm-up
 
 # The water: fixed-step RK4, a whole multiple of the control rate.
 plant:
   step_hz: 1000.0
   actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
+  realtime: {lock_memory: true, fifo_priority: 70, cpu: -1, prefault_stack_kib: 256}  # the plant loop's thread
   # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
 
 # The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.

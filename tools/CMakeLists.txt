@@ -1,1 +1,3 @@
 add_subdirectory(reproduce)
+add_subdirectory(scenario_info)
+add_subdirectory(dds_pingpong)

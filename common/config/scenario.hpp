@@ -25,14 +25,26 @@ struct VesselSpec {
 struct RealtimeSpec {
   bool lock_memory = true;        // mlockall
   int fifo_priority = 80;         // SCHED_FIFO priority 1..99; 0: normal scheduling
+  int comms_fifo_priority = 60;   // the vessel's comms threads (below the control thread); 0: normal
   int cpu = -1;                   // CPU to pin the control thread to; -1: none
   double prefault_stack_kib = 256.0;
   int warmup_cycles = 100;        // timing, allocations and page faults are counted after these
 };
 
+// What `tools/flotilla timing` judges a real-time run against (firmware.timing_budget).
+struct TimingBudget {
+  double wakeup_p99_vs_cyclictest = 1.5;       // each vessel's wake-up p99 <= this x cyclictest's p99
+  double sensor_to_actuator_p99_periods = 1.0;  // sensor-to-actuator p99 <= this many control periods
+  double sensor_to_actuator_p50_vs_dds = 2.0;   // its p50 <= this x (bare DDS round trip p50 + compute p50)
+  int max_overruns = 0;
+  int max_allocations = 0;                      // in each control thread after warm-up
+  int max_page_faults = 0;                      // minor + major, in each control thread after warm-up
+};
+
 // The sampled-data law of the vessel computers (control-law.md section 5).
 struct FirmwareSpec {
   RealtimeSpec realtime;
+  TimingBudget timing_budget;
   double control_rate_hz = 100.0;
   ControllerConfig controller;  // the scenario's controller with the firmware's virtual control
 };
@@ -47,6 +59,7 @@ struct SensorNoiseSpec {
 };
 
 struct PlantSpec {
+  RealtimeSpec realtime{true, 70, 0, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)
   double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
   double actuator_watchdog_ms = 200.0;  // a vessel's thrust is zeroed when its commands stop this long
   SensorNoiseSpec sensor_noise;

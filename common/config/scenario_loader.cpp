@@ -613,8 +613,11 @@ double optional_number(const Section& section, const std::string& key, const Ran
   return section.has(key) ? section[key].number(range) : fallback;
 }
 
-RealtimeSpec read_realtime(const Field& field) {
-  const Section section(field, {"lock_memory", "fifo_priority", "cpu", "prefault_stack_kib", "warmup_cycles"});
+// firmware.realtime (a vessel: with comms threads) or plant.realtime (one loop thread).
+RealtimeSpec read_realtime(const Field& field, bool vessel) {
+  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "cpu", "prefault_stack_kib", "warmup_cycles"};
+  if (vessel) keys.insert(keys.begin() + 2, "comms_fifo_priority");
+  const Section section(field, keys);
   RealtimeSpec spec;
   if (section.has("lock_memory")) spec.lock_memory = section["lock_memory"].boolean();
   auto whole = [&](const std::string& key, double lo, double hi, int fallback) {
@@ -625,16 +628,40 @@ RealtimeSpec read_realtime(const Field& field) {
     return static_cast<int>(value);
   };
   spec.fifo_priority = whole("fifo_priority", 0, 99, spec.fifo_priority);
+  spec.comms_fifo_priority = whole("comms_fifo_priority", 0, 99, spec.comms_fifo_priority);
   spec.cpu = whole("cpu", -1, 1023, spec.cpu);
   spec.warmup_cycles = whole("warmup_cycles", 0, 1e6, spec.warmup_cycles);
   spec.prefault_stack_kib = optional_number(section, "prefault_stack_kib", closed(0.0, 65536.0), spec.prefault_stack_kib);
   return spec;
 }
 
+TimingBudget read_timing_budget(const Field& field) {
+  const Section section(field, {"wakeup_p99_vs_cyclictest", "sensor_to_actuator_p99_periods",
+                                "sensor_to_actuator_p50_vs_dds", "max_overruns", "max_allocations", "max_page_faults"});
+  TimingBudget spec;
+  spec.wakeup_p99_vs_cyclictest = optional_number(section, "wakeup_p99_vs_cyclictest", positive(1000.0), spec.wakeup_p99_vs_cyclictest);
+  spec.sensor_to_actuator_p99_periods =
+      optional_number(section, "sensor_to_actuator_p99_periods", positive(1000.0), spec.sensor_to_actuator_p99_periods);
+  spec.sensor_to_actuator_p50_vs_dds =
+      optional_number(section, "sensor_to_actuator_p50_vs_dds", positive(1000.0), spec.sensor_to_actuator_p50_vs_dds);
+  auto count = [&](const std::string& key, int fallback) {
+    if (!section.has(key)) return fallback;
+    const double value = section[key].number(closed(0.0, 1e9));
+    if (value != std::floor(value)) fail(section.child_path(key), format_number(value) + " is not a whole number",
+                                         "a whole number in " + closed(0.0, 1e9).text());
+    return static_cast<int>(value);
+  };
+  spec.max_overruns = count("max_overruns", spec.max_overruns);
+  spec.max_allocations = count("max_allocations", spec.max_allocations);
+  spec.max_page_faults = count("max_page_faults", spec.max_page_faults);
+  return spec;
+}
+
 FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controller) {
-  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit", "realtime"});
+  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit", "realtime", "timing_budget"});
   FirmwareSpec spec;
-  if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"]);
+  if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"], true);
+  if (section.has("timing_budget")) spec.timing_budget = read_timing_budget(section["timing_budget"]);
   spec.control_rate_hz = section["control_rate_hz"].number(closed(1.0, 2000.0));
   spec.controller = controller;
   spec.controller.virtual_control = section["virtual_control"].choice<VirtualControl>(
@@ -659,12 +686,13 @@ SensorNoiseSpec read_sensor_noise(const Field& field) {
 }
 
 PlantSpec read_plant(const Field& field, double control_rate_hz) {
-  const Section section(field, {"step_hz", "actuator_watchdog_ms", "sensor_noise"});
+  const Section section(field, {"step_hz", "actuator_watchdog_ms", "sensor_noise", "realtime"});
   const Field step = section["step_hz"];
   PlantSpec spec;
   spec.step_hz = step.number(closed(100.0, 1e5));
   spec.actuator_watchdog_ms = optional_number(section, "actuator_watchdog_ms", closed(1.0, 60000.0), spec.actuator_watchdog_ms);
   if (section.has("sensor_noise")) spec.sensor_noise = read_sensor_noise(section["sensor_noise"]);
+  if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"], false);
   const double ratio = spec.step_hz / control_rate_hz;
   if (ratio < 1.0 - kWholeMultipleTol || std::abs(ratio - std::round(ratio)) > kWholeMultipleTol) {
     fail(step.path(),

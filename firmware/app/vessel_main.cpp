@@ -22,7 +22,8 @@ namespace {
 
 // The control thread's measurements as JSON (tools/flotilla timing reads these).
 bool write_timing_report(const std::string& path, std::int32_t vessel_id, const flotilla::ControlThreadReport& r,
-                         long rss_kib, int threads) {
+                         const flotilla::rt::LatencyHistogram& command_sent, double period_s, long rss_kib,
+                         int threads) {
   using flotilla::json_number;
   std::ofstream file(path);
   if (!file) return false;
@@ -42,7 +43,16 @@ bool write_timing_report(const std::string& path, std::int32_t vessel_id, const 
        << ",\n \"compute_us\": " << flotilla::histogram_json(r.compute_time)
        << ",\n \"period_us\": " << flotilla::histogram_json(r.period)
        << ",\n \"sample_wait_us\": " << flotilla::histogram_json(r.sample_wait)
-       << ", \"sample_wait_timeouts\": " << r.sample_wait_timeouts << "}\n";
+       << ",\n \"sensor_delivery_us\": " << flotilla::histogram_json(r.sensor_delivery)
+       << ",\n \"command_sent_us\": " << flotilla::histogram_json(command_sent)
+       << ", \"sample_wait_timeouts\": " << r.sample_wait_timeouts
+       << ",\n \"compute_window_s\": " << json_number(static_cast<double>(r.cycles_per_window) * period_s)
+       << ", \"compute_windows_us\": [";
+  for (std::size_t k = 0; k < r.compute_window_count; ++k) {
+    file << (k ? ", " : "") << "[" << json_number(r.compute_windows[k].mean_us) << ", "
+         << json_number(r.compute_windows[k].max_us) << "]";
+  }
+  file << "]}\n";
   return static_cast<bool>(file);
 }
 
@@ -104,10 +114,22 @@ int main(int argc, char** argv) {
       static_cast<std::uint64_t>(rt_spec.warmup_cycles));
 
   std::atomic<bool> keep_running{true};
-  std::thread receive([&] { comms.receive_loop(keep_running); });
-  std::thread transmit([&] { comms.transmit_loop(keep_running); });
+  // The comms threads hand samples between DDS and the control thread: SCHED_FIFO below the
+  // control thread (firmware.realtime.comms_fifo_priority), so that a busy machine does not
+  // delay the hand-over (Fast DDS's own threads keep normal scheduling).
+  const flotilla::rt::RealtimeRequest comms_realtime{false, rt_spec.comms_fifo_priority, -1, 0};
+  auto comms_thread = [&](auto body, const char* name) {
+    return std::thread([&, body, name] {
+      flotilla::rt::RealtimeGrant grant;
+      flotilla::rt::apply_thread_realtime(comms_realtime, grant);
+      for (const auto& warning : grant.warnings) spdlog::warn("{} thread: {}", name, warning);
+      body();
+    });
+  };
+  std::thread receive = comms_thread([&] { comms.receive_loop(keep_running); }, "receive");
+  std::thread transmit = comms_thread([&] { comms.transmit_loop(keep_running); }, "transmit");
   // Created after the participant, so that Fast DDS's threads keep normal scheduling.
-  std::thread control([&] { loop->run(keep_running); });
+  std::thread control([&] { loop->run(keep_running, memory_grant.memory_locked); });
   spdlog::info("up: {} clock, {} Hz control, transport {}, domain {}", lockstep ? "lockstep" : "realtime",
                scenario.firmware.control_rate_hz, scenario.fleet.transport, scenario.fleet.domain_id);
 
@@ -121,8 +143,7 @@ int main(int argc, char** argv) {
   control.join();
   receive.join();
   transmit.join();
-  flotilla::ControlThreadReport report = loop->report();
-  report.grant.memory_locked = memory_grant.memory_locked;
+  const flotilla::ControlThreadReport& report = loop->report();
   for (const auto& warning : report.grant.warnings) spdlog::warn("{}", warning);
   spdlog::info("control thread: {} cycles, {} overruns, {} allocations and {} minor / {} major page faults after "
                "{} warm-up cycles; SCHED_FIFO {}, memory locked {}",
@@ -131,7 +152,8 @@ int main(int argc, char** argv) {
                report.grant.memory_locked ? "yes" : "no");
   const auto timing_out = options->extra.find("--timing-out");
   if (timing_out != options->extra.end() &&
-      !write_timing_report(timing_out->second, vessel_id, report, flotilla::rt::process_rss_kib(),
+      !write_timing_report(timing_out->second, vessel_id, report, comms.command_sent_latency(), config.control_period_s,
+                           flotilla::rt::process_rss_kib(),
                            flotilla::rt::process_thread_count())) {
     spdlog::error("cannot write {}", timing_out->second);
   }

@@ -265,12 +265,13 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
       rejects_.count(verdict);
       if (verdict != RejectReason::kAccepted) continue;
       if (d.sensor.mission_running && !sensor.mission_running()) continue;  // a stale pre-mission sample
+      const bool new_tick = !d.sensor_seen || sensor.seq() != d.sensor.seq || sensor.mission_running() != d.sensor.mission_running;
       d.sensor = SensorSample{true, sensor.mission_running(), sensor.seq(), sensor.stamp_s(), sensor.plant_send_ns(),
                               rt::monotonic_now_ns(), to_pose(sensor.eta()), to_pose(sensor.nu())};
       d.sensor_seen = true;
       if (d.lockstep) {
+        if (new_tick || !d.tick_pending) d.tick_pending_since_ns = d.sensor.received_ns;  // a repeat keeps the timer
         d.tick_pending = true;
-        d.tick_pending_since_ns = d.sensor.received_ns;
       } else {
         d.mailboxes.sensor.write(d.sensor);
         d.mailboxes.sensor_ready.post();
@@ -328,6 +329,8 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
         command.tau({report.tau_n(0), report.tau_n(1), report.tau_n(2)});
         command.mode(static_cast<std::uint8_t>(report.mode));
         d.actuator_writer->write(&command);
+        if (!d.lockstep && report.sensor_seq > static_cast<std::uint64_t>(d.options.scenario.firmware.realtime.warmup_cycles))
+          command_sent_.record_ns(rt::monotonic_now_ns() - report.sensor_plant_send_ns);
       }
       nav.seq(report.sensor_seq);
       nav.stamp_s(report.stamp_s);
@@ -365,6 +368,9 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
       t.to_mode(static_cast<std::uint8_t>(recent[static_cast<std::size_t>(k)].to));
       t.reason(recent[static_cast<std::size_t>(k)].reasons);
     }
+    telemetry.rt_granted(stats.granted);
+    telemetry.rt_fifo_priority(stats.fifo_priority);
+    telemetry.rt_cpu(stats.cpu);
     telemetry.cycles(stats.cycles);
     telemetry.overruns(stats.overruns);
     telemetry.wakeup_latency_max_us(stats.wakeup_latency_max_us);

@@ -12,6 +12,8 @@
 #include <atomic>
 #include <string>
 
+#include "common/rt/latency_histogram.hpp"
+
 #include "common/config/process_options.hpp"
 #include "firmware/comms/sample_validation.hpp"
 #include "firmware/executive/control_loop.hpp"
@@ -39,12 +41,16 @@ class VesselComms {
 
   const RejectCounters& rejects() const { return rejects_; }
   std::uint64_t lockstep_timeouts() const { return lockstep_timeouts_.load(); }
+  // Real time, after the transmit thread has ended: from the plant's send of a sample to the
+  // return of the write of the command that answers it (samples after the warm-up).
+  const rt::LatencyHistogram& command_sent_latency() const { return command_sent_; }
 
  private:
   struct Impl;
   Impl* impl_;
   RejectCounters rejects_;
   std::atomic<std::uint64_t> lockstep_timeouts_{0};
+  rt::LatencyHistogram command_sent_;
 };
 
 }  // namespace flotilla

@@ -5,16 +5,23 @@
 namespace flotilla {
 
 void ControlLoop::await_sample() noexcept {
-  const std::uint64_t last_used = sensor_.seq;
-  const bool had_sample = sensor_.valid;
   mailboxes_.sensor.read(sensor_);
-  if (max_sample_wait_ns_ <= 0 || !had_sample || sensor_.seq != last_used || !sensor_.mission_running) return;
+  if (max_sample_wait_ns_ <= 0 || !sensor_.valid || !sensor_.mission_running || sensor_.plant_send_ns <= 0) return;
+  // The plant sends one sample per period. If the newest one here was sent more than half a
+  // period ago, its successor is due or already sent and still in flight: wait for it (bounded).
+  // Without this, a loop waking just after the plant's send but before the sample's delivery
+  // would use the previous sample, and its phase lock would settle one whole period late.
+  // Once a wait has timed out, the stream has stopped (a frozen plant, a lost link): run on what
+  // is here without waiting again until a new sample arrives.
   const std::int64_t start_ns = rt::monotonic_now_ns();
+  if (start_ns - sensor_.plant_send_ns <= period_ns_ / 2 || sensor_.seq == gave_up_on_seq_) return;
+  const std::uint64_t have = sensor_.seq;
   const std::int64_t give_up_ns = start_ns + max_sample_wait_ns_;
-  while (sensor_.seq == last_used) {
+  while (sensor_.seq == have) {
     const std::int64_t left_ns = give_up_ns - rt::monotonic_now_ns();
     if (left_ns <= 0) {
       ++report_.sample_wait_timeouts;
+      gave_up_on_seq_ = have;
       return;
     }
     mailboxes_.sensor_ready.wait_for_ns(left_ns);
@@ -49,17 +56,43 @@ void ControlLoop::end_of_cycle(std::uint64_t cycle) noexcept {
     report_.compute_time.reset();
     report_.period.reset();
     report_.sample_wait.reset();
+    report_.sensor_delivery.reset();
     report_.sample_wait_timeouts = 0;
+    report_.compute_window_count = 0;
+    window_sum_us_ = window_max_us_ = 0.0;
+    window_cycles_ = 0;
     faults_at_warmup_ = rt::thread_page_faults();
     rt::reset_thread_allocation_counts();
     rt::arm_allocation_counting();
   }
-  if (cycle >= report_.warmup_cycles) ++report_.measured_cycles;
+  if (cycle > report_.warmup_cycles) ++report_.measured_cycles;  // the reset cycle's own data is gone
   mailboxes_.stats.write(stats_);
 }
 
-void ControlLoop::run(const std::atomic<bool>& keep_running) noexcept {
+void ControlLoop::record_compute(std::int64_t compute_ns) noexcept {
+  const double us = static_cast<double>(compute_ns) * 1e-3;
+  report_.compute_time.record_ns(compute_ns);
+  stats_.compute_total_us += us;
+  stats_.compute_max_us = std::max(stats_.compute_max_us, us);
+  window_sum_us_ += us;
+  window_max_us_ = std::max(window_max_us_, us);
+  if (++window_cycles_ < report_.cycles_per_window) return;
+  if (report_.compute_window_count < report_.compute_windows.size()) {
+    report_.compute_windows[report_.compute_window_count++] =
+        ComputeWindow{static_cast<float>(window_sum_us_ / static_cast<double>(window_cycles_)), static_cast<float>(window_max_us_)};
+  }
+  window_sum_us_ = window_max_us_ = 0.0;
+  window_cycles_ = 0;
+}
+
+void ControlLoop::run(const std::atomic<bool>& keep_running, bool memory_locked) noexcept {
   rt::apply_thread_realtime(realtime_, report_.grant);
+  report_.grant.memory_locked = memory_locked;
+  const rt::RealtimeGrant& g = report_.grant;
+  stats_.granted = static_cast<std::uint8_t>((g.memory_locked ? kGrantMemoryLocked : 0) | (g.fifo ? kGrantFifo : 0) |
+                                             (g.pinned ? kGrantPinned : 0) | (g.stack_prefaulted ? kGrantStackPrefaulted : 0));
+  stats_.fifo_priority = static_cast<std::int16_t>(g.fifo ? g.fifo_priority : 0);
+  stats_.cpu = static_cast<std::int16_t>(g.pinned ? g.cpu : -1);
   if (report_.warmup_cycles == 0) end_of_cycle(0);
   if (lockstep_) run_lockstep(keep_running);
   else run_realtime(keep_running);
@@ -73,14 +106,11 @@ void ControlLoop::run(const std::atomic<bool>& keep_running) noexcept {
 
 void ControlLoop::run_lockstep(const std::atomic<bool>& keep_running) noexcept {
   while (keep_running.load(std::memory_order_relaxed)) {
-    if (!mailboxes_.tick_ready.wait_for_ns(100'000'000)) continue;
+    if (!mailboxes_.tick_ready.wait_for_ns(100'000'000) || !keep_running.load(std::memory_order_relaxed)) continue;
     const std::int64_t start_ns = rt::monotonic_now_ns();
     step_once(start_ns);
-    const std::int64_t compute_ns = rt::monotonic_now_ns() - start_ns;
-    report_.compute_time.record_ns(compute_ns);
+    record_compute(rt::monotonic_now_ns() - start_ns);
     ++stats_.cycles;
-    stats_.compute_total_us += static_cast<double>(compute_ns) * 1e-3;
-    stats_.compute_max_us = std::max(stats_.compute_max_us, static_cast<double>(compute_ns) * 1e-3);
     end_of_cycle(stats_.cycles);
   }
 }
@@ -96,16 +126,15 @@ void ControlLoop::run_realtime(const std::atomic<bool>& keep_running) noexcept {
     const std::int64_t end_ns = rt::monotonic_now_ns();
     const std::int64_t compute_ns = end_ns - start_ns;
     report_.wakeup_latency.record_ns(woke_ns - wake_ns);
-    report_.compute_time.record_ns(compute_ns);
+    record_compute(compute_ns);
     if (previous_start_ns != 0) report_.period.record_ns(woke_ns - previous_start_ns);
     previous_start_ns = woke_ns;
     ++stats_.cycles;
     stats_.wakeup_latency_max_us = std::max(stats_.wakeup_latency_max_us, static_cast<double>(woke_ns - wake_ns) * 1e-3);
-    stats_.compute_total_us += static_cast<double>(compute_ns) * 1e-3;
-    stats_.compute_max_us = std::max(stats_.compute_max_us, static_cast<double>(compute_ns) * 1e-3);
     std::int64_t next_ns = wake_ns + period_ns_;
     if (sensor_.seq != phase_seq_) {  // steer only on a new sample
       phase_seq_ = sensor_.seq;
+      if (sensor_.plant_send_ns > 0) report_.sensor_delivery.record_ns(sensor_.received_ns - sensor_.plant_send_ns);
       next_ns += phase_correction_ns(wake_ns);
     }
     if (end_ns > next_ns) {  // overrun: skip the missed deadlines, never burst

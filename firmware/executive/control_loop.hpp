@@ -4,6 +4,7 @@
 // the report. Touches only mailboxes: no DDS, no logging, no heap.
 #pragma once
 
+#include <array>
 #include <atomic>
 
 #include "common/rt/allocation_counter.hpp"
@@ -25,6 +26,14 @@ struct VesselMailboxes {
   rt::WakeSignal sensor_ready;                   // comms -> control (real time): a new SensorState is in
 };
 
+// Compute time per window of the run (one window = one second of cycles), for "compute time
+// over the run": a fixed array, the first kMaxComputeWindows windows.
+struct ComputeWindow {
+  float mean_us = 0.0F;
+  float max_us = 0.0F;
+};
+inline constexpr std::size_t kMaxComputeWindows = 3600;
+
 // What the control thread measured, read by the main thread after the loop has ended. Counted
 // from the end of the warm-up: wake-up latency (start minus deadline), compute time, period seen
 // (real time only; lockstep records compute time only), heap allocations and page faults.
@@ -37,10 +46,14 @@ struct ControlThreadReport {
   rt::LatencyHistogram compute_time;
   rt::LatencyHistogram period;
   rt::LatencyHistogram sample_wait;  // real time: from the wake-up to the tick's sample being in
+  rt::LatencyHistogram sensor_delivery;  // real time: plant's send to the comms thread's receipt, per sample used
   std::uint64_t sample_wait_timeouts = 0;
   rt::AllocationCounts allocations;
   rt::PageFaults page_faults;
   LoopStats stats;
+  std::uint64_t cycles_per_window = 1;
+  std::size_t compute_window_count = 0;
+  std::array<ComputeWindow, kMaxComputeWindows> compute_windows{};
 };
 
 class ControlLoop {
@@ -57,21 +70,25 @@ class ControlLoop {
         phase_lead_ns_(phase_lead_ns), max_sample_wait_ns_(max_sample_wait_ns), realtime_(realtime) {
     report_.lockstep = lockstep;
     report_.warmup_cycles = warmup_cycles;
+    report_.cycles_per_window = static_cast<std::uint64_t>(std::max<std::int64_t>(1, 1'000'000'000 / period_ns));
   }
 
   // The control thread's body: real-time set-up, then the loop until keep_running is false.
-  void run(const std::atomic<bool>& keep_running) noexcept;
+  // memory_locked: what the process's mlockall got (done by the caller, before the threads).
+  void run(const std::atomic<bool>& keep_running, bool memory_locked) noexcept;
 
   // Valid once run() has returned.
   const ControlThreadReport& report() const noexcept { return report_; }
 
  private:
   void step_once(std::int64_t now_ns) noexcept;
-  // Real time: reads the sensor mailbox, waiting (bounded) for a sample newer than the last used.
+  // Real time: reads the sensor mailbox; if the newest sample is older than half a period, waits
+  // (bounded) for the next one.
   void await_sample() noexcept;
   void run_realtime(const std::atomic<bool>& keep_running) noexcept;
   void run_lockstep(const std::atomic<bool>& keep_running) noexcept;
   void end_of_cycle(std::uint64_t cycle) noexcept;  // starts the measurement after the warm-up
+  void record_compute(std::int64_t compute_ns) noexcept;
   // The correction of the next deadline that moves the loop's phase towards the sensor's.
   std::int64_t phase_correction_ns(std::int64_t wake_ns) const noexcept;
 
@@ -81,11 +98,15 @@ class ControlLoop {
   bool lockstep_;
   std::int64_t phase_lead_ns_;
   std::int64_t max_sample_wait_ns_;
+  std::uint64_t gave_up_on_seq_ = ~std::uint64_t{0};  // the sample whose successor was waited for in vain
   std::uint64_t phase_seq_ = 0;
   rt::RealtimeRequest realtime_;
   ControlThreadReport report_;
   rt::PageFaults faults_at_warmup_;
   LoopStats stats_;
+  double window_sum_us_ = 0.0;
+  double window_max_us_ = 0.0;
+  std::uint64_t window_cycles_ = 0;
   SensorSample sensor_;
   NeighbourSnapshot neighbours_;
   MissionSnapshot mission_;

@@ -89,7 +89,18 @@ struct ModeTransitionEvent {
 };
 
 // Loop timing of the control thread (control -> comms), constant memory.
+// What the control thread's real-time set-up was granted (LoopStats::granted bits).
+enum RealtimeGrantBits : std::uint8_t {
+  kGrantMemoryLocked = 1,
+  kGrantFifo = 2,
+  kGrantPinned = 4,
+  kGrantStackPrefaulted = 8,
+};
+
 struct LoopStats {
+  std::uint8_t granted = 0;    // RealtimeGrantBits
+  std::int16_t fifo_priority = 0;  // granted SCHED_FIFO priority, 0: normal scheduling
+  std::int16_t cpu = -1;           // pinned CPU, -1: none
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;
   double wakeup_latency_max_us = 0.0;

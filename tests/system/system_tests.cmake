@@ -12,3 +12,36 @@ add_test(NAME flotilla_cli_test
 set_tests_properties(flotilla_cli_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300)
+
+# The fleet of processes (plant, vessels, gateway over DDS on loopback) through `tools/flotilla
+# run`. Fleets need both cores, so these run alone.
+add_test(NAME flotilla_fleet_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/fleet_test.py)
+set_tests_properties(flotilla_fleet_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 1800
+  RUN_SERIAL TRUE)
+
+# flotilla-wire-injector: bad samples (NaN, wrong ids, bad stamps, impossible values) on the
+# vessels' NavState and SensorState topics, each one the vessels' validation must reject.
+add_executable(flotilla-wire-injector system/wire_injector.cpp)
+target_link_libraries(flotilla-wire-injector PRIVATE flotilla_dds flotilla_sample_validation flotilla_warnings)
+set_target_properties(flotilla-wire-injector PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# A fleet under that injection (lockstep and real time), started process by process: every bad
+# sample rejected and counted, the lockstep trajectory equal to the offline reproduction.
+add_test(NAME flotilla_wire_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/wire_test.py)
+set_tests_properties(flotilla_wire_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300
+  RUN_SERIAL TRUE)
+
+# tools/flotilla timing: the HIL-style report of a real fleet run (10 s real time with cyclictest
+# and the DDS ping-pong, 5 s lockstep, 4 s under CPU load) and the report builder on known inputs.
+add_test(NAME flotilla_timing_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/timing_test.py)
+set_tests_properties(flotilla_timing_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 600
+  RUN_SERIAL TRUE)

@@ -15,3 +15,5 @@ flotilla_firmware_test(sample_validation_test flotilla_sample_validation)
 flotilla_firmware_test(mailbox_test Threads::Threads)
 target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
+# Histograms and their JSON, and the control loop's own accounting over real lockstep ticks.
+flotilla_firmware_test(timing_test flotilla_executive flotilla_results flotilla_allocation_counter)

@@ -1,0 +1,248 @@
+// flotilla-dds-pingpong: the bare DDS round trip, as the baseline of the timing report.
+//   flotilla-dds-pingpong --role pong --domain D --transport shm|udp|both [--duration S]
+//   flotilla-dds-pingpong --role ping --domain D --transport shm|udp|both --rate-hz F --duration S
+//                         --out FILE [--warmup S]
+// The ping side writes a SensorState at a fixed rate (the plant's type, QoS and transport); the
+// pong side answers each with an ActuatorCommand from its reader thread (the vessel's type and
+// QoS, nothing in between: no mailbox, no control thread). The ping side records the round trip
+// from its send to the answer's DDS reception time into a fixed-bucket histogram and writes
+//   {"role": "ping", "transport", "rate_hz", "sent", "answered", "unanswered",
+//    "round_trip_us": {count, mean, p50, p90, p99, p999, max, ...}}
+// Both ends run at normal scheduling, like the fleet's DDS threads.
+// Exit codes: 0 ok, 1 DDS failed or no answer came, 2 bad usage.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
+#include <thread>
+
+#include "common/dds/participant.hpp"
+#include "common/dds/reader_waitset.hpp"
+#include "common/dds/topics.hpp"
+#include "common/results/json_text.hpp"
+#include "common/results/timing_json.hpp"
+#include "common/rt/latency_histogram.hpp"
+#include "common/rt/mono_clock.hpp"
+#include "flotillaPubSubTypes.h"
+
+namespace {
+
+using namespace eprosima::fastdds::dds;
+namespace msg = flotilla::msg;
+
+constexpr const char* kUsage =
+    "usage: flotilla-dds-pingpong --role ping|pong --domain D --transport shm|udp|both\n"
+    "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE]\n";
+constexpr const char* kPingTopic = "flotilla/pingpong/ping";  // SensorState, ping -> pong
+constexpr const char* kPongTopic = "flotilla/pingpong/pong";  // ActuatorCommand, pong -> ping
+constexpr std::int32_t kPingParticipantId = flotilla::dds::kFirstToolParticipantId + 4;
+constexpr std::int32_t kPongParticipantId = flotilla::dds::kFirstToolParticipantId + 5;
+constexpr std::int32_t kPingKey = 1;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+int usage_error(const std::string& message) {
+  std::fprintf(stderr, "flotilla-dds-pingpong: %s\n%s", message.c_str(), kUsage);
+  return 2;
+}
+
+bool parse_number(const std::string& text, double lo, double hi, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return end != text.c_str() && *end == '\0' && out >= lo && out <= hi;
+}
+
+std::int64_t realtime_now_ns() {  // the clock of DDS's reception timestamps
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// The participant, one writer and one reader of the round trip, on the fleet's QoS.
+struct Endpoints {
+  DomainParticipant* participant = nullptr;
+  DataWriter* writer = nullptr;
+  DataReader* reader = nullptr;
+
+  bool make(bool ping, std::uint32_t domain, flotilla::dds::TransportMode transport, std::string& error) {
+    flotilla::dds::ParticipantOptions options;
+    options.domain_id = domain;
+    options.transport = transport;
+    options.participant_id = ping ? kPingParticipantId : kPongParticipantId;
+    options.name = ping ? "flotilla-dds-ping" : "flotilla-dds-pong";
+    participant = flotilla::dds::make_participant(options, error);
+    if (participant == nullptr) return false;
+    Topic* ping_topic = flotilla::dds::make_topic<msg::SensorStatePubSubType>(participant, kPingTopic);
+    Topic* pong_topic = flotilla::dds::make_topic<msg::ActuatorCommandPubSubType>(participant, kPongTopic);
+    Publisher* publisher = participant->create_publisher(flotilla::dds::publisher_qos(ping ? "ping" : "pong"));
+    Subscriber* subscriber = participant->create_subscriber(flotilla::dds::subscriber_qos(ping ? "pong" : "ping"));
+    if (ping_topic == nullptr || pong_topic == nullptr || publisher == nullptr || subscriber == nullptr) {
+      error = "cannot create the ping-pong topics";
+      return false;
+    }
+    writer = publisher->create_datawriter(ping ? ping_topic : pong_topic, flotilla::dds::state_writer_qos(false));
+    reader = subscriber->create_datareader(ping ? pong_topic : ping_topic, flotilla::dds::state_reader_qos(false));
+    if (writer == nullptr || reader == nullptr) {
+      error = "cannot create the ping-pong writer or reader";
+      return false;
+    }
+    return true;
+  }
+  bool matched() const {
+    PublicationMatchedStatus pub;
+    SubscriptionMatchedStatus sub;
+    writer->get_publication_matched_status(pub);
+    reader->get_subscription_matched_status(sub);
+    return pub.current_count > 0 && sub.current_count > 0;
+  }
+};
+
+int run_pong(Endpoints& e, double duration_s) {
+  flotilla::dds::ReaderWaitSet waitset;
+  waitset.add(e.reader);
+  const std::int64_t end_ns = flotilla::rt::monotonic_now_ns() + std::llround(duration_s * 1e9);
+  msg::SensorState ping;
+  msg::ActuatorCommand pong;
+  SampleInfo info;
+  std::uint64_t answered = 0;
+  while (!g_stop && (duration_s <= 0 || flotilla::rt::monotonic_now_ns() < end_ns)) {
+    waitset.wait(0.1);
+    while (e.reader->take_next_sample(&ping, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      pong.vessel_id(ping.vessel_id());
+      pong.seq(ping.seq());
+      pong.sensor_seq(ping.seq());
+      pong.sensor_plant_send_ns(ping.plant_send_ns());
+      pong.stamp_s(ping.stamp_s());
+      e.writer->write(&pong);
+      ++answered;
+    }
+  }
+  waitset.detach_all();
+  std::fprintf(stderr, "flotilla-dds-pingpong: pong answered %llu pings\n", static_cast<unsigned long long>(answered));
+  return 0;
+}
+
+int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, const std::string& out,
+             const std::string& transport) {
+  const std::int64_t give_up_ns = flotilla::rt::monotonic_now_ns() + 15'000'000'000;
+  while (!e.matched()) {
+    if (g_stop || flotilla::rt::monotonic_now_ns() > give_up_ns) {
+      std::fprintf(stderr, "flotilla-dds-pingpong: no pong matched within 15 s\n");
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::int64_t period_ns = std::llround(1e9 / rate_hz);
+  const std::uint64_t warmup = static_cast<std::uint64_t>(std::llround(warmup_s * rate_hz));
+  const std::uint64_t total = warmup + static_cast<std::uint64_t>(std::llround(duration_s * rate_hz));
+  flotilla::rt::LatencyHistogram round_trip;
+
+  std::thread receiver([&] {
+    flotilla::dds::ReaderWaitSet waitset;
+    waitset.add(e.reader);
+    msg::ActuatorCommand pong;
+    SampleInfo info;
+    while (!g_stop) {
+      waitset.wait(0.05);
+      while (e.reader->take_next_sample(&pong, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        const std::uint64_t seq = pong.sensor_seq();
+        // The send stamp travels in the sample (wall clock, as DDS's reception stamp).
+        if (seq > warmup) round_trip.record_ns(info.reception_timestamp.to_ns() - pong.sensor_plant_send_ns());
+      }
+    }
+    waitset.detach_all();
+  });
+
+  msg::SensorState ping;
+  ping.vessel_id(kPingKey);
+  ping.mission_running(true);
+  std::int64_t deadline_ns = flotilla::rt::monotonic_now_ns();
+  for (std::uint64_t k = 1; k <= total && !g_stop; ++k) {
+    deadline_ns += period_ns;
+    flotilla::rt::sleep_until_ns(deadline_ns);
+    ping.seq(k);
+    ping.stamp_s(static_cast<double>(k) / rate_hz);
+    ping.plant_send_ns(realtime_now_ns());
+    e.writer->write(&ping);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last answers
+  g_stop = true;
+  receiver.join();
+
+  const std::uint64_t measured = total - warmup;
+  std::ofstream file(out);
+  file << "{\"role\": \"ping\", \"transport\": " << flotilla::json_string(transport)
+       << ", \"rate_hz\": " << flotilla::json_number(rate_hz) << ", \"sent\": " << measured
+       << ", \"answered\": " << round_trip.count()
+       << ", \"unanswered\": " << (measured > round_trip.count() ? measured - round_trip.count() : 0)
+       << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip) << "}\n";
+  if (!file) {
+    std::fprintf(stderr, "flotilla-dds-pingpong: cannot write %s\n", out.c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "flotilla-dds-pingpong: %llu of %llu answered; round trip p50 %.1f us, p99 %.1f us\n",
+               static_cast<unsigned long long>(round_trip.count()), static_cast<unsigned long long>(measured),
+               round_trip.percentile_us(0.5), round_trip.percentile_us(0.99));
+  return round_trip.count() > 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> args;
+  for (int k = 1; k < argc; ++k) {
+    const std::string arg = argv[k];
+    if (arg == "--help" || arg == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    if (arg != "--role" && arg != "--domain" && arg != "--transport" && arg != "--rate-hz" && arg != "--duration" &&
+        arg != "--warmup" && arg != "--out")
+      return usage_error("unknown option " + arg);
+    if (k + 1 >= argc) return usage_error(arg + " needs a value");
+    args[arg] = argv[++k];
+  }
+  const std::string role = args["--role"];
+  if (role != "ping" && role != "pong") return usage_error("--role must be ping or pong");
+  double domain = 0, rate_hz = 100, duration_s = 0, warmup_s = 1;
+  if (!parse_number(args["--domain"], 0, 232, domain) || domain != std::floor(domain))
+    return usage_error("--domain must be a whole number in 0..232");
+  flotilla::dds::TransportMode transport;
+  if (!flotilla::dds::parse_transport_mode(args["--transport"], transport))
+    return usage_error("--transport must be shm, udp or both");
+  if (args.count("--rate-hz") && !parse_number(args["--rate-hz"], 1, 10000, rate_hz))
+    return usage_error("--rate-hz must be in [1, 10000]");
+  if (args.count("--duration") && !parse_number(args["--duration"], 0, 86400, duration_s))
+    return usage_error("--duration must be in [0, 86400] s");
+  if (args.count("--warmup") && !parse_number(args["--warmup"], 0, 3600, warmup_s))
+    return usage_error("--warmup must be in [0, 3600] s");
+  if (role == "ping" && (duration_s <= 0 || !args.count("--out")))
+    return usage_error("ping needs --duration S > 0 and --out FILE");
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  Endpoints endpoints;
+  std::string error;
+  int rc = 1;
+  if (!endpoints.make(role == "ping", static_cast<std::uint32_t>(domain), transport, error)) {
+    std::fprintf(stderr, "flotilla-dds-pingpong: %s\n", error.c_str());
+  } else {
+    rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, args["--out"], args["--transport"])
+                        : run_pong(endpoints, duration_s);
+  }
+  if (endpoints.participant != nullptr) flotilla::dds::destroy_participant(endpoints.participant);
+  return rc;
+}
