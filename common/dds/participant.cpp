@@ -12,6 +12,8 @@
 #include <fastrtps/utils/md5.h>
 #include <memory>
 
+#include "common/dds/fault_injection/fault_transport.hpp"
+
 namespace flotilla::dds {
 namespace {
 
@@ -104,15 +106,22 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     error = "DDS domain id must be 0..232 (got " + std::to_string(options.domain_id) + ")";
     return nullptr;
   }
+  if (options.faults && !faults::FaultTable::valid_id(options.participant_id)) {
+    error = "fault injection needs a participant id of 0.." + std::to_string(faults::kFaultTableIds - 1) +
+            " (got " + std::to_string(options.participant_id) + ")";
+    return nullptr;
+  }
+  if (options.faults) faults::disable_intraprocess_delivery();
+  const TransportMode transport = options.faults ? TransportMode::kUdp : options.transport;
   DomainParticipantQos qos;
   qos.name(options.name);
   // kBoth: discovery over UDP (SHM discovery is slow to open peers' ports), data over SHM between
   // Flotilla's processes (readers offer only SHM, so no sample travels twice), and UDP towards any
   // reader that offers only UDP, such as another vendor's tool.
-  const bool use_shm = options.transport != TransportMode::kUdp;
-  const bool use_udp = options.transport != TransportMode::kShm;
-  const bool shm_discovery = options.transport == TransportMode::kShm;
-  const bool udp_data_locator = options.transport == TransportMode::kUdp;
+  const bool use_shm = transport != TransportMode::kUdp;
+  const bool use_udp = transport != TransportMode::kShm;
+  const bool shm_discovery = transport == TransportMode::kShm;
+  const bool udp_data_locator = transport == TransportMode::kUdp;
 
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.clear();
@@ -126,7 +135,12 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {"127.0.0.1"};
     udp->maxInitialPeersRange = kMaxParticipants;
-    qos.transport().user_transports.push_back(udp);
+    if (options.faults) {
+      qos.transport().user_transports.push_back(
+          std::make_shared<faults::FaultInjectionTransportDescriptor>(udp, options.faults, options.participant_id));
+    } else {
+      qos.transport().user_transports.push_back(udp);
+    }
   }
 
   auto& builtin = qos.wire_protocol().builtin;
@@ -155,7 +169,8 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (participant == nullptr) {
     error = "Fast DDS refused to create the participant (domain " + std::to_string(options.domain_id) +
             ", participant id " + std::to_string(options.participant_id) + ", transport " +
-            transport_mode_name(options.transport) + "); is another process using that id?";
+            transport_mode_name(transport) + (options.faults ? " with fault injection" : "") +
+            "); is another process using that id?";
   }
   return participant;
 }

@@ -5,10 +5,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+}
+namespace flotilla::dds::faults {
+class FaultTable;  // common/dds/fault_injection/fault_table.hpp
 }
 
 namespace flotilla::dds {
@@ -36,8 +40,17 @@ struct ParticipantOptions {
   TransportMode transport = TransportMode::kBoth;
   std::int32_t participant_id = -1;  // -1: the library picks the first free one
   std::string name = "flotilla";
-  double lease_duration_s = 2.0;     // a killed peer is forgotten after this
+  // A killed peer is forgotten by DDS after this. Liveness of vessels is judged from their
+  // NavState stamps, not from DDS leases; a long lease also makes rare a Fast DDS 2.9.1 race (a
+  // remote participant's lease check running after its data was released, which aborts at
+  // shutdown of large fleets because Debian's build keeps its asserts).
+  double lease_duration_s = 10.0;
   double announce_period_s = 0.25;   // short, so that a late joiner is found quickly
+  // Network fault injection (common/dds/fault_injection/README.md): when set, the participant
+  // sends through a fault-injecting UDPv4 transport driven by this table, with UDP only whatever
+  // `transport` says (shared memory, and intraprocess delivery for the whole process, would carry
+  // data past the faults), and participant_id must be given (it names the links' source).
+  std::shared_ptr<faults::FaultTable> faults;
 };
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch

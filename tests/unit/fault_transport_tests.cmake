@@ -1,0 +1,10 @@
+# Tests of the network fault injection (common/dds/fault_injection): the per-link fault model, the
+# fault table, the transport's queue on a real socket and two real participants end to end.
+# Included from tests/CMakeLists.txt. End-to-end cases use DDS domains 150..159.
+include(GoogleTest)
+
+add_executable(fault_transport_test ${CMAKE_CURRENT_LIST_DIR}/fault_transport_test.cpp)
+# The allocation counter replaces operator new and malloc in this binary (no-heap checks).
+target_link_libraries(fault_transport_test PRIVATE flotilla_dds flotilla_allocation_counter GTest::gtest_main
+                      flotilla_warnings)
+gtest_discover_tests(fault_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
