@@ -112,7 +112,7 @@ firmware:
   realtime:                         # the control thread's real-time set-up (each falls back with a warning)
     lock_memory: true               # mlockall
     fifo_priority: 80               # SCHED_FIFO 1..99; 0: normal scheduling
-    comms_fifo_priority: 60         # the comms threads (DDS <-> mailboxes), below the control thread; 0: normal
+    comms_fifo_priority: 60         # Fast DDS's and the comms threads, below the control thread; 0: normal
     cpu: -1                         # pin the control thread to this CPU; -1: no pinning
     prefault_stack_kib: 256
     warmup_cycles: 100              # timing, allocations and page faults are counted after these
@@ -121,7 +121,7 @@ firmware:
 plant:
   step_hz: 1000.0
   actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
-  realtime: {lock_memory: true, fifo_priority: 70, cpu: -1, prefault_stack_kib: 256}  # the plant loop's thread
+  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
   # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
 
 # The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.
@@ -133,7 +133,8 @@ fleet:
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
   lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
   startup_timeout_s: 60.0           # launch to mission start, at most
-  phase_lock_lead_ms: 0.1           # each vessel's cycle wakes this long after the plant sends (0: free-running)
+  phase_lock: true                  # real time: each vessel's deadlines follow the plant's sensor stream
+  phase_lock_lead_ms: -0.3          # and wake this long after the plant sends (negative: before; then wait for the sample)
   max_sample_wait_ms: 2.0           # and waits at most this long for that sample if it is not in yet (0: never)
 
 # Acceptance bounds on metrics.json; a run that misses one exits 1.

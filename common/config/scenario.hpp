@@ -25,7 +25,7 @@ struct VesselSpec {
 struct RealtimeSpec {
   bool lock_memory = true;        // mlockall
   int fifo_priority = 80;         // SCHED_FIFO priority 1..99; 0: normal scheduling
-  int comms_fifo_priority = 60;   // the vessel's comms threads (below the control thread); 0: normal
+  int comms_fifo_priority = 60;   // the DDS and comms threads (below the loop); 0: normal scheduling
   int cpu = -1;                   // CPU to pin the control thread to; -1: none
   double prefault_stack_kib = 256.0;
   int warmup_cycles = 100;        // timing, allocations and page faults are counted after these
@@ -59,7 +59,7 @@ struct SensorNoiseSpec {
 };
 
 struct PlantSpec {
-  RealtimeSpec realtime{true, 70, 0, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)
+  RealtimeSpec realtime{true, 70, 60, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)
   double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
   double actuator_watchdog_ms = 200.0;  // a vessel's thrust is zeroed when its commands stop this long
   SensorNoiseSpec sensor_noise;
@@ -73,7 +73,8 @@ struct FleetSpec {
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
   double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe (zero thrust)
   double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
-  double phase_lock_lead_ms = 0.1;     // real time: vessels wake this long after the plant sends (0: free-running)
+  bool phase_lock = true;              // real time: vessels' deadlines follow the plant's sensor stream (false: free-running)
+  double phase_lock_lead_ms = -0.3;    // wake this long after the plant sends (negative: before, then wait for the sample)
   double max_sample_wait_ms = 2.0;     // real time: a cycle waits at most this long for its sample (0: never)
   double startup_timeout_s = 30.0;     // launch to mission start, at most
 };

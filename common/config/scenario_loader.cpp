@@ -613,10 +613,10 @@ double optional_number(const Section& section, const std::string& key, const Ran
   return section.has(key) ? section[key].number(range) : fallback;
 }
 
-// firmware.realtime (a vessel: with comms threads) or plant.realtime (one loop thread).
+// firmware.realtime or plant.realtime (the plant has no warm-up: it records from the first tick).
 RealtimeSpec read_realtime(const Field& field, bool vessel) {
-  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "cpu", "prefault_stack_kib", "warmup_cycles"};
-  if (vessel) keys.insert(keys.begin() + 2, "comms_fifo_priority");
+  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "comms_fifo_priority", "cpu", "prefault_stack_kib"};
+  if (vessel) keys.push_back("warmup_cycles");
   const Section section(field, keys);
   RealtimeSpec spec;
   if (section.has("lock_memory")) spec.lock_memory = section["lock_memory"].boolean();
@@ -705,7 +705,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz) {
   const Section section(field, {"domain_id", "transport", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
-                                "lockstep_timeout_ms", "startup_timeout_s", "phase_lock_lead_ms",
+                                "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "max_sample_wait_ms"});
   FleetSpec spec;
   const double period_ms = 1000.0 / control_rate_hz;
@@ -720,7 +720,9 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz) {
   spec.sensor_timeout_ms = optional_number(section, "sensor_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.sensor_timeout_ms, 2.0 * period_ms));
   spec.lockstep_timeout_ms = optional_number(section, "lockstep_timeout_ms", closed(10.0, 600000.0), spec.lockstep_timeout_ms);
   spec.startup_timeout_s = optional_number(section, "startup_timeout_s", closed(1.0, 3600.0), spec.startup_timeout_s);
-  spec.phase_lock_lead_ms = optional_number(section, "phase_lock_lead_ms", closed(0.0, 0.5 * period_ms), spec.phase_lock_lead_ms);
+  if (section.has("phase_lock")) spec.phase_lock = section["phase_lock"].boolean();
+  spec.phase_lock_lead_ms =
+      optional_number(section, "phase_lock_lead_ms", closed(-0.25 * period_ms, 0.25 * period_ms), spec.phase_lock_lead_ms);
   spec.max_sample_wait_ms = optional_number(section, "max_sample_wait_ms", closed(0.0, 0.5 * period_ms), spec.max_sample_wait_ms);
   return spec;
 }

@@ -101,6 +101,14 @@ int main(int argc, char** argv) {
 
   auto mailboxes = std::make_unique<flotilla::VesselMailboxes>();
   auto executive = std::make_unique<flotilla::VesselExecutive>(config);
+  // Real time: the comms side (Fast DDS's threads, created with the participant, and the receive
+  // and transmit threads) runs at SCHED_FIFO below the control thread: every thread inherits the
+  // scheduling of the thread that creates it, so this thread takes the comms priority first.
+  // Lockstep runs flat out: there, real-time comms would only starve the shore side.
+  flotilla::rt::RealtimeGrant comms_grant;
+  flotilla::rt::apply_thread_realtime(
+      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
+  for (const auto& warning : comms_grant.warnings) spdlog::warn("comms threads: {}", warning);
   flotilla::VesselComms comms(*options, vessel_id, *mailboxes, executive->transitions());
   std::string error;
   if (!comms.start(error)) {
@@ -109,26 +117,14 @@ int main(int argc, char** argv) {
   }
   const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
   auto loop = std::make_unique<flotilla::ControlLoop>(
-      *executive, *mailboxes, period_ns, lockstep, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6),
+      *executive, *mailboxes, period_ns, lockstep, scenario.fleet.phase_lock, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6),
       std::llround(scenario.fleet.max_sample_wait_ms * 1e6), realtime,
       static_cast<std::uint64_t>(rt_spec.warmup_cycles));
 
   std::atomic<bool> keep_running{true};
-  // The comms threads hand samples between DDS and the control thread: SCHED_FIFO below the
-  // control thread (firmware.realtime.comms_fifo_priority), so that a busy machine does not
-  // delay the hand-over (Fast DDS's own threads keep normal scheduling).
-  const flotilla::rt::RealtimeRequest comms_realtime{false, rt_spec.comms_fifo_priority, -1, 0};
-  auto comms_thread = [&](auto body, const char* name) {
-    return std::thread([&, body, name] {
-      flotilla::rt::RealtimeGrant grant;
-      flotilla::rt::apply_thread_realtime(comms_realtime, grant);
-      for (const auto& warning : grant.warnings) spdlog::warn("{} thread: {}", name, warning);
-      body();
-    });
-  };
-  std::thread receive = comms_thread([&] { comms.receive_loop(keep_running); }, "receive");
-  std::thread transmit = comms_thread([&] { comms.transmit_loop(keep_running); }, "transmit");
-  // Created after the participant, so that Fast DDS's threads keep normal scheduling.
+  std::thread receive([&] { comms.receive_loop(keep_running); });
+  std::thread transmit([&] { comms.transmit_loop(keep_running); });
+  // Created after the participant, so that Fast DDS's threads keep the comms priority.
   std::thread control([&] { loop->run(keep_running, memory_grant.memory_locked); });
   spdlog::info("up: {} clock, {} Hz control, transport {}, domain {}", lockstep ? "lockstep" : "realtime",
                scenario.firmware.control_rate_hz, scenario.fleet.transport, scenario.fleet.domain_id);

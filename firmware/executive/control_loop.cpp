@@ -40,7 +40,7 @@ void ControlLoop::step_once(std::int64_t now_ns) noexcept {
 }
 
 std::int64_t ControlLoop::phase_correction_ns(std::int64_t wake_ns) const noexcept {
-  if (phase_lead_ns_ <= 0 || !sensor_.valid || sensor_.plant_send_ns <= 0) return 0;
+  if (!phase_lock_ || !sensor_.valid || sensor_.plant_send_ns <= 0) return 0;
   // Where this cycle started relative to the sample's send time plus the lead, wrapped to half a period.
   std::int64_t error_ns = (wake_ns - sensor_.plant_send_ns - phase_lead_ns_) % period_ns_;
   if (error_ns > period_ns_ / 2) error_ns -= period_ns_;

@@ -58,15 +58,15 @@ struct ControlThreadReport {
 
 class ControlLoop {
  public:
-  // Real time: phase_lead_ns > 0 phase-locks the loop's deadlines to the plant's sensor stream,
-  // so that each cycle wakes phase_lead_ns after the plant sent the sample it will use (the
-  // deadlines stay absolute and the period fixed; only their phase is steered). If that sample is
-  // not in yet at the wake-up, the cycle waits for it at most max_sample_wait_ns, then runs with
-  // what it has.
+  // Real time: phase_lock steers the loop's deadlines to the plant's sensor stream, so that each
+  // cycle wakes phase_lead_ns after the plant sends the sample it will use (negative: before it;
+  // the deadlines stay absolute and the period fixed; only their phase is steered). If that
+  // sample is not in at the wake-up, the cycle waits for it at most max_sample_wait_ns, then runs
+  // with what it has.
   ControlLoop(VesselExecutive& executive, VesselMailboxes& mailboxes, std::int64_t period_ns, bool lockstep,
-              std::int64_t phase_lead_ns, std::int64_t max_sample_wait_ns, const rt::RealtimeRequest& realtime,
-              std::uint64_t warmup_cycles) noexcept
-      : executive_(executive), mailboxes_(mailboxes), period_ns_(period_ns), lockstep_(lockstep),
+              bool phase_lock, std::int64_t phase_lead_ns, std::int64_t max_sample_wait_ns,
+              const rt::RealtimeRequest& realtime, std::uint64_t warmup_cycles) noexcept
+      : executive_(executive), mailboxes_(mailboxes), period_ns_(period_ns), lockstep_(lockstep), phase_lock_(phase_lock),
         phase_lead_ns_(phase_lead_ns), max_sample_wait_ns_(max_sample_wait_ns), realtime_(realtime) {
     report_.lockstep = lockstep;
     report_.warmup_cycles = warmup_cycles;
@@ -96,6 +96,7 @@ class ControlLoop {
   VesselMailboxes& mailboxes_;
   std::int64_t period_ns_;
   bool lockstep_;
+  bool phase_lock_;
   std::int64_t phase_lead_ns_;
   std::int64_t max_sample_wait_ns_;
   std::uint64_t gave_up_on_seq_ = ~std::uint64_t{0};  // the sample whose successor was waited for in vain

@@ -305,6 +305,15 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
+  // Real time: Fast DDS's threads (created with the participant) inherit this thread's
+  // scheduling: the comms priority, below the loop, so that a vessel's command is taken in
+  // without delay. Lockstep runs flat out: there, it would only starve the shore side.
+  const flotilla::RealtimeSpec& rt_spec = options->scenario.plant.realtime;
+  const bool lockstep = options->clock == flotilla::ClockMode::kLockstep;
+  flotilla::rt::RealtimeGrant comms_grant;
+  flotilla::rt::apply_thread_realtime(
+      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
+  for (const auto& warning : comms_grant.warnings) spdlog::warn("DDS threads: {}", warning);
   PlantProcess plant(*options);
   std::string error;
   if (!plant.start(error)) {
@@ -313,8 +322,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   // The loop runs on this thread: raise it now, after the participant exists (Fast DDS's threads
-  // inherit their creator's scheduling and stay at normal priority).
-  const flotilla::RealtimeSpec& rt_spec = options->scenario.plant.realtime;
+  // stay at the comms priority).
   flotilla::rt::RealtimeRequest realtime{rt_spec.lock_memory, rt_spec.fifo_priority, rt_spec.cpu,
                                          static_cast<std::size_t>(rt_spec.prefault_stack_kib * 1024.0)};
   flotilla::rt::RealtimeGrant grant;

@@ -301,7 +301,7 @@ const BadEdit kBadEdits[] = {
      {"controller.delta_per_s: missing required key", "allowed: a number in (0, 10000]"}},
     {"MissingSection",
      "plant:\n  step_hz: 1000.0\n  actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust\n"
-     "  realtime: {lock_memory: true, fifo_priority: 70, cpu: -1, prefault_stack_kib: 256}  # the plant loop's thread\n",
+     "  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads\n",
      "",
      {": plant: missing required key", "allowed: a map with keys step_hz, actuator_watchdog_ms, sensor_noise, realtime"}},
     {"StringForNumber",

@@ -96,7 +96,7 @@ TEST(ControlLoopReport, LockstepTicksAreCountedAfterTheWarmUpWithComputeWindowsA
   auto executive = std::make_unique<VesselExecutive>(config);
   auto mailboxes = std::make_unique<VesselMailboxes>();
   rt::RealtimeRequest no_realtime{false, 0, -1, 0};
-  auto loop = std::make_unique<ControlLoop>(*executive, *mailboxes, kPeriodNs, true, 0, 0, no_realtime, kWarmup);
+  auto loop = std::make_unique<ControlLoop>(*executive, *mailboxes, kPeriodNs, true, false, 0, 0, no_realtime, kWarmup);
   std::atomic<bool> keep_running{true};
   std::thread control([&] { loop->run(keep_running, false); });
   StepReport report;

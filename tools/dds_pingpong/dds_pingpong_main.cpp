@@ -1,14 +1,15 @@
 // flotilla-dds-pingpong: the bare DDS round trip, as the baseline of the timing report.
-//   flotilla-dds-pingpong --role pong --domain D --transport shm|udp|both [--duration S]
+//   flotilla-dds-pingpong --role pong --domain D --transport shm|udp|both [--duration S] [--fifo-priority P]
 //   flotilla-dds-pingpong --role ping --domain D --transport shm|udp|both --rate-hz F --duration S
-//                         --out FILE [--warmup S]
+//                         --out FILE [--warmup S] [--fifo-priority P]
 // The ping side writes a SensorState at a fixed rate (the plant's type, QoS and transport); the
 // pong side answers each with an ActuatorCommand from its reader thread (the vessel's type and
 // QoS, nothing in between: no mailbox, no control thread). The ping side records the round trip
 // from its send to the answer's DDS reception time into a fixed-bucket histogram and writes
 //   {"role": "ping", "transport", "rate_hz", "sent", "answered", "unanswered",
 //    "round_trip_us": {count, mean, p50, p90, p99, p999, max, ...}}
-// Both ends run at normal scheduling, like the fleet's DDS threads.
+// --fifo-priority P runs every thread of the process (Fast DDS's included) at SCHED_FIFO P, as
+// the fleet's comms threads run (firmware.realtime.comms_fifo_priority); 0 or absent: normal.
 // Exit codes: 0 ok, 1 DDS failed or no answer came, 2 bad usage.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -34,6 +35,7 @@
 #include "common/results/timing_json.hpp"
 #include "common/rt/latency_histogram.hpp"
 #include "common/rt/mono_clock.hpp"
+#include "common/rt/realtime_setup.hpp"
 #include "flotillaPubSubTypes.h"
 
 namespace {
@@ -43,7 +45,7 @@ namespace msg = flotilla::msg;
 
 constexpr const char* kUsage =
     "usage: flotilla-dds-pingpong --role ping|pong --domain D --transport shm|udp|both\n"
-    "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE]\n";
+    "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE] [--fifo-priority P]\n";
 constexpr const char* kPingTopic = "flotilla/pingpong/ping";  // SensorState, ping -> pong
 constexpr const char* kPongTopic = "flotilla/pingpong/pong";  // ActuatorCommand, pong -> ping
 constexpr std::int32_t kPingParticipantId = flotilla::dds::kFirstToolParticipantId + 4;
@@ -135,7 +137,7 @@ int run_pong(Endpoints& e, double duration_s) {
 }
 
 int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, const std::string& out,
-             const std::string& transport) {
+             const std::string& transport, int fifo_priority) {
   const std::int64_t give_up_ns = flotilla::rt::monotonic_now_ns() + 15'000'000'000;
   while (!e.matched()) {
     if (g_stop || flotilla::rt::monotonic_now_ns() > give_up_ns) {
@@ -185,7 +187,8 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
   const std::uint64_t measured = total - warmup;
   std::ofstream file(out);
   file << "{\"role\": \"ping\", \"transport\": " << flotilla::json_string(transport)
-       << ", \"rate_hz\": " << flotilla::json_number(rate_hz) << ", \"sent\": " << measured
+       << ", \"rate_hz\": " << flotilla::json_number(rate_hz) << ", \"fifo_priority\": " << fifo_priority
+       << ", \"sent\": " << measured
        << ", \"answered\": " << round_trip.count()
        << ", \"unanswered\": " << (measured > round_trip.count() ? measured - round_trip.count() : 0)
        << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip) << "}\n";
@@ -210,7 +213,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (arg != "--role" && arg != "--domain" && arg != "--transport" && arg != "--rate-hz" && arg != "--duration" &&
-        arg != "--warmup" && arg != "--out")
+        arg != "--warmup" && arg != "--out" && arg != "--fifo-priority")
       return usage_error("unknown option " + arg);
     if (k + 1 >= argc) return usage_error(arg + " needs a value");
     args[arg] = argv[++k];
@@ -229,18 +232,28 @@ int main(int argc, char** argv) {
     return usage_error("--duration must be in [0, 86400] s");
   if (args.count("--warmup") && !parse_number(args["--warmup"], 0, 3600, warmup_s))
     return usage_error("--warmup must be in [0, 3600] s");
+  double fifo_priority = 0;
+  if (args.count("--fifo-priority") && (!parse_number(args["--fifo-priority"], 0, 99, fifo_priority) ||
+                                        fifo_priority != std::floor(fifo_priority)))
+    return usage_error("--fifo-priority must be a whole number in 0..99");
   if (role == "ping" && (duration_s <= 0 || !args.count("--out")))
     return usage_error("ping needs --duration S > 0 and --out FILE");
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  if (fifo_priority > 0) {  // before the participant: its threads inherit this thread's scheduling
+    flotilla::rt::RealtimeGrant grant;
+    flotilla::rt::apply_thread_realtime(flotilla::rt::RealtimeRequest{false, static_cast<int>(fifo_priority), -1, 0}, grant);
+    for (const auto& warning : grant.warnings) std::fprintf(stderr, "flotilla-dds-pingpong: %s\n", warning.c_str());
+  }
   Endpoints endpoints;
   std::string error;
   int rc = 1;
   if (!endpoints.make(role == "ping", static_cast<std::uint32_t>(domain), transport, error)) {
     std::fprintf(stderr, "flotilla-dds-pingpong: %s\n", error.c_str());
   } else {
-    rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, args["--out"], args["--transport"])
+    rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, args["--out"], args["--transport"],
+                                   static_cast<int>(fifo_priority))
                         : run_pong(endpoints, duration_s);
   }
   if (endpoints.participant != nullptr) flotilla::dds::destroy_participant(endpoints.participant);

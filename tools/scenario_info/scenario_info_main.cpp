@@ -3,7 +3,8 @@
 // Prints one JSON object on stdout:
 //   {"name": ..., "duration_s": ..., "control_rate_hz": ..., "vessel_ids": [1, ...],
 //    "domain_id": ..., "transport": "shm|udp|both", "sample_period_s": ..., "startup_timeout_s": ...,
-//    "realtime": {"fifo_priority", "cpu", "lock_memory", "warmup_cycles"}, "timing_budget": {...}}
+//    "realtime": {"fifo_priority", "comms_fifo_priority", "cpu", "lock_memory", "warmup_cycles"},
+//    "timing_budget": {...}}
 // Exit codes: 0 the scenario is valid, 2 bad usage or a refused scenario (the message on stderr).
 #include <cstdio>
 #include <string>
@@ -66,7 +67,8 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"name\": %s, \"duration_s\": %s, \"control_rate_hz\": %s, \"vessel_ids\": [%s], "
       "\"domain_id\": %u, \"transport\": %s, \"sample_period_s\": %s, \"startup_timeout_s\": %s, "
-      "\"realtime\": {\"fifo_priority\": %d, \"cpu\": %d, \"lock_memory\": %s, \"warmup_cycles\": %d}, "
+      "\"realtime\": {\"fifo_priority\": %d, \"comms_fifo_priority\": %d, \"cpu\": %d, \"lock_memory\": %s, "
+      "\"warmup_cycles\": %d}, "
       "\"timing_budget\": {\"wakeup_p99_vs_cyclictest\": %s, \"sensor_to_actuator_p99_periods\": %s, "
       "\"sensor_to_actuator_p50_vs_dds\": %s, \"max_overruns\": %d, \"max_allocations\": %d, "
       "\"max_page_faults\": %d}}\n",
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
       json_number(scenario.firmware.control_rate_hz).c_str(), ids.c_str(),
       static_cast<unsigned>(scenario.fleet.domain_id), json_string(scenario.fleet.transport).c_str(),
       json_number(scenario.sample_period_s).c_str(), json_number(scenario.fleet.startup_timeout_s).c_str(),
-      rt.fifo_priority, rt.cpu, rt.lock_memory ? "true" : "false", rt.warmup_cycles,
+      rt.fifo_priority, rt.comms_fifo_priority, rt.cpu, rt.lock_memory ? "true" : "false", rt.warmup_cycles,
       json_number(budget.wakeup_p99_vs_cyclictest).c_str(), json_number(budget.sensor_to_actuator_p99_periods).c_str(),
       json_number(budget.sensor_to_actuator_p50_vs_dds).c_str(), budget.max_overruns, budget.max_allocations,
       budget.max_page_faults);

@@ -218,7 +218,8 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             rt = _histogram(dds, dds_path, "round_trip_us")
             histograms["dds"] = rt
             report["dds_round_trip_us"] = _clean(rt)
-            report["dds_pingpong"] = {k: dds[k] for k in ("transport", "rate_hz", "sent", "answered", "unanswered")}
+            report["dds_pingpong"] = {k: dds[k] for k in ("transport", "rate_hz", "fifo_priority", "sent", "answered",
+                                                          "unanswered")}
         report["ratios"] = ratios(report)
     if extra:
         report.update(extra)
