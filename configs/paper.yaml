@@ -129,6 +129,7 @@ fleet:
   startup_timeout_s: 30.0           # launch to mission start, at most
   phase_lock: true                  # real time: each vessel's deadlines follow the plant's sensor stream
   phase_lock_lead_ms: -0.3          # and wake this long after the plant sends (negative: before; then wait for the sample)
+  phase_lock_stagger_ms: 0.1        # vessel i wakes a further (i - 1) x 0.1 ms later, as the plant sends in turn
   max_sample_wait_ms: 2.0           # and waits at most this long for that sample if it is not in yet (0: never)
 
 # Acceptance bounds on metrics.json; a run that misses one exits 1.

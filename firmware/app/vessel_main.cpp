@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
   }
   const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
   auto loop = std::make_unique<flotilla::ControlLoop>(
-      *executive, *mailboxes, period_ns, lockstep, scenario.fleet.phase_lock, std::llround(scenario.fleet.phase_lock_lead_ms * 1e6),
+      *executive, *mailboxes, period_ns, lockstep, scenario.fleet.phase_lock,
+      std::llround((scenario.fleet.phase_lock_lead_ms + static_cast<double>(vessel_id - 1) * scenario.fleet.phase_lock_stagger_ms) * 1e6),
       std::llround(scenario.fleet.max_sample_wait_ms * 1e6), realtime,
       static_cast<std::uint64_t>(rt_spec.warmup_cycles));
 

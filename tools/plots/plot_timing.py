@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """The plots of `tools/flotilla timing` (module use: plot_timing(out_dir, report, histograms)):
-  timing_wakeup_histograms.png     each vessel's wake-up latency histogram beside cyclictest's
-  timing_sensor_to_actuator.png    each vessel's sensor-to-actuator latency histogram (plant-measured)
+  timing_wakeup_histograms.png     each vessel's wake-up latency distribution beside cyclictest's
+  timing_sensor_to_actuator.png    each vessel's sensor-to-actuator latency distribution (plant-measured)
+Distributions are drawn from the fixed-bucket histograms as the fraction of samples above each
+latency (log-log), which shows the tails.
   timing_compute_over_run.png      each vessel's compute time per second of the run (mean and max)
 Lockstep runs draw the compute plot only. numpy and matplotlib (Agg, no pyplot) only.
 """
@@ -16,14 +18,20 @@ from matplotlib.figure import Figure  # noqa: E402
 DPI = 110
 
 
-def _steps(buckets):
-    """Bucket counts as a density per us (buckets have different widths): x edges, y values."""
+def _ccdf(buckets):
+    """The fraction of samples above each latency (a survival curve, steps at bucket edges): it
+    shows the tail that percentiles summarise."""
+    rows = sorted(((float(lo), float(hi) if hi is not None else float(lo) * 1.1, int(c)) for lo, hi, c in buckets),
+                  key=lambda b: b[0])
+    total = sum(c for _, _, c in rows)
     xs, ys = [], []
-    for lo, hi, count in sorted(buckets, key=lambda b: b[0]):
-        hi = float(hi) if hi is not None else float(lo) * 1.1  # the overflow bucket has no upper edge
-        width = max(hi - float(lo), 1e-9)
-        xs += [max(float(lo), 0.5), hi]
-        ys += [count / width, count / width]
+    above = total
+    for lo, hi, count in rows:
+        xs.append(max(lo, 0.5))
+        ys.append(above / total)
+        above -= count
+        xs.append(hi)
+        ys.append(max(above / total, 0.5 / total))  # keep the last step visible on a log axis
     return xs, ys
 
 
@@ -31,9 +39,12 @@ def _histogram_axes(ax, title):
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("latency (us)")
-    ax.set_ylabel("samples per us")
+    ax.set_ylabel("fraction of samples above")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
+    for p, label in ((0.01, "p99"), (0.001, "p99.9")):
+        ax.axhline(p, color="grey", lw=0.6, ls=":")
+        ax.text(0.01, p, label, fontsize=7, color="grey", va="bottom", transform=ax.get_yaxis_transform())
 
 
 def plot_timing(out_dir, report, histograms):
@@ -45,10 +56,10 @@ def plot_timing(out_dir, report, histograms):
         ax = fig.add_subplot(1, 1, 1)
         for vid, h in sorted(vessels.items()):
             if h["wakeup"]["count"]:
-                ax.plot(*_steps(h["wakeup"]["buckets"]), lw=1, label=f"vessel {vid} (p99 {h['wakeup']['p99']:.0f} us)")
+                ax.plot(*_ccdf(h["wakeup"]["buckets"]), lw=1, label=f"vessel {vid} (p99 {h['wakeup']['p99']:.0f} us)")
         if "cyclictest" in histograms and histograms["cyclictest"]["count"]:
             c = histograms["cyclictest"]
-            ax.plot(*_steps(c["buckets"]), lw=2, color="black", ls="--", label=f"cyclictest (p99 {c['p99']:.0f} us)")
+            ax.plot(*_ccdf(c["buckets"]), lw=2, color="black", ls="--", label=f"cyclictest (p99 {c['p99']:.0f} us)")
         _histogram_axes(ax, f"Wake-up latency at {report['control_rate_hz']:g} Hz, SCHED_FIFO "
                             f"{report['fifo_priority']}, load {report['load']}")
         ax.legend(fontsize=8)
@@ -58,7 +69,7 @@ def plot_timing(out_dir, report, histograms):
         ax = fig.add_subplot(1, 1, 1)
         for vid, h in sorted(vessels.items()):
             if h["s2a"] and h["s2a"]["count"]:
-                ax.plot(*_steps(h["s2a"]["buckets"]), lw=1, label=f"vessel {vid} (p50 {h['s2a']['p50']:.0f} us)")
+                ax.plot(*_ccdf(h["s2a"]["buckets"]), lw=1, label=f"vessel {vid} (p50 {h['s2a']['p50']:.0f} us)")
         ax.axvline(report["control_period_us"], color="red", ls=":", label="one control period")
         if "dds" in histograms:
             ax.axvline(histograms["dds"]["p50"], color="black", ls="--",

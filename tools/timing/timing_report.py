@@ -14,6 +14,9 @@ Only the standard library is used.
 
 import json
 import os
+import platform
+import re
+import subprocess
 
 PERCENTILES = (("p50", 0.50), ("p90", 0.90), ("p99", 0.99), ("p999", 0.999))
 SUMMARY_KEYS = ("count", "mean", "p50", "p90", "p99", "p999", "max")
@@ -128,6 +131,33 @@ def vessel_entry(vessel_report, vessel_path, plant_vessel):
     return entry, wake, compute, (plant_vessel or {}).get("sensor_to_actuator_us")
 
 
+def machine_info():
+    """What bounds real-time latency here: CPUs, kernel, its preemption model (read from the boot
+    log where the kernel allows; 'none' means a thread in a system call cannot be preempted, not
+    even by SCHED_FIFO), and the hypervisor if any."""
+    info = {"cpus": os.cpu_count(), "kernel": platform.release(), "preemption": None, "virtualization": None}
+    try:
+        log = subprocess.run(["dmesg"], capture_output=True, text=True, timeout=5).stdout
+        m = re.search(r"Dynamic Preempt: (\w+)", log)
+        if m:
+            info["preemption"] = m.group(1)
+        elif "PREEMPT_RT" in platform.version():
+            info["preemption"] = "rt"
+        hv = re.search(r"Hypervisor detected: (.+)", log)
+        if hv:
+            info["virtualization"] = hv.group(1).strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    if info["virtualization"] is None:
+        try:
+            with open("/proc/cpuinfo", encoding="utf-8") as f:
+                if " hypervisor" in f.read():
+                    info["virtualization"] = "yes"
+        except OSError:
+            pass
+    return info
+
+
 def _ratio(a, b):
     return a / b if b and b > 0 else None
 
@@ -184,6 +214,7 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
                 "real time: every latency on CLOCK_MONOTONIC, counted after each vessel's warm-up",
         "vessels": [],
         "budget": budget,
+        "machine": machine_info(),
     }
     histograms = {"vessels": {}}
     missing = []
@@ -210,8 +241,12 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
         if os.path.exists(cyc_path):
             cyc = cyclictest_summary(cyc_path)
             histograms["cyclictest"] = cyc
+            # The baseline's own missed periods: wake-ups later than one period (what the machine
+            # does to any thread; a vessel cycle that late is an overrun).
+            late = sum(c for lo, _, c in cyc["buckets"] if lo >= period_us)
             report["cyclictest"] = {"priority": report["fifo_priority"], "interval_us": period_us,
-                                    "cycles": cyc["cycles"], "wakeup_latency_us": _clean(cyc)}
+                                    "cycles": cyc["cycles"], "wakeups_later_than_period": late,
+                                    "wakeup_latency_us": _clean(cyc)}
         dds_path = os.path.join(timing_dir, "dds_pingpong.json")
         if os.path.exists(dds_path):
             dds = read_json(dds_path)
