@@ -149,3 +149,18 @@ checks:
   fleet:
     min_pairwise_distance_m: {min: 3.5}
     max_pos_error_after_30s_m: {max: 0.05}
+
+# Faults injected on purpose (common/config/README.md, "Faults"). The paper's scenario has none;
+# an example timeline, in mission seconds (t = 0 at mission start; active on [start_s, end_s),
+# without end_s to the end of the run):
+# faults:
+#   - {kind: loss, start_s: 0, links: [{from: vessels, to: vessels}], params: {probability: 0.2}}
+#   - kind: bursty_loss
+#     start_s: 20
+#     end_s: 50
+#     links: [{from: vessels, to: vessels}]
+#     params: {p_good_to_bad: 0.05, p_bad_to_good: 0.1, loss_in_good: 0.0, loss_in_bad: 1.0}
+#   - {kind: partition, start_s: 60, end_s: 70, isolate: vessel_2}        # from the other vessels
+#   - {kind: kill_vessel, vessel: 3, start_s: 40, end_s: 50}              # SIGKILL, restart at 50 s
+#   - {kind: freeze_plant, start_s: 80, end_s: 81}                        # SIGSTOP, SIGCONT
+#   - {kind: thruster_limit, vessel: 1, start_s: 90, end_s: 100, params: {axis: yaw, max_abs_nm: 0.5}}

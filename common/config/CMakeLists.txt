@@ -5,5 +5,5 @@ add_library(flotilla_config STATIC
   process_options.cpp)
 target_include_directories(flotilla_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_config
-  PUBLIC flotilla_control flotilla_model
+  PUBLIC flotilla_control flotilla_model flotilla_link_faults  # the fault timeline holds LinkFaultSpecs (pure)
   PRIVATE yaml-cpp flotilla_warnings)

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/fault_timeline.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
 #include "plant/model/disturbance.hpp"
@@ -75,6 +76,10 @@ struct FleetSpec {
   double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
   bool phase_lock = true;              // real time: vessels' deadlines follow the plant's sensor stream (false: free-running)
   double phase_lock_lead_ms = -0.3;    // wake this long after the plant sends (negative: before, then wait for the sample)
+  // Vessel i (from 1) wakes a further (i - 1) x this later: the plant sends the vessels' samples
+  // one after the other, and the vessels share this machine's CPUs (released all at one instant
+  // they would delay each other's wake-up).
+  double phase_lock_stagger_ms = 0.1;
   double max_sample_wait_ms = 2.0;     // real time: a cycle waits at most this long for its sample (0: never)
   double startup_timeout_s = 30.0;     // launch to mission start, at most
 };
@@ -104,6 +109,7 @@ struct Scenario {
   FirmwareSpec firmware;
   PlantSpec plant;
   FleetSpec fleet;
+  FaultTimeline faults;  // faults injected on purpose (fault_timeline.hpp); empty: none
   std::vector<MetricCheck> continuous_checks;  // reproduce --mode continuous
   std::vector<MetricCheck> sampled_checks;     // reproduce --mode sampled
   std::vector<MetricCheck> fleet_checks;       // flotilla run (the fleet of processes)
