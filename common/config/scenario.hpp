@@ -82,6 +82,7 @@ struct FleetSpec {
   double phase_lock_stagger_ms = 0.1;
   double max_sample_wait_ms = 2.0;     // real time: a cycle waits at most this long for its sample (0: never)
   double startup_timeout_s = 30.0;     // launch to mission start, at most
+  std::uint64_t fault_seed = 1;        // the random streams of the network faults (faults:), per link
 };
 
 // One acceptance bound on a metric of metrics.json: min and/or max for a scalar metric, or

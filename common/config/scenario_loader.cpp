@@ -706,7 +706,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
   const Section section(field, {"domain_id", "transport", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
-                                "phase_lock_stagger_ms", "max_sample_wait_ms"});
+                                "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
   FleetSpec spec;
   const double period_ms = 1000.0 / control_rate_hz;
   spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, 232.0), spec.domain_id));
@@ -726,6 +726,11 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
   spec.phase_lock_stagger_ms =
       optional_number(section, "phase_lock_stagger_ms", closed(0.0, 0.1 * period_ms), spec.phase_lock_stagger_ms);
   spec.max_sample_wait_ms = optional_number(section, "max_sample_wait_ms", closed(0.0, 0.5 * period_ms), spec.max_sample_wait_ms);
+  if (section.has("fault_seed")) {
+    const double seed = section["fault_seed"].number(closed(0.0, 4294967295.0));
+    if (seed != std::floor(seed)) fail(section.child_path("fault_seed"), "not a whole number", "a whole number in [0, 4294967295]");
+    spec.fault_seed = static_cast<std::uint64_t>(seed);
+  }
   // A vessel waking before the plant's send must still be waiting when its sample comes, and
   // the last one must wake within a quarter period of the send.
   const double latest_ms = spec.phase_lock_lead_ms + static_cast<double>(vessel_count - 1) * spec.phase_lock_stagger_ms;

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <memory>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -10,6 +11,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include "common/config/network_fault_schedule.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
@@ -129,6 +131,9 @@ struct VesselComms::Impl {
   DataWriter* nav_writer = nullptr;
   DataWriter* telemetry_writer = nullptr;
   dds::ReaderWaitSet waitset;
+  // Network faults of the scenario on this vessel's outgoing links (null without any).
+  std::shared_ptr<dds::faults::FaultTable> faults;
+  std::unique_ptr<NetworkFaultSchedule> fault_schedule;
 
   // receive thread state
   MissionSnapshot mission;
@@ -204,6 +209,12 @@ bool VesselComms::start(std::string& error) {
   dds::parse_transport_mode(s.fleet.transport, p.transport);
   p.participant_id = dds::vessel_participant_id(d.vessel_id);
   p.name = "flotilla-vessel-" + std::to_string(d.vessel_id);
+  if (has_network_faults(s.faults)) {
+    d.faults = std::make_shared<dds::faults::FaultTable>(s.fleet.fault_seed);
+    d.fault_schedule = std::make_unique<NetworkFaultSchedule>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s);
+    p.faults = d.faults;
+    spdlog::info("network faults in the scenario: UDP only, through the fault-injecting transport");
+  }
   d.participant = dds::make_participant(p, error);
   if (d.participant == nullptr) return false;
   d.publisher = d.participant->create_publisher(dds::publisher_qos(dds::vessel_partition(d.vessel_id)));
@@ -269,6 +280,7 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
       d.sensor = SensorSample{true, sensor.mission_running(), sensor.seq(), sensor.stamp_s(), sensor.plant_send_ns(),
                               rt::monotonic_now_ns(), to_pose(sensor.eta()), to_pose(sensor.nu())};
       d.sensor_seen = true;
+      if (d.fault_schedule && d.sensor.mission_running) d.fault_schedule->apply(d.sensor.stamp_s, *d.faults);
       if (d.lockstep) {
         if (new_tick || !d.tick_pending) d.tick_pending_since_ns = d.sensor.received_ns;  // a repeat keeps the timer
         d.tick_pending = true;

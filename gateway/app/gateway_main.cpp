@@ -170,7 +170,9 @@ int main(int argc, char** argv) {
   setup_logging();
   install_signal_handlers();
   auto comms = flotilla::gateway::GatewayComms::create(
-      flotilla::gateway::CommsOptions{scenario.fleet.domain_id, transport, settings.lockstep}, error);
+      flotilla::gateway::CommsOptions{scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults,
+                                      scenario.fleet.fault_seed, scenario.duration_s},
+      error);
   if (!comms) {
     spdlog::error("{}", error);
     return 1;

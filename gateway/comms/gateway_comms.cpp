@@ -99,6 +99,11 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.transport = options.transport;
   participant_options.participant_id = dds::kGatewayParticipantId;
   participant_options.name = "flotilla-gateway";
+  if (options.faults != nullptr && has_network_faults(*options.faults)) {
+    comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.fault_seed);
+    comms->fault_schedule_ = std::make_unique<NetworkFaultSchedule>(*options.faults, kFaultEndpointGateway, options.duration_s);
+    participant_options.faults = comms->faults_;
+  }
   comms->participant_ = dds::make_participant(participant_options, error);
   if (comms->participant_ == nullptr) return nullptr;
   DomainParticipant* p = comms->participant_;
@@ -168,6 +173,7 @@ int GatewayComms::formation_readers_matched() const {
 
 void GatewayComms::take_truth(std::vector<VesselTruth>& out) {
   take_all<msg::PlantTruth>(truth_reader_, out, to_vessel_truth);
+  if (fault_schedule_ && !out.empty()) fault_schedule_->apply(out.back().stamp_s, *faults_);
 }
 void GatewayComms::take_telemetry(std::vector<TelemetryRecord>& out) {
   take_all<msg::Telemetry>(telemetry_reader_, out, to_telemetry_record);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/network_fault_schedule.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "flotilla.h"
@@ -36,6 +37,9 @@ struct CommsOptions {
   std::uint32_t domain_id = 0;
   dds::TransportMode transport = dds::TransportMode::kBoth;
   bool lockstep = false;
+  const FaultTimeline* faults = nullptr;  // the scenario's; network faults on the gateway's links
+  std::uint64_t fault_seed = 1;
+  double duration_s = 0.0;
 };
 
 VesselTruth to_vessel_truth(const msg::PlantTruth& sample);
@@ -75,6 +79,8 @@ class GatewayComms {
   eprosima::fastdds::dds::DataReader* telemetry_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* nav_reader_ = nullptr;
   dds::ReaderWaitSet waitset_;
+  std::shared_ptr<dds::faults::FaultTable> faults_;   // the scenario's network faults, if any
+  std::unique_ptr<NetworkFaultSchedule> fault_schedule_;  // applied at the mission time of the truth taken
 };
 
 }  // namespace flotilla::gateway

@@ -22,6 +22,7 @@
 #include "common/dds/topics.hpp"
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
+#include "common/config/network_fault_schedule.hpp"
 #include "flotillaPubSubTypes.h"
 #include "common/results/json_text.hpp"
 #include "common/results/timing_json.hpp"
@@ -54,6 +55,12 @@ class PlantProcess {
     flotilla::dds::parse_transport_mode(s.fleet.transport, p.transport);
     p.participant_id = flotilla::dds::kPlantParticipantId;
     p.name = "flotilla-plant";
+    if (flotilla::has_network_faults(s.faults)) {
+      faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
+      fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
+      p.faults = faults_;
+      spdlog::info("network faults in the scenario: UDP only, through the fault-injecting transport");
+    }
     participant_ = flotilla::dds::make_participant(p, error);
     if (participant_ == nullptr) return false;
     const bool lockstep = options_.clock == flotilla::ClockMode::kLockstep;
@@ -206,6 +213,7 @@ class PlantProcess {
   }
 
   void publish_sensors(bool running) {
+    if (fault_schedule_ && running) fault_schedule_->apply(plant_.time_s(), *faults_);
     const std::int64_t now_ns = flotilla::rt::monotonic_now_ns();
     const unsigned long long seq = running ? static_cast<unsigned long long>(plant_.tick()) : 0ULL;
     for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
@@ -286,6 +294,8 @@ class PlantProcess {
   std::vector<DataWriter*> sensor_writers_;
   std::vector<DataReader*> actuator_readers_;
   DataWriter* truth_writer_ = nullptr;
+  std::shared_ptr<flotilla::dds::faults::FaultTable> faults_;  // the scenario's network faults, if any
+  std::unique_ptr<flotilla::NetworkFaultSchedule> fault_schedule_;
   DataReader* formation_reader_ = nullptr;
   flotilla::dds::ReaderWaitSet waitset_;
   std::vector<long long> last_command_seq_;

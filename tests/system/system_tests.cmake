@@ -45,3 +45,12 @@ set_tests_properties(flotilla_timing_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 600
   RUN_SERIAL TRUE)
+
+# Network faults from a scenario's timeline on a real-time fleet: 20% loss on every vessel link
+# and vessel 2 partitioned for 6 s; detection, recovery and the formation asserted.
+add_test(NAME flotilla_fault_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/fault_test.py)
+set_tests_properties(flotilla_fault_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300
+  RUN_SERIAL TRUE)

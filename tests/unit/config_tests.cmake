@@ -8,3 +8,6 @@ add_executable(fault_timeline_test ${CMAKE_CURRENT_LIST_DIR}/fault_timeline_test
 target_link_libraries(fault_timeline_test PRIVATE flotilla_config GTest::gtest_main flotilla_warnings)
 target_compile_definitions(fault_timeline_test PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(fault_timeline_test DISCOVERY_TIMEOUT 60)
+add_executable(network_fault_schedule_test ${CMAKE_CURRENT_LIST_DIR}/network_fault_schedule_test.cpp)
+target_link_libraries(network_fault_schedule_test PRIVATE flotilla_config GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(network_fault_schedule_test DISCOVERY_TIMEOUT 60)

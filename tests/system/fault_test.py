@@ -1,0 +1,107 @@
+#!/usr/bin/python3
+"""Network faults of a scenario's timeline on a real fleet (real time, loopback DDS): every
+process runs the fault-injecting transport (UDP only) and applies the timeline at mission time.
+
+Case: 20% random loss on every inter-vessel link for the whole run, and vessel 2 partitioned from
+the other vessels from 8 s to 14 s. Asserted: the run completes with every process exiting 0; no
+pair closer than 3.0 m and tracking error <= 0.1 m after convergence (the issue's verdict for the
+loss case); the other vessels detect the partition within 0.5 s (degraded, reason "neighbour
+lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades too. DDS domain 130.
+"""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
+                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
+PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
+WORK = tempfile.mkdtemp(prefix="flotilla-fault-test-")
+PARTITION = (8.0, 14.0)
+DETECT_WITHIN_S = 0.5
+RECOVER_WITHIN_S = 1.0
+NEIGHBOUR_LOST = 4  # mode reason bit (firmware/README.md)
+
+FAULTS = f"""
+faults:
+  - {{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}
+  - {{kind: partition, start_s: {PARTITION[0]}, end_s: {PARTITION[1]}, isolate: vessel_2}}
+"""
+
+
+def describe(result):
+    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-3000:]}\n--- stderr\n{result.stderr[-3000:]}"
+
+
+class NetworkFaultsOnARealFleet(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.scenario = os.path.join(WORK, "faults.yaml")
+        with open(PAPER) as src, open(cls.scenario, "w") as dst:
+            dst.write(src.read() + FAULTS)
+        cls.out = os.path.join(WORK, "run")
+        cls.result = subprocess.run(
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "20", "--domain", "130", "--no-plots"],
+            capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+
+    def test_1_the_run_completes_and_every_process_exits_0(self):
+        self.assertEqual(self.result.returncode, 0, describe(self.result))
+        with open(os.path.join(self.out, "processes.json")) as f:
+            processes = json.load(f)
+        self.assertEqual([p["exit_code"] for p in processes], [0] * 6, processes)
+        with open(os.path.join(self.out, "logs", "vessel-2.log")) as f:
+            self.assertIn("fault-injecting transport", f.read())
+
+    def test_2_random_loss_keeps_the_formation(self):
+        with open(os.path.join(self.out, "metrics.json")) as f:
+            metrics = json.load(f)
+        self.assertGreaterEqual(metrics["min_pairwise_distance_m"], 3.0)
+        self.assertLessEqual(metrics["max_pos_error_after_10s_m"], 0.1)
+
+    def test_3_the_partition_is_detected_and_recovered(self):
+        with open(os.path.join(self.out, "modes.csv")) as f:
+            rows = list(csv.DictReader(f))
+        start, end = PARTITION
+        for vessel in ("1", "3", "4", "2"):
+            mine = [r for r in rows if r["vessel"] == vessel]
+            degraded = [float(r["t_s"]) for r in mine
+                        if r["to_mode"] == "degraded" and int(r["reason"]) & NEIGHBOUR_LOST and float(r["t_s"]) >= start]
+            self.assertTrue(degraded, f"vessel {vessel} never degraded: {mine}")
+            self.assertLessEqual(degraded[0] - start, DETECT_WITHIN_S, f"vessel {vessel}: {mine}")
+            if vessel == "2":
+                continue  # the isolated vessel rejoins when DDS has found the others again
+            nominal = [float(r["t_s"]) for r in mine
+                       if r["from_mode"] == "degraded" and r["to_mode"] == "nominal" and float(r["t_s"]) >= end]
+            self.assertTrue(nominal, f"vessel {vessel} never came back: {mine}")
+            self.assertLessEqual(nominal[0] - end, RECOVER_WITHIN_S, f"vessel {vessel}: {mine}")
+            # and it was not degraded outside the partition (20% loss alone must not trip it)
+            before = [r for r in mine if r["to_mode"] == "degraded" and float(r["t_s"]) < start]
+            self.assertEqual(before, [], f"vessel {vessel} degraded before the partition: {mine}")
+
+
+    def test_4_faults_not_applied_yet_and_lockstep_are_refused_before_anything_starts(self):
+        unapplied = os.path.join(WORK, "freeze.yaml")
+        with open(PAPER) as src, open(unapplied, "w") as dst:
+            dst.write(src.read() + "faults:\n  - {kind: freeze_plant, start_s: 5, end_s: 6}\n")
+        for argv, needle in (([unapplied], "freeze_plant"), ([self.scenario, "--clock", "lockstep"], "real time only")):
+            out = os.path.join(WORK, "refused")
+            result = subprocess.run([FLOTILLA, "run", *argv, "--out", out, "--domain", "131"],
+                                    capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+            self.assertEqual(result.returncode, 2, describe(result))
+            self.assertIn(needle, result.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "processes.json")))
+
+
+if __name__ == "__main__":
+    program = unittest.main(exit=False, verbosity=2)
+    ok = program.result.wasSuccessful()
+    if ok:
+        shutil.rmtree(WORK, ignore_errors=True)
+    else:
+        print(f"run outputs kept in {WORK}")
+    sys.exit(0 if ok else 1)
