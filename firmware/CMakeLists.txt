@@ -11,10 +11,15 @@ add_library(flotilla_sample_validation comms/sample_validation.cpp)
 target_include_directories(flotilla_sample_validation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_sample_validation PUBLIC flotilla_control PRIVATE flotilla_warnings)
 
+# The vessel's checkpoint of Theta_hat on disk (atomic write, checked read; POSIX only).
+add_library(flotilla_checkpoint comms/checkpoint.cpp)
+target_include_directories(flotilla_checkpoint PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_checkpoint PUBLIC flotilla_model PRIVATE flotilla_warnings)
+
 add_library(flotilla_vessel_comms comms/vessel_comms.cpp)
 target_include_directories(flotilla_vessel_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_vessel_comms
-  PUBLIC flotilla_executive flotilla_sample_validation flotilla_dds flotilla_config
+  PUBLIC flotilla_executive flotilla_sample_validation flotilla_checkpoint flotilla_dds flotilla_config
   PRIVATE spdlog::spdlog flotilla_warnings)
 
 add_executable(flotilla-vessel app/vessel_main.cpp)

@@ -11,7 +11,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   rt-tests nftables iproute2 procps
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-yaml
 )
 missing=()
 for p in "${packages[@]}"; do

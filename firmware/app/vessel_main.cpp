@@ -15,6 +15,7 @@
 #include "common/config/process_options.hpp"
 #include "common/results/json_text.hpp"
 #include "common/results/timing_json.hpp"
+#include "firmware/comms/checkpoint.hpp"
 #include "firmware/comms/vessel_comms.hpp"
 #include "firmware/executive/control_loop.hpp"
 
@@ -59,8 +60,8 @@ bool write_timing_report(const std::string& path, std::int32_t vessel_id, const 
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id", "--timing-out"},
-                                                 {"--vessel-id"});
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-vessel",
+                                                 {"--vessel-id", "--timing-out", "--checkpoint"}, {"--vessel-id"});
   if (!options) return 2;
   const flotilla::Scenario& scenario = options->scenario;
   char* end = nullptr;
@@ -99,6 +100,25 @@ int main(int argc, char** argv) {
   config.sensor_timeout_ns = std::llround(scenario.fleet.sensor_timeout_ms * 1e6);
   config.nav_timeout_ns = std::llround(scenario.fleet.nav_timeout_ms * 1e6);
 
+  // A restarted vessel resumes with the Theta_hat of its checkpoint; a missing one starts from
+  // the scenario's, a corrupt one too, with a warning.
+  const auto checkpoint = options->extra.find("--checkpoint");
+  if (checkpoint != options->extra.end()) {
+    flotilla::VesselCheckpoint saved;
+    std::string why;
+    switch (flotilla::read_checkpoint(checkpoint->second, vessel_id, saved, why)) {
+      case flotilla::CheckpointRead::kOk:
+        config.theta_hat_initial = saved.theta_hat;
+        spdlog::info("resuming from checkpoint {} (Theta_hat of t = {:.2f} s)", checkpoint->second, saved.stamp_s);
+        break;
+      case flotilla::CheckpointRead::kMissing:
+        spdlog::info("no checkpoint at {}: Theta_hat from the scenario", checkpoint->second);
+        break;
+      case flotilla::CheckpointRead::kCorrupt:
+        spdlog::warn("checkpoint refused ({}): Theta_hat from the scenario", why);
+        break;
+    }
+  }
   auto mailboxes = std::make_unique<flotilla::VesselMailboxes>();
   auto executive = std::make_unique<flotilla::VesselExecutive>(config);
   // Real time: the comms side (Fast DDS's threads, created with the participant, and the receive
@@ -110,6 +130,7 @@ int main(int argc, char** argv) {
       flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
   for (const auto& warning : comms_grant.warnings) spdlog::warn("comms threads: {}", warning);
   flotilla::VesselComms comms(*options, vessel_id, *mailboxes, executive->transitions());
+  if (checkpoint != options->extra.end()) comms.set_checkpoint(checkpoint->second, 1.0);
   std::string error;
   if (!comms.start(error)) {
     spdlog::error("{}", error);

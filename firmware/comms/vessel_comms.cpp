@@ -12,6 +12,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
 #include "common/config/network_fault_schedule.hpp"
+#include "firmware/comms/checkpoint.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
@@ -314,8 +315,15 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
   }
 }
 
+void VesselComms::set_checkpoint(const std::string& path, double period_s) {
+  checkpoint_path_ = path;
+  checkpoint_period_s_ = period_s;
+}
+
 void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
   Impl& d = *impl_;
+  double next_checkpoint_s = 0.0;
+  bool checkpoint_warned = false;
   const std::int64_t telemetry_period_ns = std::llround(1e9 / d.options.scenario.fleet.telemetry_rate_hz);
   std::int64_t next_telemetry_ns = rt::monotonic_now_ns();
   StepReport report;
@@ -343,6 +351,15 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
         d.actuator_writer->write(&command);
         if (!d.lockstep && report.sensor_seq > static_cast<std::uint64_t>(d.options.scenario.firmware.realtime.warmup_cycles))
           command_sent_.record_ns(rt::monotonic_now_ns() - report.sensor_plant_send_ns);
+      }
+      if (!checkpoint_path_.empty() && report.mode != VesselMode::kWaiting && report.stamp_s >= next_checkpoint_s) {
+        next_checkpoint_s = report.stamp_s + checkpoint_period_s_;
+        std::string error;
+        if (!write_checkpoint(checkpoint_path_, VesselCheckpoint{d.vessel_id, report.stamp_s, report.theta_hat}, error) &&
+            !checkpoint_warned) {
+          spdlog::warn("checkpoint not written: {}", error);
+          checkpoint_warned = true;
+        }
       }
       nav.seq(report.sensor_seq);
       nav.stamp_s(report.stamp_s);

@@ -37,6 +37,9 @@ class VesselComms {
   void receive_loop(const std::atomic<bool>& keep_running);
   void transmit_loop(const std::atomic<bool>& keep_running);
   void wake();  // unblocks receive_loop for shutdown
+  // Before transmit_loop starts: write Theta_hat to this file (checkpoint.hpp) once per
+  // `period_s` of mission time while a mission runs.
+  void set_checkpoint(const std::string& path, double period_s);
   void stop();  // after both loops returned
 
   const RejectCounters& rejects() const { return rejects_; }
@@ -51,6 +54,8 @@ class VesselComms {
   RejectCounters rejects_;
   std::atomic<std::uint64_t> lockstep_timeouts_{0};
   rt::LatencyHistogram command_sent_;
+  std::string checkpoint_path_;
+  double checkpoint_period_s_ = 1.0;
 };
 
 }  // namespace flotilla

@@ -88,7 +88,6 @@ struct ModeTransitionEvent {
   std::uint32_t reasons = 0;
 };
 
-// Loop timing of the control thread (control -> comms), constant memory.
 // What the control thread's real-time set-up was granted (LoopStats::granted bits).
 enum RealtimeGrantBits : std::uint8_t {
   kGrantMemoryLocked = 1,
@@ -97,6 +96,7 @@ enum RealtimeGrantBits : std::uint8_t {
   kGrantStackPrefaulted = 8,
 };
 
+// Loop timing of the control thread (control -> comms), constant memory.
 struct LoopStats {
   std::uint8_t granted = 0;    // RealtimeGrantBits
   std::int16_t fifo_priority = 0;  // granted SCHED_FIFO priority, 0: normal scheduling

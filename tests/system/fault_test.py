@@ -6,7 +6,11 @@ Case: 20% random loss on every inter-vessel link for the whole run, and vessel 2
 the other vessels from 8 s to 14 s. Asserted: the run completes with every process exiting 0; no
 pair closer than 3.0 m and tracking error <= 0.1 m after convergence (the issue's verdict for the
 loss case); the other vessels detect the partition within 0.5 s (degraded, reason "neighbour
-lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades too. DDS domain 130.
+lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades too. Then
+`tools/flotilla faults` on a three-case campaign: a partition and a vessel killed and restarted
+(detected, thrust zeroed by the plant's watchdog, resumed from its checkpoint) that must pass, and
+a case whose rule cannot hold, which must fail. DDS
+domains 130..132.
 """
 import csv
 import json
@@ -85,16 +89,82 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
 
 
     def test_4_faults_not_applied_yet_and_lockstep_are_refused_before_anything_starts(self):
-        unapplied = os.path.join(WORK, "freeze.yaml")
+        unapplied = os.path.join(WORK, "dropout.yaml")
         with open(PAPER) as src, open(unapplied, "w") as dst:
-            dst.write(src.read() + "faults:\n  - {kind: freeze_plant, start_s: 5, end_s: 6}\n")
-        for argv, needle in (([unapplied], "freeze_plant"), ([self.scenario, "--clock", "lockstep"], "real time only")):
+            dst.write(src.read() + "faults:\n  - {kind: sensor_dropout, vessel: 1, start_s: 5, end_s: 6}\n")
+        for argv, needle in (([unapplied], "sensor_dropout"), ([self.scenario, "--clock", "lockstep"], "real time only")):
             out = os.path.join(WORK, "refused")
             result = subprocess.run([FLOTILLA, "run", *argv, "--out", out, "--domain", "131"],
                                     capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
             self.assertEqual(result.returncode, 2, describe(result))
             self.assertIn(needle, result.stderr)
             self.assertFalse(os.path.exists(os.path.join(out, "processes.json")))
+
+
+class Campaign(unittest.TestCase):
+    """`tools/flotilla faults` on a three-case campaign: verdicts that follow the figures."""
+
+    def test_a_campaign_writes_verdicts_that_follow_its_rules(self):
+        campaign = os.path.join(WORK, "campaign.yaml")
+        with open(campaign, "w") as f:
+            f.write(f"""name: smoke
+scenario: {PAPER}
+fault_seed: 3
+cases:
+  - name: partition
+    duration_s: 12
+    faults: [{{kind: partition, start_s: 6, end_s: 9, isolate: vessel_3}}]
+    verdict: {{min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 2, 4]}}
+  - name: kill_and_restart
+    duration_s: 16
+    faults: [{{kind: kill_vessel, vessel: 2, start_s: 6, end_s: 9}}]
+    verdict: {{min_separation_m: 1.0, detect_within_s: 0.5, watchers: [1, 3, 4], watchdog_zeroes_vessel: 2,
+              resumes_from_checkpoint: 2}}
+  - name: impossible
+    duration_s: 8
+    faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.1}}}}]
+    verdict: {{min_separation_m: 100.0}}
+""")
+        out = os.path.join(WORK, "campaign-out")
+        result = subprocess.run([FLOTILLA, "faults", campaign, "--out", out, "--domain", "132"],
+                                capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 1, describe(result))  # the second case must fail
+        with open(os.path.join(out, "verdicts.json")) as f:
+            verdicts = {v["case"]: v for v in json.load(f)}
+        self.assertEqual(set(verdicts), {"partition", "kill_and_restart", "impossible"})
+        p = verdicts["partition"]
+        self.assertTrue(p["pass"], p)
+        self.assertLessEqual(p["detection_latency_s"], 0.5)
+        self.assertLessEqual(p["back_to_nominal_s"], 1.0)
+        for rule in p["rules"]:
+            self.assertTrue(rule["pass"], rule)
+        k = verdicts["kill_and_restart"]
+        self.assertTrue(k["pass"], k)
+        self.assertEqual(k["thrust_while_dead_n"], 0.0)
+        self.assertTrue(k["resumed_from_checkpoint"])
+        with open(os.path.join(out, "kill_and_restart", "processes.json")) as f:
+            statuses = [(p["role"], p["vessel_id"], p["status"]) for p in json.load(f)]
+        self.assertIn(("vessel", 2, "killed by fault"), statuses)
+        self.assertIn(("vessel", 2, "exited"), statuses)  # the restarted one
+        i = verdicts["impossible"]
+        self.assertFalse(i["pass"])
+        self.assertEqual(i["run_exit_code"], 0)
+        self.assertLess(i["min_separation_m"], 100.0)
+        with open(os.path.join(out, "verdicts.md")) as f:
+            md = f.read()
+        self.assertIn("| partition | pass |", md)
+        self.assertIn("| impossible | **FAIL** |", md)
+        self.assertGreater(os.path.getsize(os.path.join(out, "partition", "timeline.png")), 1000)
+
+    def test_b_a_bad_campaign_exits_2_and_starts_nothing(self):
+        campaign = os.path.join(WORK, "bad-campaign.yaml")
+        with open(campaign, "w") as f:
+            f.write(f"name: bad\nscenario: {PAPER}\ncases:\n  - {{name: x, duration_s: 5, faults: [], "
+                    f"verdict: {{min_separation: 3}}}}\n")
+        result = subprocess.run([FLOTILLA, "faults", campaign, "--out", os.path.join(WORK, "bad-out")],
+                                capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 2, describe(result))
+        self.assertIn("cases[0].verdict.min_separation: unknown key", result.stderr)
 
 
 if __name__ == "__main__":

@@ -17,3 +17,5 @@ target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
 # Histograms and their JSON, and the control loop's own accounting over real lockstep ticks.
 flotilla_firmware_test(timing_test flotilla_executive flotilla_results flotilla_allocation_counter)
+# The vessel's checkpoint on disk: round trip, refused corruptions, a writer killed mid-write.
+flotilla_firmware_test(checkpoint_test flotilla_checkpoint)

@@ -4,7 +4,8 @@
 //   {"name": ..., "duration_s": ..., "control_rate_hz": ..., "vessel_ids": [1, ...],
 //    "domain_id": ..., "transport": "shm|udp|both", "sample_period_s": ..., "startup_timeout_s": ...,
 //    "realtime": {"fifo_priority", "comms_fifo_priority", "cpu", "lock_memory", "warmup_cycles"},
-//    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order]}
+//    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order],
+//    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...]}
 // Exit codes: 0 the scenario is valid, 2 bad usage or a refused scenario (the message on stderr).
 #include <cstdio>
 #include <string>
@@ -62,9 +63,14 @@ int main(int argc, char** argv) {
   }
   using flotilla::json_number;
   using flotilla::json_string;
-  std::string fault_kinds;
+  std::string fault_kinds, process_faults;
   for (const flotilla::FaultSpec& fault : scenario.faults) {
     fault_kinds += (fault_kinds.empty() ? "" : ", ") + json_string(flotilla::fault_kind_name(fault.kind));
+    if (flotilla::fault_class(fault.kind) != flotilla::FaultClass::kProcess) continue;
+    process_faults += std::string(process_faults.empty() ? "" : ", ") + "{\"kind\": " +
+                      json_string(flotilla::fault_kind_name(fault.kind)) + ", \"vessel\": " + std::to_string(fault.vessel) +
+                      ", \"start_s\": " + json_number(fault.start_s) +
+                      ", \"end_s\": " + (fault.end_s ? json_number(*fault.end_s) : std::string("null")) + "}";
   }
   const flotilla::RealtimeSpec& rt = scenario.firmware.realtime;
   const flotilla::TimingBudget& budget = scenario.firmware.timing_budget;
@@ -75,7 +81,7 @@ int main(int argc, char** argv) {
       "\"warmup_cycles\": %d}, "
       "\"timing_budget\": {\"wakeup_p99_vs_cyclictest\": %s, \"sensor_to_actuator_p99_periods\": %s, "
       "\"sensor_to_actuator_p50_vs_dds\": %s, \"max_overruns\": %d, \"max_allocations\": %d, "
-      "\"max_page_faults\": %d}, \"fault_kinds\": [%s]}\n",
+      "\"max_page_faults\": %d}, \"fault_kinds\": [%s], \"process_faults\": [%s]}\n",
       json_string(scenario.name).c_str(), json_number(scenario.duration_s).c_str(),
       json_number(scenario.firmware.control_rate_hz).c_str(), ids.c_str(),
       static_cast<unsigned>(scenario.fleet.domain_id), json_string(scenario.fleet.transport).c_str(),
@@ -83,6 +89,6 @@ int main(int argc, char** argv) {
       rt.fifo_priority, rt.comms_fifo_priority, rt.cpu, rt.lock_memory ? "true" : "false", rt.warmup_cycles,
       json_number(budget.wakeup_p99_vs_cyclictest).c_str(), json_number(budget.sensor_to_actuator_p99_periods).c_str(),
       json_number(budget.sensor_to_actuator_p50_vs_dds).c_str(), budget.max_overruns, budget.max_allocations,
-      budget.max_page_faults, fault_kinds.c_str());
+      budget.max_page_faults, fault_kinds.c_str(), process_faults.c_str());
   return std::fflush(stdout) == 0 ? 0 : 1;
 }

@@ -1,0 +1,50 @@
+# The default fault campaign (tools/flotilla faults configs/campaigns/default.yaml --out DIR):
+# the paper's scenario in real time with network and process faults, each with its verdict.
+# Not yet here: the network-namespace variant of the loss case (nftables), sensor and actuator
+# faults (validated by the scenario loader but not applied yet).
+name: default
+scenario: ../paper.yaml
+fault_seed: 1
+cases:
+  - name: random_loss_20
+    duration_s: 60
+    faults:
+      - {kind: loss, start_s: 0, links: [{from: vessels, to: vessels}], params: {probability: 0.2}}
+    verdict: {min_separation_m: 3.0, converged_after_s: 30, max_error_after_convergence_m: 0.1}
+
+  - name: bursty_loss_50_for_30s
+    duration_s: 90
+    faults:
+      # Gilbert-Elliott: P(bad) = 0.1 / (0.1 + 0.1) = 0.5, every message lost in bad: 50 % loss,
+      # in bursts of 10 messages on average
+      - kind: bursty_loss
+        start_s: 30
+        end_s: 60
+        links: [{from: vessels, to: vessels}]
+        params: {p_good_to_bad: 0.1, p_bad_to_good: 0.1, loss_in_good: 0.0, loss_in_bad: 1.0}
+    verdict: {min_separation_m: 2.0, max_error_after_fault_m: 0.05, recovery_within_s: 20}
+
+  - name: delay_50ms_jitter_20ms
+    duration_s: 60
+    faults:
+      - {kind: delay, start_s: 0, links: [{from: vessels, to: vessels}], params: {delay_ms: 50, jitter_ms: 20}}
+    verdict: {min_separation_m: 3.0, converged_after_s: 30, max_error_after_convergence_m: 0.1}
+
+  - name: vessel_2_partitioned_10s
+    duration_s: 50
+    faults:
+      - {kind: partition, start_s: 30, end_s: 40, isolate: vessel_2}
+    verdict: {min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4]}
+
+  - name: vessel_3_killed_and_restarted
+    duration_s: 90
+    faults:
+      - {kind: kill_vessel, vessel: 3, start_s: 40, end_s: 50}   # SIGKILL at 40 s, started again at 50 s
+    verdict: {min_separation_m: 1.0, detect_within_s: 0.5, watchers: [1, 2, 4], watchdog_zeroes_vessel: 3,
+              resumes_from_checkpoint: 3, max_error_after_fault_m: 0.1, recovery_within_s: 30}
+
+  - name: plant_frozen_1s
+    duration_s: 40
+    faults:
+      - {kind: freeze_plant, start_s: 20, end_s: 21}           # SIGSTOP, SIGCONT
+    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0}
