@@ -1,7 +1,8 @@
 add_subdirectory(model)
 
 # The fleet's water, without DDS (testable), and the plant process around it.
-add_library(flotilla_plant_simulation simulation/fleet_plant.cpp simulation/actuator_latency.cpp)
+add_library(flotilla_plant_simulation simulation/fleet_plant.cpp simulation/actuator_latency.cpp
+  simulation/sensor_actuator_faults.cpp)
 target_include_directories(flotilla_plant_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_plant_simulation PUBLIC flotilla_model flotilla_config PRIVATE flotilla_warnings)
 

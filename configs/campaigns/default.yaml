@@ -1,7 +1,6 @@
 # The default fault campaign (tools/flotilla faults configs/campaigns/default.yaml --out DIR):
-# the paper's scenario in real time with network and process faults, each with its verdict.
-# Not yet here: the network-namespace variant of the loss case (nftables), sensor and actuator
-# faults (validated by the scenario loader but not applied yet).
+# the paper's scenario in real time with network, process and sensor faults, each with its
+# verdict. Not yet here: the network-namespace variant of the loss case (nftables).
 name: default
 scenario: ../paper.yaml
 fault_seed: 1
@@ -48,3 +47,9 @@ cases:
     faults:
       - {kind: freeze_plant, start_s: 20, end_s: 21}           # SIGSTOP, SIGCONT
     verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0}
+
+  - name: vessel_1_sensor_dropout_1s
+    duration_s: 40
+    faults:
+      - {kind: sensor_dropout, vessel: 1, start_s: 20, end_s: 21}  # the plant sends vessel 1 nothing
+    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1]}

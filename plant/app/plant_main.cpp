@@ -23,6 +23,7 @@
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
 #include "common/config/network_fault_schedule.hpp"
+#include "plant/simulation/sensor_actuator_faults.hpp"
 #include "flotillaPubSubTypes.h"
 #include "common/results/json_text.hpp"
 #include "common/results/timing_json.hpp"
@@ -55,6 +56,11 @@ class PlantProcess {
     flotilla::dds::parse_transport_mode(s.fleet.transport, p.transport);
     p.participant_id = flotilla::dds::kPlantParticipantId;
     p.name = "flotilla-plant";
+    for (const flotilla::FaultSpec& f : s.faults) {
+      if (flotilla::fault_class(f.kind) == flotilla::FaultClass::kSensorActuator && !sensor_faults_) {
+        sensor_faults_ = std::make_unique<flotilla::SensorActuatorFaults>(s.faults, s.duration_s, s.fleet.fault_seed);
+      }
+    }
     if (flotilla::has_network_faults(s.faults)) {
       faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
       fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
@@ -217,7 +223,11 @@ class PlantProcess {
     const std::int64_t now_ns = flotilla::rt::monotonic_now_ns();
     const unsigned long long seq = running ? static_cast<unsigned long long>(plant_.tick()) : 0ULL;
     for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
-      const flotilla::VesselState measured = plant_.measure(i);
+      flotilla::VesselState measured = plant_.measure(i);
+      if (sensor_faults_ && running) {
+        if (sensor_faults_->dropped(plant_.vessel(i).id, plant_.time_s())) continue;
+        measured = sensor_faults_->corrupt(plant_.vessel(i).id, plant_.time_s(), measured);
+      }
       msg::SensorState sample;
       sample.vessel_id(plant_.vessel(i).id);
       sample.seq(seq);
@@ -267,7 +277,9 @@ class PlantProcess {
         if (tick == -1 && seq < last_command_seq_[i]) continue;  // real time: out of order
         latency_[i].on_command(command.sensor_seq(), info.reception_timestamp.to_ns());
         last_command_seq_[i] = seq;
-        plant_.apply_command(i, flotilla::Vector3(command.tau()[0], command.tau()[1], command.tau()[2]), now_s);
+        flotilla::Vector3 tau(command.tau()[0], command.tau()[1], command.tau()[2]);
+        if (sensor_faults_) tau = sensor_faults_->deliver(plant_.vessel(i).id, plant_.time_s(), tau);
+        plant_.apply_command(i, tau, now_s);
         if (tick >= 0) ++answered;
       }
     }
@@ -296,6 +308,7 @@ class PlantProcess {
   DataWriter* truth_writer_ = nullptr;
   std::shared_ptr<flotilla::dds::faults::FaultTable> faults_;  // the scenario's network faults, if any
   std::unique_ptr<flotilla::NetworkFaultSchedule> fault_schedule_;
+  std::unique_ptr<flotilla::SensorActuatorFaults> sensor_faults_;  // the scenario's sensor and actuator faults
   DataReader* formation_reader_ = nullptr;
   flotilla::dds::ReaderWaitSet waitset_;
   std::vector<long long> last_command_seq_;

@@ -89,10 +89,10 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
 
 
     def test_4_faults_not_applied_yet_and_lockstep_are_refused_before_anything_starts(self):
-        unapplied = os.path.join(WORK, "dropout.yaml")
+        unapplied = os.path.join(WORK, "kill_plant.yaml")
         with open(PAPER) as src, open(unapplied, "w") as dst:
-            dst.write(src.read() + "faults:\n  - {kind: sensor_dropout, vessel: 1, start_s: 5, end_s: 6}\n")
-        for argv, needle in (([unapplied], "sensor_dropout"), ([self.scenario, "--clock", "lockstep"], "real time only")):
+            dst.write(src.read() + "faults:\n  - {kind: kill_plant, start_s: 5, end_s: 6}\n")
+        for argv, needle in (([unapplied], "kill_plant"), ([self.scenario, "--clock", "lockstep"], "real time only")):
             out = os.path.join(WORK, "refused")
             result = subprocess.run([FLOTILLA, "run", *argv, "--out", out, "--domain", "131"],
                                     capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
