@@ -335,7 +335,7 @@ def write_verdicts(out_dir, campaign_name, results):
                          f"dead is the base scenario's checks.fleet)")
         timeline = ", ".join(f"{m['t_s']:.2f} s vessel {m['vessel']} {m['from']}->{m['to']}"
                              for m in r["figures"]["mode_timeline"])
-        lines.append(f"- faults: " + "; ".join(f"{w['kind']} [{w['start_s']:g}, {w['end_s']:g}) s"
+        lines.append("- faults: " + "; ".join(f"{w['kind']} [{w['start_s']:g}, {w['end_s']:g}) s"
                                                for w in r["figures"]["fault_windows"]))
         lines.append(f"- mode timeline: {timeline or 'no transition'}")
     with open(os.path.join(out_dir, "verdicts.md"), "w", encoding="utf-8") as f:
