@@ -1,4 +1,4 @@
-// CLOCK_MONOTONIC helpers, and a wake-up signal between threads: a counting POSIX semaphore
+// CLOCK_MONOTONIC (and CLOCK_REALTIME) helpers, and a wake-up signal between threads: a counting POSIX semaphore
 // (each post lets one wait through; sem_post is async-signal-safe and does not allocate, so the
 // control thread may post it).
 #pragma once
@@ -14,6 +14,14 @@ namespace flotilla::rt {
 inline std::int64_t monotonic_now_ns() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+// CLOCK_REALTIME, the clock of Fast DDS's source and reception timestamps (latencies measured
+// against a SampleInfo's reception_timestamp must use it).
+inline std::int64_t realtime_now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 

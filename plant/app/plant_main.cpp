@@ -30,7 +30,6 @@
 #include "plant/simulation/actuator_latency.hpp"
 #include "plant/simulation/fleet_plant.hpp"
 
-#include <chrono>
 #include <fstream>
 
 namespace {
@@ -214,10 +213,6 @@ class PlantProcess {
     return false;
   }
 
-  static std::int64_t realtime_now_ns() {  // the clock of DDS's reception timestamps
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-  }
-
   void publish_sensors(bool running) {
     if (fault_schedule_ && running) fault_schedule_->apply(plant_.time_s(), *faults_);
     const std::int64_t now_ns = flotilla::rt::monotonic_now_ns();
@@ -237,7 +232,7 @@ class PlantProcess {
       sample.eta({measured.eta(0), measured.eta(1), measured.eta(2)});
       sample.nu({measured.nu(0), measured.nu(1), measured.nu(2)});
       sensor_writers_[i]->write(&sample);
-      if (running) latency_[i].on_sample_sent(seq, realtime_now_ns());
+      if (running) latency_[i].on_sample_sent(seq, flotilla::rt::realtime_now_ns());
     }
   }
 

@@ -15,11 +15,13 @@ domains 130..132.
 import csv
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
 import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_test_support as support  # noqa: E402
 
 SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
                             os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -168,10 +170,4 @@ cases:
 
 
 if __name__ == "__main__":
-    program = unittest.main(exit=False, verbosity=2)
-    ok = program.result.wasSuccessful()
-    if ok:
-        shutil.rmtree(WORK, ignore_errors=True)
-    else:
-        print(f"run outputs kept in {WORK}")
-    sys.exit(0 if ok else 1)
+    support.main(WORK)

@@ -19,6 +19,9 @@ import tempfile
 import time
 import unittest
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_test_support as support  # noqa: E402
+
 SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
 PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
@@ -91,18 +94,7 @@ def pid_alive(pid):
 
 def fleet_processes_on_domain(domain):
     """Pids of live flotilla-plant/vessel/gateway processes started with --domain <domain>."""
-    found = []
-    for proc in glob.glob("/proc/[0-9]*"):
-        try:
-            with open(os.path.join(proc, "cmdline"), "rb") as f:
-                argv = [a.decode(errors="replace") for a in f.read().split(b"\0")]
-        except OSError:
-            continue
-        if not argv or os.path.basename(argv[0]) not in FLEET_BINARIES:
-            continue
-        if any(a == "--domain" and b == str(domain) for a, b in zip(argv, argv[1:])):
-            found.append(int(os.path.basename(proc)))
-    return found
+    return support.processes_on_domain(domain, FLEET_BINARIES)
 
 
 def kill_leftovers(domain):
@@ -419,11 +411,4 @@ class FleetRun(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    result = unittest.main(exit=False, verbosity=2).result
-    failed = len(result.failures) + len(result.errors)
-    print(f"{result.testsRun - failed} passed, {failed} failed")
-    if failed:
-        print(f"run outputs kept in {WORK}")
-    else:
-        shutil.rmtree(WORK, ignore_errors=True)
-    sys.exit(1 if failed else 0)
+    support.main(WORK)

@@ -9,11 +9,13 @@ report builder on known inputs. DDS domains 120..125.
 """
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
 import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_test_support as support  # noqa: E402
 
 SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
                             os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -194,10 +196,4 @@ class TimingRun(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    program = unittest.main(exit=False, verbosity=2)
-    ok = program.result.wasSuccessful()
-    if ok:
-        shutil.rmtree(WORK, ignore_errors=True)
-    else:
-        print(f"run outputs kept in {WORK}")
-    sys.exit(0 if ok else 1)
+    support.main(WORK)

@@ -14,18 +14,19 @@ Run outputs go under one temporary folder, removed when every case passed and ke
 """
 import csv
 import ctypes
-import glob
 import json
 import math
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_test_support as support  # noqa: E402
 
 SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 BIN_DIR = os.environ.get("FLOTILLA_BIN_DIR", os.path.join(SOURCE_DIR, "build", "bin"))
@@ -56,18 +57,7 @@ WORK = tempfile.mkdtemp(prefix="flotilla-wire-test-")
 
 def processes_on_domain(domain):
     """Pids of live Flotilla processes (fleet or injector) started with --domain <domain>."""
-    found = []
-    for proc in glob.glob("/proc/[0-9]*"):
-        try:
-            with open(os.path.join(proc, "cmdline"), "rb") as f:
-                argv = [a.decode(errors="replace") for a in f.read().split(b"\0")]
-        except OSError:
-            continue
-        if not argv or os.path.basename(argv[0]) not in PROCESS_BINARIES:
-            continue
-        if any(a == "--domain" and b == str(domain) for a, b in zip(argv, argv[1:])):
-            found.append(int(os.path.basename(proc)))
-    return found
+    return support.processes_on_domain(domain, PROCESS_BINARIES)
 
 
 def die_with_parent():
@@ -285,11 +275,4 @@ class WireInjection(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    result = unittest.main(exit=False, verbosity=2).result
-    failed = len(result.failures) + len(result.errors)
-    print(f"{result.testsRun - failed} passed, {failed} failed")
-    if failed:
-        print(f"outputs kept in {WORK}")
-    else:
-        shutil.rmtree(WORK, ignore_errors=True)
-    sys.exit(1 if failed else 0)
+    support.main(WORK)

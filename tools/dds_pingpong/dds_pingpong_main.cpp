@@ -66,11 +66,6 @@ bool parse_number(const std::string& text, double lo, double hi, double& out) {
   return end != text.c_str() && *end == '\0' && out >= lo && out <= hi;
 }
 
-std::int64_t realtime_now_ns() {  // the clock of DDS's reception timestamps
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 // The participant, one writer and one reader of the round trip, on the fleet's QoS.
 struct Endpoints {
   DomainParticipant* participant = nullptr;
@@ -177,7 +172,7 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
     flotilla::rt::sleep_until_ns(deadline_ns);
     ping.seq(k);
     ping.stamp_s(static_cast<double>(k) / rate_hz);
-    ping.plant_send_ns(realtime_now_ns());
+    ping.plant_send_ns(flotilla::rt::realtime_now_ns());  // the clock of DDS's reception stamps
     e.writer->write(&ping);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last answers

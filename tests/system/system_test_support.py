@@ -1,0 +1,35 @@
+"""What the system tests (fleet, wire, timing, fault) share: finding a run's live processes, and
+the main that runs a test module, keeps its outputs for a failure and removes them otherwise."""
+import glob
+import os
+import shutil
+import sys
+import unittest
+
+
+def processes_on_domain(domain, binaries):
+    """Pids of live processes whose program is one of `binaries`, started with --domain <domain>."""
+    found = []
+    for proc in glob.glob("/proc/[0-9]*"):
+        try:
+            with open(os.path.join(proc, "cmdline"), "rb") as f:
+                argv = [a.decode(errors="replace") for a in f.read().split(b"\0")]
+        except OSError:
+            continue
+        if not argv or os.path.basename(argv[0]) not in binaries:
+            continue
+        if any(a == "--domain" and b == str(domain) for a, b in zip(argv, argv[1:])):
+            found.append(int(os.path.basename(proc)))
+    return found
+
+
+def main(work):
+    """unittest.main, then: outputs in `work` removed when every test passed, kept (and named) if not."""
+    result = unittest.main(exit=False, verbosity=2).result
+    failed = len(result.failures) + len(result.errors)
+    print(f"{result.testsRun - failed} passed, {failed} failed")
+    if failed:
+        print(f"run outputs kept in {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
+    sys.exit(1 if failed else 0)
