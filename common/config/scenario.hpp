@@ -70,6 +70,11 @@ struct PlantSpec {
 struct FleetSpec {
   std::uint32_t domain_id = 0;
   std::string transport = "both";      // shm | udp | both
+  // loopback: every process on 127.0.0.1. namespaces: each process in its own network namespace
+  // with its own address (tools/netns/README.md), UDP only; network faults (faults:) are then
+  // applied to the real packets by nftables (loss, partition) and tc netem (delay), not by the
+  // fault-injecting DDS transport.
+  std::string network = "loopback";
   double telemetry_rate_hz = 5.0;
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
   double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe (zero thrust)

@@ -704,7 +704,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 }
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
-  const Section section(field, {"domain_id", "transport", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+  const Section section(field, {"domain_id", "transport", "network", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
   FleetSpec spec;
@@ -714,6 +714,13 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
     fail(section.child_path("domain_id"), "not a whole number", "a whole number in [0, 232]");
   if (section.has("transport")) {
     spec.transport = section["transport"].choice<std::string>({{"shm", "shm"}, {"udp", "udp"}, {"both", "both"}});
+  }
+  if (section.has("network")) {
+    spec.network = section["network"].choice<std::string>({{"loopback", "loopback"}, {"namespaces", "namespaces"}});
+    if (spec.network == "namespaces" && spec.transport == "shm") {
+      fail(section.child_path("transport"), "shared memory would bypass the namespaces' network",
+           "udp or both (both means udp in namespaces) with fleet.network namespaces");
+    }
   }
   spec.telemetry_rate_hz = optional_number(section, "telemetry_rate_hz", closed(0.1, control_rate_hz), spec.telemetry_rate_hz);
   spec.nav_timeout_ms = optional_number(section, "nav_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.nav_timeout_ms, 2.0 * period_ms));
@@ -1178,6 +1185,19 @@ FaultTimeline read_faults(const Field& field, double duration_s, std::size_t ves
   return timeline;
 }
 
+// In network namespaces the network faults are applied to real packets by nftables (loss,
+// partition) and tc netem (delay); the other network kinds exist only in the DDS transport.
+void require_namespace_faults(const Field& field, const FaultTimeline& timeline) {
+  for (std::size_t k = 0; k < timeline.count; ++k) {
+    const FaultKind kind = timeline[k].kind;
+    if (kind == FaultKind::kBurstyLoss || kind == FaultKind::kDuplicate || kind == FaultKind::kReorder) {
+      fail(field.path() + "[" + std::to_string(k) + "].kind",
+           std::string(fault_kind_name(kind)) + " is applied by the DDS transport only, not with fleet.network namespaces",
+           "loss, delay or partition (or any kind with fleet.network loopback)");
+    }
+  }
+}
+
 Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   const Section top(Field(root, ""), {"name", "duration_s", "output", "vessel_model", "disturbance",
                                       "reference", "vessels", "formation_changes", "controller", "firmware", "plant",
@@ -1204,6 +1224,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   scenario.formation = read_formation(top, scenario.vessels, scenario.duration_s);
   if (top.has("fleet")) scenario.fleet = read_fleet(top["fleet"], scenario.firmware.control_rate_hz, scenario.vessels.size());
   if (top.has("faults")) scenario.faults = read_faults(top["faults"], scenario.duration_s, scenario.vessels.size());
+  if (scenario.fleet.network == "namespaces") require_namespace_faults(top["faults"], scenario.faults);
   if (top.has("checks")) {
     const Section checks(top["checks"], {"continuous", "sampled", "fleet"});
     if (checks.has("fleet")) scenario.fleet_checks = read_checks_of_mode(checks["fleet"], scenario.vessels.size());

@@ -62,13 +62,15 @@ Locator_t shm_locator(std::uint32_t port) {  // port 0: Fast DDS fills in the we
   return locator;
 }
 
-Locator_t udp_loopback_locator(std::uint32_t port) {
+Locator_t udp_locator(const std::string& address, std::uint32_t port) {
   Locator_t locator;
   locator.kind = LOCATOR_KIND_UDPv4;
-  IPLocator::setIPv4(locator, 127, 0, 0, 1);
+  IPLocator::setIPv4(locator, address);
   locator.port = port;
   return locator;
 }
+
+constexpr const char* kLoopbackAddress = "127.0.0.1";
 
 }  // namespace
 
@@ -99,6 +101,10 @@ void harden_fastdds_environment() {
   ::unsetenv("FASTDDS_STATISTICS");
 }
 
+std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id) {
+  return "10.231." + std::to_string(domain_id) + "." + std::to_string(10 + participant_id);
+}
+
 eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error) {
   using namespace eprosima::fastdds::dds;
   harden_fastdds_environment();
@@ -111,8 +117,16 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
             " (got " + std::to_string(options.participant_id) + ")";
     return nullptr;
   }
+  if (options.network_namespaces && (options.participant_id < 0 || options.participant_id >= static_cast<std::int32_t>(kMaxParticipants))) {
+    error = "network namespaces need a participant id of 0.." + std::to_string(kMaxParticipants - 1) + " (got " +
+            std::to_string(options.participant_id) + ")";
+    return nullptr;
+  }
   if (options.faults) faults::disable_intraprocess_delivery();
-  const TransportMode transport = options.faults ? TransportMode::kUdp : options.transport;
+  const TransportMode transport = options.faults || options.network_namespaces ? TransportMode::kUdp : options.transport;
+  const std::string host_address = options.network_namespaces
+                                       ? namespace_host_address(options.domain_id, options.participant_id)
+                                       : std::string(kLoopbackAddress);
   DomainParticipantQos qos;
   qos.name(options.name);
   // kBoth: discovery over UDP (SHM discovery is slow to open peers' ports), data over SHM between
@@ -133,7 +147,7 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   }
   if (use_udp) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList = {"127.0.0.1"};
+    udp->interfaceWhiteList = {host_address};
     udp->maxInitialPeersRange = kMaxParticipants;
     if (options.faults) {
       qos.transport().user_transports.push_back(
@@ -152,16 +166,24 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   builtin.metatrafficUnicastLocatorList.clear();
   builtin.initialPeersList.clear();
   if (shm_discovery) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
-  if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_loopback_locator(0));
-  for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) {
-    const std::uint32_t port = discovery_port(options.domain_id, pid);
-    if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
-    if (use_udp) builtin.initialPeersList.push_back(udp_loopback_locator(port));
+  if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_locator(host_address, 0));
+  if (options.network_namespaces) {
+    for (const std::int32_t pid : options.namespace_peers) {
+      if (pid == options.participant_id) continue;
+      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid),
+                                                     discovery_port(options.domain_id, static_cast<std::uint32_t>(pid))));
+    }
+  } else {
+    for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) {
+      const std::uint32_t port = discovery_port(options.domain_id, pid);
+      if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
+      if (use_udp) builtin.initialPeersList.push_back(udp_locator(kLoopbackAddress, port));
+    }
   }
   qos.wire_protocol().default_multicast_locator_list.clear();
   qos.wire_protocol().default_unicast_locator_list.clear();
   if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));
-  if (udp_data_locator) qos.wire_protocol().default_unicast_locator_list.push_back(udp_loopback_locator(0));
+  if (udp_data_locator) qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(host_address, 0));
   qos.wire_protocol().participant_id = options.participant_id;
 
   DomainParticipant* participant =
@@ -169,7 +191,7 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (participant == nullptr) {
     error = "Fast DDS refused to create the participant (domain " + std::to_string(options.domain_id) +
             ", participant id " + std::to_string(options.participant_id) + ", transport " +
-            transport_mode_name(transport) + (options.faults ? " with fault injection" : "") +
+            transport_mode_name(transport) + " on " + host_address + (options.faults ? " with fault injection" : "") +
             "); is another process using that id?";
   }
   return participant;

@@ -1,12 +1,15 @@
 // Every DDS participant of Flotilla is made here, loopback only: shared memory and/or UDPv4 on
 // 127.0.0.1, unicast discovery to the well-known ports of participant ids 0..max_participants-1,
 // no multicast locator anywhere, no XML profile read. Fast DDS's default (multicast on every
-// interface) is never used.
+// interface) is never used. The one exception to loopback is a fleet in network namespaces made
+// by tools/flotilla (tools/netns/): UDP on the namespace's own private address, unicast peers.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -35,6 +38,17 @@ inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { re
 inline constexpr std::int32_t kFirstToolParticipantId = 20;  // test and diagnostic tools: 20..
 inline constexpr std::uint32_t kMaxParticipants = 28;
 
+// The participant ids of a fleet of vessels 1..vessel_count: the plant, the gateway, each vessel.
+inline std::vector<std::int32_t> fleet_participant_ids(std::size_t vessel_count) {
+  std::vector<std::int32_t> ids{kPlantParticipantId, kGatewayParticipantId};
+  for (std::size_t k = 1; k <= vessel_count; ++k) ids.push_back(vessel_participant_id(static_cast<std::int32_t>(k)));
+  return ids;
+}
+
+// Network namespaces (fleet.network: namespaces, tools/netns/README.md): every process is a host
+// of its own on a private subnet, at 10.231.<domain>.<10 + participant id>.
+std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id);
+
 struct ParticipantOptions {
   std::uint32_t domain_id = 0;
   TransportMode transport = TransportMode::kBoth;
@@ -51,6 +65,11 @@ struct ParticipantOptions {
   // `transport` says (shared memory, and intraprocess delivery for the whole process, would carry
   // data past the faults), and participant_id must be given (it names the links' source).
   std::shared_ptr<faults::FaultTable> faults;
+  // Network namespaces: when true, the participant binds UDP to its own namespace address
+  // (namespace_host_address of participant_id, which must be given) and discovers the hosts of
+  // `namespace_peers` (participant ids) at theirs, UDP only. False: loopback, as above.
+  bool network_namespaces = false;
+  std::vector<std::int32_t> namespace_peers;
 };
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch

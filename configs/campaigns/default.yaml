@@ -1,6 +1,6 @@
 # The default fault campaign (tools/flotilla faults configs/campaigns/default.yaml --out DIR):
 # the paper's scenario in real time with network, process and sensor faults, each with its
-# verdict. Not yet here: the network-namespace variant of the loss case (nftables).
+# verdict. The last case runs each process in its own network namespace (root; tools/netns/).
 name: default
 scenario: ../paper.yaml
 fault_seed: 1
@@ -53,3 +53,11 @@ cases:
     faults:
       - {kind: sensor_dropout, vessel: 1, start_s: 20, end_s: 21}  # the plant sends vessel 1 nothing
     verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1]}
+
+  - name: random_loss_20_namespaces
+    duration_s: 60
+    network: namespaces                                      # one host per process, UDP on veth pairs
+    faults:
+      - {kind: loss, start_s: 0, links: [{from: vessels, to: vessels}], params: {probability: 0.2}}  # by nftables
+    verdict: {min_separation_m: 3.0, converged_after_s: 30, max_error_after_convergence_m: 0.1,
+              min_drop_ratio: 0.17, max_drop_ratio: 0.23}

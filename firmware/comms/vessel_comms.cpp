@@ -210,7 +210,9 @@ bool VesselComms::start(std::string& error) {
   dds::parse_transport_mode(s.fleet.transport, p.transport);
   p.participant_id = dds::vessel_participant_id(d.vessel_id);
   p.name = "flotilla-vessel-" + std::to_string(d.vessel_id);
-  if (has_network_faults(s.faults)) {
+  p.network_namespaces = s.fleet.network == "namespaces";
+  p.namespace_peers = dds::fleet_participant_ids(s.vessels.size());
+  if (has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
     d.faults = std::make_shared<dds::faults::FaultTable>(s.fleet.fault_seed);
     d.fault_schedule = std::make_unique<NetworkFaultSchedule>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s);
     p.faults = d.faults;

@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
                  scenario.source_path.c_str(), scenario.fleet.transport.c_str());
     return 2;
   }
+  if (scenario.fleet.network == "namespaces") transport = flotilla::dds::TransportMode::kUdp;  // as every participant there
   if (scenario.vessels.empty()) {
     std::fprintf(stderr, "flotilla-gateway: %s: vessels: the fleet is empty\n", scenario.source_path.c_str());
     return 2;
@@ -171,7 +172,8 @@ int main(int argc, char** argv) {
   install_signal_handlers();
   auto comms = flotilla::gateway::GatewayComms::create(
       flotilla::gateway::CommsOptions{scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults,
-                                      scenario.fleet.fault_seed, scenario.duration_s},
+                                      scenario.fleet.fault_seed, scenario.duration_s,
+                                      scenario.fleet.network == "namespaces", scenario.vessels.size()},
       error);
   if (!comms) {
     spdlog::error("{}", error);

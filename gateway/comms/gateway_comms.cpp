@@ -99,7 +99,9 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.transport = options.transport;
   participant_options.participant_id = dds::kGatewayParticipantId;
   participant_options.name = "flotilla-gateway";
-  if (options.faults != nullptr && has_network_faults(*options.faults)) {
+  participant_options.network_namespaces = options.network_namespaces;
+  participant_options.namespace_peers = dds::fleet_participant_ids(options.vessel_count);
+  if (options.faults != nullptr && has_network_faults(*options.faults) && !options.network_namespaces) {
     comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.fault_seed);
     comms->fault_schedule_ = std::make_unique<NetworkFaultSchedule>(*options.faults, kFaultEndpointGateway, options.duration_s);
     participant_options.faults = comms->faults_;

@@ -37,9 +37,13 @@ struct CommsOptions {
   std::uint32_t domain_id = 0;
   dds::TransportMode transport = dds::TransportMode::kBoth;
   bool lockstep = false;
-  const FaultTimeline* faults = nullptr;  // the scenario's; network faults on the gateway's links
+  // The scenario's timeline: its network faults on the gateway's links, through the
+  // fault-injecting transport (not in network namespaces, where nftables applies them).
+  const FaultTimeline* faults = nullptr;
   std::uint64_t fault_seed = 1;
   double duration_s = 0.0;
+  bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
+  std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers
 };
 
 VesselTruth to_vessel_truth(const msg::PlantTruth& sample);

@@ -55,12 +55,14 @@ class PlantProcess {
     flotilla::dds::parse_transport_mode(s.fleet.transport, p.transport);
     p.participant_id = flotilla::dds::kPlantParticipantId;
     p.name = "flotilla-plant";
+    p.network_namespaces = s.fleet.network == "namespaces";
+    p.namespace_peers = flotilla::dds::fleet_participant_ids(s.vessels.size());
     for (const flotilla::FaultSpec& f : s.faults) {
       if (flotilla::fault_class(f.kind) == flotilla::FaultClass::kSensorActuator && !sensor_faults_) {
         sensor_faults_ = std::make_unique<flotilla::SensorActuatorFaults>(s.faults, s.duration_s, s.fleet.fault_seed);
       }
     }
-    if (flotilla::has_network_faults(s.faults)) {
+    if (flotilla::has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
       faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
       fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
       p.faults = faults_;

@@ -54,3 +54,13 @@ set_tests_properties(flotilla_fault_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300
   RUN_SERIAL TRUE)
+
+# The fleet on separate network hosts (fleet.network: namespaces): one network namespace per
+# process, veth pairs to a bridge, loss and a partition by nftables on the real packets; no
+# namespace left after a run, an interrupted run or a refused one. Skipped without root.
+add_test(NAME flotilla_netns_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/netns_test.py)
+set_tests_properties(flotilla_netns_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300
+  RUN_SERIAL TRUE)

@@ -498,5 +498,34 @@ TEST_F(FaultTimelineTest, SingleVesselCannotBeIsolatedFromOtherVessels) {
                            "allowed: isolate_from: all, or a scenario of 2 or more vessels"});
 }
 
+TEST_F(FaultTimelineTest, NamespacesTakeTheKindsNftablesAppliesAndRefuseTheOthers) {
+  // GIVEN the paper's scenario in network namespaces (fleet.network: namespaces)
+  const std::vector<std::string> in_namespaces{"fleet.network=namespaces"};
+  // WHEN loss, delay and a partition are in its timeline, THEN it loads
+  const Scenario& ok = loaded_or_fail(load_with_faults(
+      "  - {" + kLoss + ", start_s: 0}\n"
+      "  - {kind: delay, start_s: 0, links: [{from: vessels, to: vessels}], params: {delay_ms: 50, jitter_ms: 20}}\n"
+      "  - {kind: partition, start_s: 30, end_s: 40, isolate: vessel_2}\n",
+      in_namespaces));
+  EXPECT_EQ(ok.fleet.network, "namespaces");
+  EXPECT_EQ(ok.faults.count, 3u);
+  // WHEN a kind only the DDS transport applies is there, THEN it is refused, naming the entry
+  for (const std::string kind : {"bursty_loss", "duplicate", "reorder"}) {
+    const std::string params = kind == "bursty_loss" ? "{p_good_to_bad: 0.1, p_bad_to_good: 0.1}"
+                               : kind == "duplicate" ? "{probability: 0.1}"
+                                                     : "{probability: 0.1, delay_ms: 5}";
+    const std::string message = error_of(load_with_faults(
+        "  - {" + kLoss + ", start_s: 0}\n  - {kind: " + kind +
+            ", start_s: 1, links: [{from: vessels, to: vessels}], params: " + params + "}\n",
+        in_namespaces));
+    expect_message(message, {": faults[1].kind: " + kind + " is applied by the DDS transport only",
+                             "allowed: loss, delay or partition"});
+  }
+  // AND shared memory, which would bypass the namespaces' network, is refused
+  expect_message(error_of(load_with_faults("  - {" + kLoss + ", start_s: 0}\n",
+                                           {"fleet.transport=shm", "fleet.network=namespaces"})),
+                 {": fleet.transport (override 'fleet.transport=shm'): shared memory would bypass", "allowed: udp or both"});
+}
+
 }  // namespace
 }  // namespace flotilla

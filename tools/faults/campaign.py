@@ -9,6 +9,8 @@ Campaign file (YAML):
     cases:
       - name: random_loss_20
         duration_s: 60
+        network: loopback            # optional; namespaces: one network namespace per process, the
+                                     # network faults applied by nftables (tools/netns/README.md)
         faults: [ ...entries of the scenario's `faults:` (common/config/README.md)... ]
         verdict:                     # every rule given must hold
           min_separation_m: 3.0                # over the whole run
@@ -22,10 +24,13 @@ Campaign file (YAML):
           detect_mode: degraded                # or failsafe (own sensor stale), the mode to enter
           watchdog_zeroes_vessel: 3            # its applied thrust is 0 while it is dead
           resumes_from_checkpoint: 3           # its restart read its checkpoint
+          min_drop_ratio: 0.17                 # namespaces: packets nftables dropped on the faulted
+          max_drop_ratio: 0.23                 # links / packets sent on them, over the whole run
 Figures of a case: min_separation_m, max_error_during_fault_m, max_error_after_fault_m,
 max_error_after_convergence_m, recovery_time_s (last fault end to the error staying under
 max_error_after_fault_m), detection_latency_s and back_to_nominal_s (worst watcher),
-mode_timeline (modes.csv rows).
+mode_timeline (modes.csv rows); in namespaces, network_packets, network_dropped and
+network_drop_ratio (nftables' counters on the faulted links, network.json).
 """
 
 import csv
@@ -35,10 +40,11 @@ import os
 
 import yaml
 
-CASE_KEYS = {"name", "duration_s", "faults", "verdict"}
+CASE_KEYS = {"name", "duration_s", "network", "faults", "verdict"}
+NETWORKS = ("loopback", "namespaces")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
-                "watchdog_zeroes_vessel", "resumes_from_checkpoint"}
+                "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio"}
 # The mode the watchers must enter, and its reason bit (firmware/README.md).
 DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stale
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
@@ -90,6 +96,8 @@ def load_campaign(path):
         names.add(case["name"])
         if not isinstance(case["duration_s"], (int, float)) or not 0 < case["duration_s"] <= 3600:
             raise CampaignError(f"{where}.duration_s: {case['duration_s']!r}; allowed: a number in (0, 3600]")
+        if case.get("network", "loopback") not in NETWORKS:
+            raise CampaignError(f"{where}.network: {case['network']!r}; allowed: {', '.join(NETWORKS)}")
         if not isinstance(case["faults"], list):
             raise CampaignError(f"{where}.faults: not a list")
         verdict = case["verdict"]
@@ -123,7 +131,7 @@ def write_case_scenario(base_scenario, case, fault_seed, path):
     text += "\n# appended by tools/flotilla faults\n" + yaml.safe_dump({"faults": case["faults"]}, sort_keys=False)
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
-    overrides = [f"duration_s={case['duration_s']}"]
+    overrides = [f"duration_s={case['duration_s']}", f"fleet.network={case.get('network', 'loopback')}"]
     if fault_seed is not None:
         overrides.append(f"fleet.fault_seed={fault_seed}")
     return overrides
@@ -215,7 +223,21 @@ def case_figures(case, run_dir, vessel_ids):
                                                         last_end)
     if "resumes_from_checkpoint" in verdict:
         fig["resumed_from_checkpoint"] = _resumed(run_dir, verdict["resumes_from_checkpoint"])
+    if case.get("network") == "namespaces":
+        fig.update(_network_drops(run_dir))
     return fig
+
+
+def _network_drops(run_dir):
+    """Packets sent and dropped by nftables on the links of the run's network faults."""
+    with open(os.path.join(run_dir, "network.json"), encoding="utf-8") as f:
+        network = json.load(f)
+    faulted = {tuple(link) for entry in network["faults"] for link in entry.get("links", [])}
+    links = [e for e in network["links"] if (e["from"], e["to"]) in faulted]
+    packets = sum(e["packets"] for e in links)
+    dropped = sum(e["dropped"] for e in links)
+    return {"network_packets": packets, "network_dropped": dropped,
+            "network_drop_ratio": dropped / packets if packets else None}
 
 
 def _thrust_while_dead(run_dir, vessel, start_s, end_s):
@@ -286,6 +308,11 @@ def judge(case, fig):
     if "resumes_from_checkpoint" in v:
         value = fig["resumed_from_checkpoint"]
         rule(f"vessel {v['resumes_from_checkpoint']} resumed from its checkpoint", value, True, value is True)
+    for key, op in (("min_drop_ratio", ">="), ("max_drop_ratio", "<=")):
+        if key in v:
+            value = fig.get("network_drop_ratio")
+            ok = value is not None and (value >= v[key] if op == ">=" else value <= v[key])
+            rule(f"packets dropped by nftables / sent on the faulted links {op}", value, v[key], ok)
     return rows
 
 

@@ -2,10 +2,12 @@
 //   flotilla-scenario-info SCENARIO [--set KEY=VALUE]...
 // Prints one JSON object on stdout:
 //   {"name": ..., "duration_s": ..., "control_rate_hz": ..., "vessel_ids": [1, ...],
-//    "domain_id": ..., "transport": "shm|udp|both", "sample_period_s": ..., "startup_timeout_s": ...,
+//    "domain_id": ..., "transport": "shm|udp|both", "network": "loopback|namespaces", "sample_period_s": ..., "startup_timeout_s": ...,
 //    "realtime": {"fifo_priority", "comms_fifo_priority", "cpu", "lock_memory", "warmup_cycles"},
 //    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order],
-//    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...]}
+//    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...],
+//    "network_faults": [{"kind", "start_s", "end_s", "links": [[from, to], ...] (participant ids),
+//                        "probability", "delay_ms", "jitter_ms"}, ...]}
 // Exit codes: 0 the scenario is valid, 2 bad usage or a refused scenario (the message on stderr).
 #include <cstdio>
 #include <string>
@@ -63,9 +65,24 @@ int main(int argc, char** argv) {
   }
   using flotilla::json_number;
   using flotilla::json_string;
-  std::string fault_kinds, process_faults;
+  std::string fault_kinds, process_faults, network_faults;
   for (const flotilla::FaultSpec& fault : scenario.faults) {
     fault_kinds += (fault_kinds.empty() ? "" : ", ") + json_string(flotilla::fault_kind_name(fault.kind));
+    if (flotilla::fault_class(fault.kind) == flotilla::FaultClass::kNetwork) {
+      std::string links;
+      for (std::int32_t from = 0; from < flotilla::kFaultEndpointCount; ++from) {
+        for (std::int32_t to = 0; to < flotilla::kFaultEndpointCount; ++to) {
+          if (!fault.links.contains(from, to)) continue;
+          links += (links.empty() ? "[" : ", [") + std::to_string(from) + ", " + std::to_string(to) + "]";
+        }
+      }
+      network_faults += std::string(network_faults.empty() ? "" : ", ") + "{\"kind\": " +
+                        json_string(flotilla::fault_kind_name(fault.kind)) + ", \"start_s\": " + json_number(fault.start_s) +
+                        ", \"end_s\": " + json_number(fault.effective_end_s(scenario.duration_s)) +
+                        ", \"links\": [" + links + "], \"probability\": " + json_number(fault.link.loss_probability) +
+                        ", \"delay_ms\": " + json_number(fault.link.delay_ms) +
+                        ", \"jitter_ms\": " + json_number(fault.link.jitter_ms) + "}";
+    }
     if (flotilla::fault_class(fault.kind) != flotilla::FaultClass::kProcess) continue;
     process_faults += std::string(process_faults.empty() ? "" : ", ") + "{\"kind\": " +
                       json_string(flotilla::fault_kind_name(fault.kind)) + ", \"vessel\": " + std::to_string(fault.vessel) +
@@ -76,19 +93,20 @@ int main(int argc, char** argv) {
   const flotilla::TimingBudget& budget = scenario.firmware.timing_budget;
   std::printf(
       "{\"name\": %s, \"duration_s\": %s, \"control_rate_hz\": %s, \"vessel_ids\": [%s], "
-      "\"domain_id\": %u, \"transport\": %s, \"sample_period_s\": %s, \"startup_timeout_s\": %s, "
+      "\"domain_id\": %u, \"transport\": %s, \"network\": %s, \"sample_period_s\": %s, \"startup_timeout_s\": %s, "
       "\"realtime\": {\"fifo_priority\": %d, \"comms_fifo_priority\": %d, \"cpu\": %d, \"lock_memory\": %s, "
       "\"warmup_cycles\": %d}, "
       "\"timing_budget\": {\"wakeup_p99_vs_cyclictest\": %s, \"sensor_to_actuator_p99_periods\": %s, "
       "\"sensor_to_actuator_p50_vs_dds\": %s, \"max_overruns\": %d, \"max_allocations\": %d, "
-      "\"max_page_faults\": %d}, \"fault_kinds\": [%s], \"process_faults\": [%s]}\n",
+      "\"max_page_faults\": %d}, \"fault_kinds\": [%s], \"process_faults\": [%s], \"network_faults\": [%s]}\n",
       json_string(scenario.name).c_str(), json_number(scenario.duration_s).c_str(),
       json_number(scenario.firmware.control_rate_hz).c_str(), ids.c_str(),
       static_cast<unsigned>(scenario.fleet.domain_id), json_string(scenario.fleet.transport).c_str(),
+      json_string(scenario.fleet.network).c_str(),
       json_number(scenario.sample_period_s).c_str(), json_number(scenario.fleet.startup_timeout_s).c_str(),
       rt.fifo_priority, rt.comms_fifo_priority, rt.cpu, rt.lock_memory ? "true" : "false", rt.warmup_cycles,
       json_number(budget.wakeup_p99_vs_cyclictest).c_str(), json_number(budget.sensor_to_actuator_p99_periods).c_str(),
       json_number(budget.sensor_to_actuator_p50_vs_dds).c_str(), budget.max_overruns, budget.max_allocations,
-      budget.max_page_faults, fault_kinds.c_str(), process_faults.c_str());
+      budget.max_page_faults, fault_kinds.c_str(), process_faults.c_str(), network_faults.c_str());
   return std::fflush(stdout) == 0 ? 0 : 1;
 }

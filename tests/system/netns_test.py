@@ -1,0 +1,158 @@
+#!/usr/bin/python3
+"""The fleet on separate network hosts (fleet.network: namespaces, tools/netns/): one network
+namespace per process with its own address on a veth pair to a bridge, UDP only, and the network
+faults applied by nftables to the real packets.
+
+Case: 20% loss on every inter-vessel link for the whole run, and vessel 2 partitioned from the
+other vessels from 8 s to 11 s, on a 15 s real-time run; a namespace left by an earlier
+(crashed) run exists before it starts. Asserted: the stale namespace is removed and the run
+completes with every process exiting 0; nftables dropped 15-25 % of the packets on every
+inter-vessel link (at least 500 each) and none on any other link; the formation holds (no pair
+closer than 3.0 m, error <= 0.1 m); the other vessels detect the partition within 0.5 s and come
+back within 1 s of its end; no namespace of the run is left. Then a run interrupted by SIGINT
+while it runs: exit 130 and no namespace left; and a scenario with a kind nftables cannot apply
+(bursty_loss) is refused with exit 2. Skipped where network namespaces cannot be made (not root).
+DDS domains 160..162.
+"""
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import system_test_support as support  # noqa: E402
+
+SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
+                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
+PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
+WORK = tempfile.mkdtemp(prefix="flotilla-netns-test-")
+PARTITION = (8.0, 11.0)
+NEIGHBOUR_LOST = 4  # mode reason bit (firmware/README.md)
+VESSEL_PIDS = {2, 3, 4, 5}  # participant ids of vessels 1..4
+
+FAULTS = f"""
+faults:
+  - {{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}
+  - {{kind: partition, start_s: {PARTITION[0]}, end_s: {PARTITION[1]}, isolate: vessel_2}}
+"""
+
+
+def describe(result):
+    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-3000:]}\n--- stderr\n{result.stderr[-3000:]}"
+
+
+def namespaces(domain):
+    listed = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
+    return [line.split()[0] for line in listed.splitlines() if line.startswith(f"flt{domain}-")]
+
+
+def can_make_namespaces():
+    probe = "flotilla-netns-probe"
+    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True).returncode == 0
+    if made:
+        subprocess.run(["ip", "netns", "del", probe], capture_output=True)
+    return made
+
+
+@unittest.skipUnless(can_make_namespaces(), "network namespaces cannot be made here (needs root and iproute2)")
+class FleetInNamespaces(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.scenario = os.path.join(WORK, "netns.yaml")
+        with open(PAPER) as src, open(cls.scenario, "w") as dst:
+            dst.write(src.read() + FAULTS)
+        subprocess.run(["ip", "netns", "add", "flt160-v1"], check=True)  # as a crashed run would leave it
+        cls.out = os.path.join(WORK, "run")
+        cls.result = subprocess.run(
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "15", "--domain", "160",
+             "--network", "namespaces", "--no-plots"],
+            capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+        cls.left = namespaces(160)
+        with open(os.path.join(cls.out, "network.json")) as f:
+            cls.network = json.load(f)
+
+    def test_1_the_run_completes_on_separate_hosts(self):
+        self.assertEqual(self.result.returncode, 0, describe(self.result))
+        with open(os.path.join(self.out, "processes.json")) as f:
+            processes = json.load(f)
+        self.assertEqual([p["exit_code"] for p in processes], [0] * 6, processes)
+        for p in processes:
+            self.assertEqual(p["argv"][:3], ["ip", "netns", "exec"], p)
+        addresses = {h["host"]: h["address"] for h in self.network["hosts"]}
+        self.assertEqual(addresses["plant"], "10.231.160.10")
+        self.assertEqual(addresses["vessel 4"], "10.231.160.15")
+        self.assertEqual(len(set(addresses.values())), 6)
+
+    def test_2_nftables_drops_the_real_packets_of_the_faulted_links_only(self):
+        links = self.network["links"]
+        self.assertEqual(len(links), 30, links)  # 6 hosts, every directed pair counted
+        for link in links:
+            if link["from"] in VESSEL_PIDS and link["to"] in VESSEL_PIDS:
+                self.assertGreaterEqual(link["packets"], 500, link)
+                self.assertGreaterEqual(link["drop_ratio"], 0.15, link)
+                if link["from"] != 3 and link["to"] != 3:  # vessel 2's links also carry the partition
+                    self.assertLessEqual(link["drop_ratio"], 0.25, link)
+            else:
+                self.assertGreater(link["packets"], 0, link)
+                self.assertEqual(link["dropped"], 0, link)
+
+    def test_3_the_formation_holds_and_the_partition_is_detected_and_recovered(self):
+        with open(os.path.join(self.out, "metrics.json")) as f:
+            metrics = json.load(f)
+        self.assertGreaterEqual(metrics["min_pairwise_distance_m"], 3.0)
+        self.assertLessEqual(metrics["max_pos_error_after_10s_m"], 0.1)
+        with open(os.path.join(self.out, "modes.csv")) as f:
+            rows = list(csv.DictReader(f))
+        start, end = PARTITION
+        for vessel in ("1", "3", "4"):
+            mine = [r for r in rows if r["vessel"] == vessel]
+            degraded = [float(r["t_s"]) for r in mine
+                        if r["to_mode"] == "degraded" and int(r["reason"]) & NEIGHBOUR_LOST
+                        and float(r["t_s"]) >= start - 0.1]
+            self.assertTrue(degraded, f"vessel {vessel} never degraded: {mine}")
+            self.assertLessEqual(degraded[0] - start, 0.5, f"vessel {vessel}: {mine}")
+            nominal = [float(r["t_s"]) for r in mine
+                       if r["from_mode"] == "degraded" and r["to_mode"] == "nominal" and float(r["t_s"]) >= end]
+            self.assertTrue(nominal, f"vessel {vessel} never came back: {mine}")
+            self.assertLessEqual(nominal[0] - end, 1.0, f"vessel {vessel}: {mine}")
+
+    def test_4_no_namespace_is_left(self):
+        self.assertEqual(self.left, [])
+        self.assertEqual(self.network["left_behind"], [])
+
+    def test_5_an_interrupted_run_leaves_no_namespace(self):
+        out = os.path.join(WORK, "interrupted")
+        proc = subprocess.Popen([FLOTILLA, "run", self.scenario, "--out", out, "--duration", "30", "--domain", "161",
+                                 "--network", "namespaces", "--no-plots"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and "flt161-hub" not in namespaces(161):
+            time.sleep(0.2)
+        self.assertIn("flt161-hub", namespaces(161))
+        time.sleep(3.0)
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=60)
+        self.assertEqual(proc.returncode, 130, stderr[-3000:])
+        self.assertEqual(namespaces(161), [])
+
+    def test_6_kinds_nftables_cannot_apply_are_refused(self):
+        bursty = os.path.join(WORK, "bursty.yaml")
+        with open(PAPER) as src, open(bursty, "w") as dst:
+            dst.write(src.read() + "faults:\n  - {kind: bursty_loss, start_s: 1, links: [{from: vessels, to: vessels}],"
+                      " params: {p_good_to_bad: 0.1, p_bad_to_good: 0.1}}\n")
+        result = subprocess.run([FLOTILLA, "run", bursty, "--out", os.path.join(WORK, "refused"), "--domain", "162",
+                                 "--network", "namespaces"],
+                                capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 2, describe(result))
+        self.assertIn("faults[0].kind: bursty_loss is applied by the DDS transport only", result.stderr)
+        self.assertEqual(namespaces(162), [])
+
+
+if __name__ == "__main__":
+    support.main(WORK)

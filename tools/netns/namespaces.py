@@ -1,0 +1,266 @@
+#!/usr/bin/python3
+"""A fleet on separate network hosts: one Linux network namespace per process (plant, gateway,
+each vessel), each with its own address on a veth pair to a bridge, and network faults applied to
+the real packets. Used by `tools/flotilla run` when the scenario says `fleet.network: namespaces`
+(tools/netns/README.md). Standard library only; needs root, iproute2 and nftables.
+
+Layout for DDS domain D (nothing is added to the root namespace):
+    flt<D>-hub                  bridge br0, one veth end per host
+    flt<D>-plant, flt<D>-gw, flt<D>-v<i>
+                                eth0 = 10.231.D.(10 + participant id)/24, lo up
+The address is the one the processes bind to: common/dds/participant.cpp namespace_host_address.
+
+Network faults of the timeline (tools/scenario_info's `network_faults`, links as participant ids)
+become rules in the sending host's namespace: table inet flotilla, chain output. Each link out of
+a host has a counting rule ("seen"); loss adds `numgen random mod 1000000 < p * 1000000 drop`,
+partition a plain drop, each with its own counter. Delay uses tc netem where the kernel has it; where
+it does not, the delay fault is skipped with a message (and recorded as skipped).
+"""
+
+import json
+import subprocess
+
+ADDRESS_PREFIX = "10.231"
+TABLE = "flotilla"
+LOSS_SCALE = 1000000  # numgen's modulus: loss probabilities to 1e-6
+
+
+class NamespaceError(Exception):
+    """A namespace, link, address or rule could not be made: the message says which command."""
+
+
+def host_address(domain, participant_id):
+    return f"{ADDRESS_PREFIX}.{domain}.{10 + participant_id}"
+
+
+def _run(argv, stdin=None, check=True):
+    try:
+        r = subprocess.run(argv, input=stdin, stdin=None if stdin is not None else subprocess.DEVNULL,
+                           capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        raise NamespaceError(f"{' '.join(argv)}: {e}") from None
+    if check and r.returncode != 0:
+        raise NamespaceError(f"{' '.join(argv)}: {r.stderr.strip() or f'exit {r.returncode}'}")
+    return r
+
+
+def namespaces_with_prefix(prefix):
+    r = _run(["ip", "netns", "list"], check=False)
+    return [line.split()[0] for line in r.stdout.splitlines() if line.startswith(prefix)]
+
+
+def remove_namespaces(prefix):
+    """Delete every namespace named prefix* (their veth ends go with them); the names that are
+    still there afterwards (empty if all went)."""
+    for name in namespaces_with_prefix(prefix):
+        _run(["ip", "netns", "del", name], check=False)
+    return namespaces_with_prefix(prefix)
+
+
+class FleetNetwork:
+    """The namespaces of one run. hosts: {label: participant id}, labels as the launcher's
+    ("plant", "gateway", "vessel 3")."""
+
+    def __init__(self, domain, hosts):
+        self.domain = domain
+        self.prefix = f"flt{domain}-"
+        self.hub = self.prefix + "hub"
+        self.hosts = dict(hosts)
+        self.pid_of = dict(hosts)
+        self.label_of = {pid: label for label, pid in hosts.items()}
+        self.ns = {label: self.prefix + self._short(label) for label in hosts}
+        self.address = {label: host_address(domain, pid) for label, pid in hosts.items()}
+        self.netem = None            # (available, message) once probed
+        self.totals = {}             # rule comment -> packets, accumulated over ruleset changes
+        self.active = None           # indices of the faults in the current rules
+        self.history = []            # {"index", "kind", "applied_at_s" | "removed_at_s" | "skipped"}
+
+    @staticmethod
+    def _short(label):
+        if label.startswith("vessel "):
+            return "v" + label.split()[1]
+        return {"plant": "plant", "gateway": "gw"}.get(label, label.replace(" ", ""))
+
+    def exec_prefix(self, label):
+        return ["ip", "netns", "exec", self.ns[label]]
+
+    def create(self):
+        """Make the hub, the hosts and their links; on any failure, remove what was made."""
+        stale = namespaces_with_prefix(self.prefix)
+        if stale:
+            left = remove_namespaces(self.prefix)
+            if left:
+                raise NamespaceError(f"namespaces of an earlier run cannot be removed: {', '.join(left)}")
+        try:
+            _run(["ip", "netns", "add", self.hub])
+            _run(["ip", "-n", self.hub, "link", "add", "br0", "type", "bridge"])
+            _run(["ip", "-n", self.hub, "link", "set", "br0", "up"])
+            for label in self.hosts:
+                ns, hub_end = self.ns[label], self._short(label)
+                _run(["ip", "netns", "add", ns])
+                _run(["ip", "-n", ns, "link", "set", "lo", "up"])
+                _run(["ip", "-n", ns, "link", "add", "eth0", "type", "veth", "peer", "name", hub_end,
+                      "netns", self.hub])
+                _run(["ip", "-n", ns, "addr", "add", f"{self.address[label]}/24", "dev", "eth0"])
+                _run(["ip", "-n", ns, "link", "set", "eth0", "up"])
+                _run(["ip", "-n", self.hub, "link", "set", hub_end, "master", "br0", "up"])
+            self._write_rules([], None)
+        except NamespaceError:
+            remove_namespaces(self.prefix)
+            raise
+
+    def remove(self):
+        """Read the final counters, then delete every namespace of the run. Returns the names
+        left behind (empty when all are gone)."""
+        try:
+            self._accumulate()
+        except NamespaceError:
+            pass
+        return remove_namespaces(self.prefix)
+
+    def probe_netem(self):
+        """Whether tc netem works here (tried on the plant's eth0, then removed)."""
+        if self.netem is None:
+            ns = self.ns[self.label_of[min(self.label_of)]]
+            r = _run(["ip", "netns", "exec", ns, "tc", "qdisc", "add", "dev", "eth0", "root", "netem", "delay",
+                      "1ms"], check=False)
+            if r.returncode == 0:
+                _run(["ip", "netns", "exec", ns, "tc", "qdisc", "del", "dev", "eth0", "root"], check=False)
+                self.netem = (True, "tc netem available")
+            else:
+                why = (r.stderr.strip() or f"exit {r.returncode}").splitlines()[0]
+                self.netem = (False, f"tc netem is not available on this kernel ({why})")
+        return self.netem
+
+    # ---------------------------------------------------------------- faults
+
+    def apply(self, faults, t_s):
+        """Make the rules those of the faults active at mission time t_s (None: before the
+        mission, only those from 0). faults: scenario_info's network_faults. Returns the messages
+        to print (faults applied, removed or skipped)."""
+        now = 0.0 if t_s is None else t_s
+        active = [k for k, f in enumerate(faults) if f["start_s"] <= now < f["end_s"]]
+        if active == self.active:
+            return []
+        messages = []
+        previous = set(self.active or [])
+        for k in sorted(set(active) - previous):
+            f = faults[k]
+            if f["kind"] == "delay":
+                ok, why = self.probe_netem()
+                if not ok:
+                    messages.append(f"network fault {k} (delay {f['delay_ms']:g} +- {f['jitter_ms']:g} ms) "
+                                    f"skipped: {why}")
+                    self.history.append({"index": k, "kind": "delay", "skipped": why})
+                    continue
+            self.history.append({"index": k, "kind": f["kind"], "applied_at_s": now, "links": f["links"]})
+            messages.append(f"network fault {k} ({f['kind']}) on {len(f['links'])} links: nftables/netem on")
+        for k in sorted(previous - set(active)):
+            self.history.append({"index": k, "kind": faults[k]["kind"], "removed_at_s": now})
+            messages.append(f"network fault {k} ({faults[k]['kind']}) off")
+        self._write_rules(faults, active)
+        self.active = active
+        return messages
+
+    def _rules_of(self, source_pid, faults, active):
+        lines = []
+        for dest_pid in sorted(self.label_of):
+            if dest_pid == source_pid:
+                continue
+            daddr = host_address(self.domain, dest_pid)
+            lines.append(f'ip daddr {daddr} counter comment "seen {source_pid} {dest_pid}"')
+            for k in active or []:
+                f = faults[k]
+                if [source_pid, dest_pid] not in f["links"]:
+                    continue
+                if f["kind"] == "partition":
+                    lines.append(f'ip daddr {daddr} counter drop comment "dropped {k} {source_pid} {dest_pid}"')
+                elif f["kind"] == "loss":
+                    threshold = int(round(f["probability"] * LOSS_SCALE))
+                    lines.append(f'ip daddr {daddr} numgen random mod {LOSS_SCALE} < {threshold} counter drop '
+                                 f'comment "dropped {k} {source_pid} {dest_pid}"')
+        return lines
+
+    def _netem_of(self, label, source_pid, faults, active):
+        """tc commands for the delay faults on links out of this host: a prio qdisc whose fourth
+        band holds netem, and one u32 filter per delayed destination."""
+        delays = {}
+        for k in active or []:
+            f = faults[k]
+            if f["kind"] != "delay":
+                continue
+            for s, d in f["links"]:
+                if s == source_pid:
+                    delays[d] = (f["delay_ms"], f["jitter_ms"])
+        if not delays:
+            return []
+        values = set(delays.values())
+        if len(values) > 1:
+            raise NamespaceError(f"{label}: delay faults of different values out of one host need one netem band "
+                                 f"each; this version has one")
+        delay, jitter = values.pop()
+        dev = ["dev", "eth0"]
+        cmds = [["tc", "qdisc", "add", *dev, "root", "handle", "1:", "prio", "bands", "4", "priomap"] + ["0"] * 16,
+                ["tc", "qdisc", "add", *dev, "parent", "1:4", "handle", "40:", "netem", "delay", f"{delay:g}ms",
+                 f"{jitter:g}ms"]]
+        for d in sorted(delays):
+            cmds.append(["tc", "filter", "add", *dev, "parent", "1:", "protocol", "ip", "u32", "match", "ip", "dst",
+                         f"{host_address(self.domain, d)}/32", "flowid", "1:4"])
+        return cmds
+
+    def _write_rules(self, faults, active):
+        self._accumulate()
+        for label, pid in self.hosts.items():
+            body = "\n".join("    " + line for line in self._rules_of(pid, faults, active))
+            ruleset = (f"table inet {TABLE}\ndelete table inet {TABLE}\n"
+                       f"table inet {TABLE} {{\n  chain output {{\n"
+                       f"    type filter hook output priority 0; policy accept;\n{body}\n  }}\n}}\n")
+            _run(self.exec_prefix(label) + ["nft", "-f", "-"], stdin=ruleset)
+            if self.netem and self.netem[0]:
+                _run(self.exec_prefix(label) + ["tc", "qdisc", "del", "dev", "eth0", "root"], check=False)
+                for cmd in self._netem_of(label, pid, faults, active):
+                    _run(self.exec_prefix(label) + cmd)
+
+    def _accumulate(self):
+        """Add the current rules' counters to the totals (rules are replaced, counters with them)."""
+        for label in self.hosts:
+            r = _run(self.exec_prefix(label) + ["nft", "-j", "list", "table", "inet", TABLE], check=False)
+            if r.returncode != 0:
+                continue
+            try:
+                doc = json.loads(r.stdout)
+            except ValueError as e:
+                raise NamespaceError(f"nft -j list in {self.ns[label]}: {e}") from None
+            for item in doc.get("nftables", []):
+                rule = item.get("rule")
+                if not rule or "comment" not in rule:
+                    continue
+                packets = sum(e["counter"]["packets"] for e in rule.get("expr", []) if "counter" in e)
+                self.totals[rule["comment"]] = self.totals.get(rule["comment"], 0) + packets
+
+    def link_counts(self):
+        """Per directed link with traffic: packets sent (seen by the sender's rules) and dropped."""
+        links = {}
+        for comment, packets in self.totals.items():
+            words = comment.split()
+            key = (int(words[-2]), int(words[-1]))
+            entry = links.setdefault(key, {"from": key[0], "to": key[1], "packets": 0, "dropped": 0})
+            entry["packets" if words[0] == "seen" else "dropped"] += packets
+        out = []
+        for key in sorted(links):
+            e = links[key]
+            e["from_host"], e["to_host"] = self.label_of.get(key[0]), self.label_of.get(key[1])
+            e["drop_ratio"] = e["dropped"] / e["packets"] if e["packets"] else None
+            out.append(e)
+        return out
+
+    def report(self):
+        return {
+            "network": "namespaces",
+            "hosts": [{"host": label, "participant_id": pid, "namespace": self.ns[label],
+                       "address": self.address[label]} for label, pid in self.hosts.items()],
+            "hub": self.hub,
+            "netem": None if self.netem is None else {"available": self.netem[0], "message": self.netem[1]},
+            "faults": self.history,
+            "links": self.link_counts(),
+        }
