@@ -77,7 +77,15 @@ struct FleetSpec {
   std::string network = "loopback";
   double telemetry_rate_hz = 5.0;
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
-  double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe (zero thrust)
+  double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe
+  // In failsafe for stale sensor data: "zero_thrust" at once, or "hold_last_command" (the last
+  // command before the failsafe, for hold_last_command_ms of staleness, then zero thrust).
+  std::string sensor_stale_action = "zero_thrust";
+  double hold_last_command_ms = 200.0;
+  // A neighbour silent beyond nav_timeout_ms stays as an obstacle (collision avoidance only): its
+  // last state dead-reckoned for neighbour_predict_ms, then held, until neighbour_forget_s.
+  double neighbour_predict_ms = 1000.0;
+  double neighbour_forget_s = 30.0;
   double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
   bool phase_lock = true;              // real time: vessels' deadlines follow the plant's sensor stream (false: free-running)
   double phase_lock_lead_ms = -0.3;    // wake this long after the plant sends (negative: before, then wait for the sample)

@@ -705,6 +705,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
   const Section section(field, {"domain_id", "transport", "network", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+                                "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
   FleetSpec spec;
@@ -725,6 +726,18 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
   spec.telemetry_rate_hz = optional_number(section, "telemetry_rate_hz", closed(0.1, control_rate_hz), spec.telemetry_rate_hz);
   spec.nav_timeout_ms = optional_number(section, "nav_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.nav_timeout_ms, 2.0 * period_ms));
   spec.sensor_timeout_ms = optional_number(section, "sensor_timeout_ms", closed(2.0 * period_ms, 60000.0), std::max(spec.sensor_timeout_ms, 2.0 * period_ms));
+  if (section.has("sensor_stale_action")) {
+    spec.sensor_stale_action = section["sensor_stale_action"].choice<std::string>(
+        {{"zero_thrust", "zero_thrust"}, {"hold_last_command", "hold_last_command"}});
+  }
+  spec.hold_last_command_ms = optional_number(section, "hold_last_command_ms", closed(0.0, 10000.0), spec.hold_last_command_ms);
+  spec.neighbour_predict_ms = optional_number(section, "neighbour_predict_ms", closed(0.0, 60000.0), spec.neighbour_predict_ms);
+  spec.neighbour_forget_s = optional_number(section, "neighbour_forget_s", closed(0.0, 3600.0), spec.neighbour_forget_s);
+  if (spec.neighbour_forget_s * 1000.0 < spec.nav_timeout_ms) {
+    fail(section.child_path("neighbour_forget_s"),
+         format_number(spec.neighbour_forget_s) + " s is shorter than fleet.nav_timeout_ms " + format_number(spec.nav_timeout_ms),
+         "[nav_timeout_ms / 1000, 3600]");
+  }
   spec.lockstep_timeout_ms = optional_number(section, "lockstep_timeout_ms", closed(10.0, 600000.0), spec.lockstep_timeout_ms);
   spec.startup_timeout_s = optional_number(section, "startup_timeout_s", closed(1.0, 3600.0), spec.startup_timeout_s);
   if (section.has("phase_lock")) spec.phase_lock = section["phase_lock"].boolean();

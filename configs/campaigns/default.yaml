@@ -40,7 +40,8 @@ cases:
     faults:
       - {kind: kill_vessel, vessel: 3, start_s: 40, end_s: 50}   # SIGKILL at 40 s, started again at 50 s
     verdict: {min_separation_m: 1.0, detect_within_s: 0.5, watchers: [1, 2, 4], watchdog_zeroes_vessel: 3,
-              resumes_from_checkpoint: 3, max_error_after_fault_m: 0.1, recovery_within_s: 30}
+              resumes_from_checkpoint: 3, max_error_after_fault_m: 0.1, recovery_within_s: 30,
+              min_obstacle_time_s: 9}   # the others keep vessel 3 as an obstacle while it is silent
 
   - name: plant_frozen_1s
     duration_s: 40

@@ -99,6 +99,10 @@ int main(int argc, char** argv) {
   config.lockstep = lockstep;
   config.sensor_timeout_ns = std::llround(scenario.fleet.sensor_timeout_ms * 1e6);
   config.nav_timeout_ns = std::llround(scenario.fleet.nav_timeout_ms * 1e6);
+  config.neighbour_predict_ns = std::llround(scenario.fleet.neighbour_predict_ms * 1e6);
+  config.neighbour_forget_ns = std::llround(scenario.fleet.neighbour_forget_s * 1e9);
+  config.hold_last_command = scenario.fleet.sensor_stale_action == "hold_last_command";
+  config.hold_last_command_ns = std::llround(scenario.fleet.hold_last_command_ms * 1e6);
 
   // A restarted vessel resumes with the Theta_hat of its checkpoint; a missing one starts from
   // the scenario's, a corrupt one too, with a warning.

@@ -408,9 +408,11 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
     telemetry.compute_mean_us(stats.cycles ? stats.compute_total_us / static_cast<double>(stats.cycles) : 0.0);
     telemetry.compute_max_us(stats.compute_max_us);
     telemetry.neighbour_count(static_cast<std::uint16_t>(report.neighbour_count));
+    telemetry.obstacle_count(static_cast<std::uint16_t>(report.obstacle_count));
+    const int listed = report.neighbour_count + report.obstacle_count;
     for (int k = 0; k < kMaxNeighbours; ++k) {
-      telemetry.neighbour_ids()[static_cast<std::size_t>(k)] = k < report.neighbour_count ? report.neighbour_ids[static_cast<std::size_t>(k)] : 0;
-      telemetry.neighbour_age_s()[static_cast<std::size_t>(k)] = k < report.neighbour_count ? report.neighbour_age_s[static_cast<std::size_t>(k)] : 0.0;
+      telemetry.neighbour_ids()[static_cast<std::size_t>(k)] = k < listed ? report.neighbour_ids[static_cast<std::size_t>(k)] : 0;
+      telemetry.neighbour_age_s()[static_cast<std::size_t>(k)] = k < listed ? report.neighbour_age_s[static_cast<std::size_t>(k)] : 0.0;
     }
     telemetry.rejected_non_finite(rejects_.non_finite.load());
     telemetry.rejected_bad_id(rejects_.bad_id.load());

@@ -82,6 +82,8 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
       }
       const double desired_u = 0.5 * (in.offset_m - nb.offset_m).squaredNorm();
       const PotentialValue pot = evaluate_potential(cfg.potential, u, desired_u);
+      ++diag.neighbours_used;
+      if (nb.obstacle_only && pot.first >= 0.0) continue;  // an obstacle repels, it never attracts
       const Vector3 neighbour_eta_dot = rotation_body_to_earth(nb.eta(2)) * nb.nu;
       Vector3 relative_rate = eta_dot - neighbour_eta_dot;
       relative_rate(2) *= heading_weight;
@@ -89,7 +91,6 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
       psi += pot.first * g;
       psi_dot += pot.first * relative_rate + pot.second * g.dot(relative_rate) * g;
       diag.potential_sum += pot.value;
-      ++diag.neighbours_used;
     }
   }
 

@@ -19,6 +19,10 @@ struct NeighbourEntry {
   BodyVelocity nu = BodyVelocity::Zero();
   Vector2 offset_m = Vector2::Zero();  // the neighbour's formation offset l_j
   double stamp_s = 0.0;                // when its state was measured
+  // A silent neighbour kept for collision avoidance only (its state predicted or held by the
+  // executive): the potential acts on it only where it repels (U_ij below its minimum), never
+  // pulling this vessel towards it.
+  bool obstacle_only = false;
 };
 
 class NeighbourTable {

@@ -76,7 +76,8 @@ struct StepReport {
   std::uint32_t mode_reasons = 0;
   ControllerDiagnostics diagnostics;
   ParameterVector theta_hat = ParameterVector::Zero();
-  int neighbour_count = 0;
+  int neighbour_count = 0;  // heard within nav_timeout
+  int obstacle_count = 0;   // silent, kept as obstacles (ExecutiveConfig); their ids follow the fresh ones
   std::array<std::int32_t, kMaxNeighbours> neighbour_ids{};
   std::array<double, kMaxNeighbours> neighbour_age_s{};
 };

@@ -23,6 +23,39 @@ void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double stamp
   reasons_ = reasons;
 }
 
+// The neighbours of the mission (also while waiting, so that Telemetry shows who is seen before
+// the mission starts): first those heard within nav_timeout, then the silent ones kept as
+// obstacles, predicted and then held (ExecutiveConfig), in the report's ids after the fresh ones.
+void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission,
+                                           double t_s, std::int64_t now_ns, StepReport& report) noexcept {
+  const int max_id = mission.valid ? mission.vessel_count : kMaxVessels;
+  table_.clear();
+  for (const bool obstacles : {false, true}) {
+    for (int k = 0; k < neighbours.count; ++k) {
+      const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
+      if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
+      const std::int64_t age_ns = now_ns - n.received_ns;
+      const bool silent = !config_.lockstep && age_ns > config_.nav_timeout_ns;
+      if (silent != obstacles || (silent && age_ns > config_.neighbour_forget_ns)) continue;
+      const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
+      NeighbourEntry entry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s, silent};
+      if (silent) {
+        const std::int64_t predicted_ns = std::min(age_ns, config_.nav_timeout_ns + config_.neighbour_predict_ns);
+        const double dt_s = static_cast<double>(predicted_ns) * 1e-9;
+        const Vector3 eta_dot = rotation_body_to_earth(n.eta(2)) * n.nu;
+        entry.eta.head<2>() += eta_dot.head<2>() * dt_s;
+        entry.eta(2) = wrap_angle_rad(n.eta(2) + eta_dot(2) * dt_s);
+        if (age_ns > predicted_ns) entry.nu.setZero();  // held: no longer moving
+      }
+      if (!table_.upsert(entry)) continue;
+      const std::size_t slot = static_cast<std::size_t>(report.neighbour_count + report.obstacle_count);
+      (silent ? report.obstacle_count : report.neighbour_count)++;
+      report.neighbour_ids[slot] = n.vessel_id;
+      report.neighbour_age_s[slot] = static_cast<double>(age_ns) * 1e-9;
+    }
+  }
+}
+
 StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnapshot& neighbours,
                                  const MissionSnapshot& mission, std::int64_t now_ns) noexcept {
   StepReport report;
@@ -34,21 +67,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   report.nu = sensor.nu;
   const double t_s = sensor.stamp_s;
 
-  // The neighbours of the mission whose states are fresh enough (also while waiting, so that
-  // Telemetry shows who is seen before the mission starts).
-  const int max_id = mission.valid ? mission.vessel_count : kMaxVessels;
-  table_.clear();
-  for (int k = 0; k < neighbours.count; ++k) {
-    const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
-    if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
-    if (!config_.lockstep && now_ns - n.received_ns > config_.nav_timeout_ns) continue;
-    const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
-    if (table_.upsert(NeighbourEntry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s})) {
-      const std::size_t slot = static_cast<std::size_t>(report.neighbour_count++);
-      report.neighbour_ids[slot] = n.vessel_id;
-      report.neighbour_age_s[slot] = static_cast<double>(now_ns - n.received_ns) * 1e-9;
-    }
-  }
+  fill_neighbour_table(neighbours, mission, t_s, now_ns, report);
 
   const bool running = sensor.valid && sensor.mission_running && mission.valid && mission.state == 1;
   if (!running) {
@@ -62,7 +81,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   std::uint32_t reasons = 0;
   const bool sensor_stale = !config_.lockstep && now_ns - sensor.received_ns > config_.sensor_timeout_ns;
   if (sensor_stale) reasons |= reason_bit(ModeReason::kSensorStale);
-  if (table_.size() < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
+  if (report.neighbour_count < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
 
   Vector3 tau = Vector3::Zero();
   if (!sensor_stale) {
@@ -95,7 +114,13 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   const VesselMode mode = (reasons & (reason_bit(ModeReason::kSensorStale) | reason_bit(ModeReason::kControllerFault)))
                               ? VesselMode::kFailsafe
                               : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
-  if (mode == VesselMode::kFailsafe) tau = Vector3::Zero();
+  if (mode != VesselMode::kFailsafe) {
+    last_nominal_tau_n_ = tau;
+  } else {
+    const bool hold = config_.hold_last_command && sensor_stale && !(reasons & reason_bit(ModeReason::kControllerFault)) &&
+                      now_ns - sensor.received_ns - config_.sensor_timeout_ns <= config_.hold_last_command_ns;
+    tau = hold ? last_nominal_tau_n_ : Vector3::Zero();
+  }
   enter(mode, reasons, t_s);
   report.publish_command = true;
   report.tau_n = tau;

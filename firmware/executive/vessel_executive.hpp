@@ -15,6 +15,16 @@ struct ExecutiveConfig {
   bool lockstep = false;                // no wall-clock ageing: the tick brings its samples
   std::int64_t sensor_timeout_ns = 50'000'000;
   std::int64_t nav_timeout_ns = 100'000'000;
+  // A neighbour silent for longer than nav_timeout is still physically there: it stays in the
+  // table as an obstacle only (NeighbourEntry::obstacle_only), its position dead-reckoned from its
+  // last state for up to neighbour_predict_ns more, then held where the prediction ended (velocity
+  // zero), until it has been silent for neighbour_forget_ns; then it is dropped.
+  std::int64_t neighbour_predict_ns = 1'000'000'000;
+  std::int64_t neighbour_forget_ns = 30'000'000'000;
+  // Own sensor stale (failsafe): false, zero thrust at once; true, the last command before the
+  // failsafe is held for hold_last_command_ns of staleness, then zero thrust.
+  bool hold_last_command = false;
+  std::int64_t hold_last_command_ns = 0;
 };
 
 class VesselExecutive {
@@ -27,9 +37,12 @@ class VesselExecutive {
   VesselMode mode() const noexcept { return mode_; }
   TransitionRing& transitions() noexcept { return transitions_; }
   const SampledFormationController& controller() const noexcept { return controller_; }
+  const NeighbourTable& neighbour_table() const noexcept { return table_; }  // as the last step used it
 
  private:
   void enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept;
+  void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, double t_s,
+                            std::int64_t now_ns, StepReport& report) noexcept;
 
   ExecutiveConfig config_;
   SampledFormationController controller_;
@@ -38,6 +51,7 @@ class VesselExecutive {
   bool stepped_ = false;
   std::uint64_t last_stepped_seq_ = 0;
   Vector3 last_tau_n_ = Vector3::Zero();
+  Vector3 last_nominal_tau_n_ = Vector3::Zero();  // the last command outside failsafe
   ControllerDiagnostics last_diagnostics_;
   std::uint64_t steps_ = 0;
   NeighbourTable table_;

@@ -80,6 +80,7 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   r.compute_mean_us = s.compute_mean_us();
   r.compute_max_us = s.compute_max_us();
   r.neighbour_count = s.neighbour_count();
+  r.obstacle_count = s.obstacle_count();
   r.rejected_non_finite = s.rejected_non_finite();
   r.rejected_bad_id = s.rejected_bad_id();
   r.rejected_bad_stamp = s.rejected_bad_stamp();

@@ -40,6 +40,7 @@ struct TelemetryRecord {
   double compute_mean_us = 0.0;
   double compute_max_us = 0.0;
   std::uint16_t neighbour_count = 0;
+  std::uint16_t obstacle_count = 0;  // silent neighbours kept as obstacles
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_bad_id = 0;
   std::uint64_t rejected_bad_stamp = 0;
@@ -69,7 +70,7 @@ char mode_letter(std::uint8_t mode);
 inline constexpr const char* kTelemetryHeader =
     "t_s,vessel,mode,cycles,overruns,wakeup_latency_max_us,compute_mean_us,compute_max_us,neighbour_count,"
     "rejected_non_finite,rejected_bad_id,rejected_bad_stamp,rejected_impossible,rejected_out_of_order,"
-    "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked";
+    "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked,obstacle_count";
 inline constexpr const char* kModesHeader = "t_s,vessel,from_mode,to_mode,reason";
 
 // A telemetry.csv line (with the newline) for one sample.

@@ -227,16 +227,19 @@ TEST(ExecutiveDegraded, AStaleNeighbourDegradesAndItsReturnRestoresNominal) {
   report = executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1}),
                           mission, now_at(seq));
 
-  // THEN the vessel is degraded for a lost neighbour, still controls, and no longer uses vessel 4
+  // THEN the vessel is degraded for a lost neighbour and still controls, with vessel 4 no longer
+  // a formation neighbour but kept as an obstacle (listed after the fresh ones)
   EXPECT_EQ(report.mode, VesselMode::kDegraded);
   EXPECT_EQ(report.mode_reasons, kNeighbourLost);
   EXPECT_TRUE(report.publish_command);
   EXPECT_TRUE(all_finite(report.tau_n));
   EXPECT_GT(report.tau_n.norm(), 0.0);
   ASSERT_EQ(report.neighbour_count, 2);
+  ASSERT_EQ(report.obstacle_count, 1);
   EXPECT_EQ(report.neighbour_ids[0], 2);
   EXPECT_EQ(report.neighbour_ids[1], 3);
-  EXPECT_EQ(report.diagnostics.neighbours_used, 2);
+  EXPECT_EQ(report.neighbour_ids[2], 4);
+  EXPECT_EQ(report.diagnostics.neighbours_used, 3);
 
   // WHEN vessel 4 is heard again THEN the vessel is nominal with three neighbours
   ++seq;
@@ -244,6 +247,62 @@ TEST(ExecutiveDegraded, AStaleNeighbourDegradesAndItsReturnRestoresNominal) {
   EXPECT_EQ(report.mode, VesselMode::kNominal);
   EXPECT_EQ(report.mode_reasons, 0u);
   EXPECT_EQ(report.neighbour_count, 3);
+  EXPECT_EQ(report.obstacle_count, 0);
+}
+
+TEST(ExecutiveDegraded, ASilentNeighbourIsPredictedThenHeldAsAnObstacleThenForgotten) {
+  // GIVEN a real-time executive (nav_timeout 100 ms, prediction 1 s, forget after 30 s)
+  const ExecutiveConfig config = make_config(false);
+  ASSERT_EQ(config.neighbour_predict_ns, 1'000'000'000);
+  ASSERT_EQ(config.neighbour_forget_ns, 30'000'000'000);
+  VesselExecutive executive(config);
+  const MissionSnapshot mission = running_mission();
+  const std::uint64_t seq = kFirstSeq;
+  const NeighbourSample last = fresh_neighbours(seq).entries[2];  // vessel 4's last state
+  const Vector3 eta_dot = rotation_body_to_earth(last.eta(2)) * last.nu;
+  ASSERT_GT(eta_dot.head<2>().norm(), 0.0);
+  const auto vessel_4 = [&](const VesselExecutive& e) -> const NeighbourEntry* {
+    const NeighbourTable& table = e.neighbour_table();
+    for (int k = 0; k < table.size(); ++k) {
+      if (table[k].vessel_id == 4) return &table[k];
+    }
+    return nullptr;
+  };
+
+  // WHEN vessel 4 has been silent for 0.6 s (0.5 s into the prediction)
+  constexpr std::int64_t kPredicting = kNavTimeoutNs + 500'000'000;
+  StepReport report = executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kPredicting}),
+                                     mission, now_at(seq));
+  // THEN it is an obstacle at its dead-reckoned position, still moving
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
+  EXPECT_EQ(report.neighbour_count, 2);
+  EXPECT_EQ(report.obstacle_count, 1);
+  const NeighbourEntry* obstacle = vessel_4(executive);
+  ASSERT_NE(obstacle, nullptr);
+  EXPECT_TRUE(obstacle->obstacle_only);
+  EXPECT_LT((obstacle->eta.head<2>() - (last.eta.head<2>() + eta_dot.head<2>() * 0.6)).norm(), 1e-12);
+  EXPECT_EQ(obstacle->nu, last.nu);
+  EXPECT_FALSE(executive.neighbour_table()[0].obstacle_only);  // the fresh ones come first
+
+  // WHEN it has been silent for 5 s (past the 1.1 s of prediction)
+  report = executive.step(sensor_at(seq + 1), neighbours_at(seq + 1, {kTransportDelayNs, kTransportDelayNs, 5'000'000'000}),
+                          mission, now_at(seq + 1));
+  // THEN it is held where the prediction ended, not moving
+  EXPECT_EQ(report.obstacle_count, 1);
+  obstacle = vessel_4(executive);
+  ASSERT_NE(obstacle, nullptr);
+  EXPECT_LT((obstacle->eta.head<2>() - (last.eta.head<2>() + eta_dot.head<2>() * 1.1)).norm(), 1e-12);
+  EXPECT_TRUE(obstacle->nu.isZero(0.0));
+
+  // WHEN it has been silent for longer than neighbour_forget THEN it is dropped
+  report = executive.step(sensor_at(seq + 2),
+                          neighbours_at(seq + 2, {kTransportDelayNs, kTransportDelayNs, config.neighbour_forget_ns + 1}),
+                          mission, now_at(seq + 2));
+  EXPECT_EQ(report.neighbour_count, 2);
+  EXPECT_EQ(report.obstacle_count, 0);
+  EXPECT_EQ(vessel_4(executive), nullptr);
+  EXPECT_EQ(report.diagnostics.neighbours_used, 2);
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
 }
 
 TEST(ExecutiveDegraded, ANeighbourMissingFromTheSnapshotDegradesInLockstepToo) {
@@ -314,6 +373,42 @@ TEST(ExecutiveFailsafe, AStaleOwnSensorZeroesThrustAndAFreshOneRestoresNominal) 
   EXPECT_EQ(report.mode_reasons, 0u);
   EXPECT_GT(report.tau_n.norm(), 0.0);
   EXPECT_NE(executive.controller().theta_hat(), theta_before);
+}
+
+TEST(ExecutiveFailsafe, HoldLastCommandHoldsTheLastNominalCommandForItsBoundThenZeroes) {
+  // GIVEN a real-time executive configured to hold the last command for 100 ms of staleness
+  ExecutiveConfig config = make_config(false);
+  config.hold_last_command = true;
+  config.hold_last_command_ns = 100'000'000;
+  VesselExecutive executive(config);
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  const StepReport nominal = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  ASSERT_EQ(nominal.mode, VesselMode::kNominal);
+  ASSERT_GT(nominal.tau_n.norm(), 0.0);
+  const ParameterVector theta_before = executive.controller().theta_hat();
+
+  // WHEN the own sensor goes stale THEN failsafe, with the last nominal command held, no integration
+  for (const std::int64_t age : {kSensorTimeoutNs + 1, kSensorTimeoutNs + config.hold_last_command_ns}) {
+    ++seq;
+    const StepReport held = executive.step(sensor_at(seq, age), fresh_neighbours(seq), mission, now_at(seq));
+    EXPECT_EQ(held.mode, VesselMode::kFailsafe);
+    EXPECT_EQ(held.mode_reasons, kSensorStale);
+    EXPECT_TRUE(held.publish_command);
+    EXPECT_EQ(held.tau_n, nominal.tau_n);
+    EXPECT_EQ(executive.controller().theta_hat(), theta_before);
+  }
+  // WHEN it has been stale for longer than the bound THEN zero thrust
+  ++seq;
+  StepReport report = executive.step(sensor_at(seq, kSensorTimeoutNs + config.hold_last_command_ns + 1), fresh_neighbours(seq),
+                                     mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kFailsafe);
+  EXPECT_TRUE(report.tau_n.isZero(0.0));
+  // WHEN a fresh sample arrives THEN nominal control resumes
+  ++seq;
+  report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_GT(report.tau_n.norm(), 0.0);
 }
 
 TEST(ExecutiveFailsafe, LockstepDoesNotAgeSamplesByTheWallClock) {

@@ -325,9 +325,10 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   r.stamp_s = 1.5;
   r.mode = 2;
   r.neighbour_count = 1;
+  r.obstacle_count = 2;
   r.rejected_non_finite = 3;
   EXPECT_TRUE(log.add(r));
-  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0\n");
+  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2\n");
   EXPECT_EQ(std::string(kTelemetryHeader).find("t_s,vessel,mode,cycles,overruns,"), 0u);
   EXPECT_EQ(mode_name(0), "waiting");
   EXPECT_EQ(mode_name(3), "failsafe");

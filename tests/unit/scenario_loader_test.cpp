@@ -608,7 +608,49 @@ const BadOverride kBadOverrides[] = {
     {"KeyIntoANumber",
      "duration_s.value=3",
      {"duration_s is '120.0', not a map", "allowed: a key that names a map entry"}},
+    {"BadNetwork",
+     "fleet.network=vlan",
+     {"fleet.network (override 'fleet.network=vlan'): found 'vlan'", "allowed: one of loopback, namespaces"}},
+    {"BadSensorStaleAction",
+     "fleet.sensor_stale_action=coast",
+     {"fleet.sensor_stale_action (override 'fleet.sensor_stale_action=coast'): found 'coast'",
+      "allowed: one of zero_thrust, hold_last_command"}},
+    {"HoldTooLong",
+     "fleet.hold_last_command_ms=20000",
+     {"fleet.hold_last_command_ms (override 'fleet.hold_last_command_ms=20000'): 20000 is out of range",
+      "allowed: [0, 10000]"}},
+    {"PredictionTooLong",
+     "fleet.neighbour_predict_ms=-1",
+     {"fleet.neighbour_predict_ms (override 'fleet.neighbour_predict_ms=-1'): -1 is out of range",
+      "allowed: [0, 60000]"}},
+    {"ForgetBeforeTimeout",
+     "fleet.neighbour_forget_s=0.05",
+     {"fleet.neighbour_forget_s (override 'fleet.neighbour_forget_s=0.05'): 0.05 s is shorter than fleet.nav_timeout_ms 100",
+      "allowed: [nav_timeout_ms / 1000, 3600]"}},
 };
+
+TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults) {
+  // GIVEN the paper's file WHEN loaded as is THEN zero thrust, 1 s of prediction, forgotten after 30 s
+  const auto loaded_paper = load_variant("name: paper-section-iv", "name: paper-section-iv");
+  ASSERT_TRUE(std::holds_alternative<Scenario>(loaded_paper)) << std::get<ConfigError>(loaded_paper).message;
+  const Scenario& paper = std::get<Scenario>(loaded_paper);
+  EXPECT_EQ(paper.fleet.sensor_stale_action, "zero_thrust");
+  EXPECT_EQ(paper.fleet.neighbour_predict_ms, 1000.0);
+  EXPECT_EQ(paper.fleet.neighbour_forget_s, 30.0);
+  EXPECT_EQ(paper.fleet.network, "loopback");
+  // WHEN overridden THEN the values are taken
+  const auto loaded_held = load_variant(
+      "name: paper-section-iv", "name: paper-section-iv",
+      {"fleet.sensor_stale_action=hold_last_command", "fleet.hold_last_command_ms=300", "fleet.neighbour_predict_ms=0",
+       "fleet.neighbour_forget_s=5", "fleet.network=namespaces"});
+  ASSERT_TRUE(std::holds_alternative<Scenario>(loaded_held)) << std::get<ConfigError>(loaded_held).message;
+  const Scenario& held = std::get<Scenario>(loaded_held);
+  EXPECT_EQ(held.fleet.sensor_stale_action, "hold_last_command");
+  EXPECT_EQ(held.fleet.hold_last_command_ms, 300.0);
+  EXPECT_EQ(held.fleet.neighbour_predict_ms, 0.0);
+  EXPECT_EQ(held.fleet.neighbour_forget_s, 5.0);
+  EXPECT_EQ(held.fleet.network, "namespaces");
+}
 
 INSTANTIATE_TEST_SUITE_P(ScenarioLoader, BadOverrideTest, ::testing::ValuesIn(kBadOverrides),
                          [](const ::testing::TestParamInfo<BadOverride>& param_info) {

@@ -24,12 +24,15 @@ Campaign file (YAML):
           detect_mode: degraded                # or failsafe (own sensor stale), the mode to enter
           watchdog_zeroes_vessel: 3            # its applied thrust is 0 while it is dead
           resumes_from_checkpoint: 3           # its restart read its checkpoint
+          min_obstacle_time_s: 9               # each watcher kept a silent neighbour as an obstacle
+                                               # (telemetry obstacle_count) this long in the fault
           min_drop_ratio: 0.17                 # namespaces: packets nftables dropped on the faulted
           max_drop_ratio: 0.23                 # links / packets sent on them, over the whole run
 Figures of a case: min_separation_m, max_error_during_fault_m, max_error_after_fault_m,
 max_error_after_convergence_m, recovery_time_s (last fault end to the error staying under
 max_error_after_fault_m), detection_latency_s and back_to_nominal_s (worst watcher),
-mode_timeline (modes.csv rows); in namespaces, network_packets, network_dropped and
+mode_timeline (modes.csv rows); obstacle_time_s (the shortest, over the watchers, span of
+the fault with a silent neighbour kept as an obstacle); in namespaces, network_packets, network_dropped and
 network_drop_ratio (nftables' counters on the faulted links, network.json).
 """
 
@@ -44,7 +47,8 @@ CASE_KEYS = {"name", "duration_s", "network", "faults", "verdict"}
 NETWORKS = ("loopback", "namespaces")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
-                "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio"}
+                "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio",
+                "min_obstacle_time_s"}
 # The mode the watchers must enter, and its reason bit (firmware/README.md).
 DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stale
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
@@ -223,9 +227,23 @@ def case_figures(case, run_dir, vessel_ids):
                                                         last_end)
     if "resumes_from_checkpoint" in verdict:
         fig["resumed_from_checkpoint"] = _resumed(run_dir, verdict["resumes_from_checkpoint"])
+    if "min_obstacle_time_s" in verdict:
+        fig["obstacle_time_s"] = _obstacle_time(run_dir, watchers, first_start, last_end)
     if case.get("network") == "namespaces":
         fig.update(_network_drops(run_dir))
     return fig
+
+
+def _obstacle_time(run_dir, watchers, start_s, end_s):
+    """The shortest, over the watchers, span from the first to the last telemetry sample within the
+    fault (plus a second) that shows a silent neighbour kept as an obstacle (0: never)."""
+    spans = {v: [] for v in watchers}
+    with open(os.path.join(run_dir, "telemetry.csv"), newline="", encoding="utf-8") as f:
+        for row in csv.DictReader(f):
+            t, v = float(row["t_s"]), int(row["vessel"])
+            if v in spans and start_s <= t <= end_s + 1.0 and int(row["obstacle_count"]) > 0:
+                spans[v].append(t)
+    return min((max(ts) - min(ts) if ts else 0.0) for ts in spans.values()) if spans else None
 
 
 def _network_drops(run_dir):
@@ -308,6 +326,10 @@ def judge(case, fig):
     if "resumes_from_checkpoint" in v:
         value = fig["resumed_from_checkpoint"]
         rule(f"vessel {v['resumes_from_checkpoint']} resumed from its checkpoint", value, True, value is True)
+    if "min_obstacle_time_s" in v:
+        value = fig["obstacle_time_s"]
+        rule("silent neighbour kept as an obstacle (s, every watcher) >=", value, v["min_obstacle_time_s"],
+             value is not None and value >= v["min_obstacle_time_s"])
     for key, op in (("min_drop_ratio", ">="), ("max_drop_ratio", "<=")):
         if key in v:
             value = fig.get("network_drop_ratio")
