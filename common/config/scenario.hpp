@@ -86,6 +86,7 @@ struct FleetSpec {
   // last state dead-reckoned for neighbour_predict_ms, then held, until neighbour_forget_s.
   double neighbour_predict_ms = 1000.0;
   double neighbour_forget_s = 30.0;
+  double obstacle_radius_m = 2.0;  // such an obstacle repels within this radius only
   double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
   bool phase_lock = true;              // real time: vessels' deadlines follow the plant's sensor stream (false: free-running)
   double phase_lock_lead_ms = -0.3;    // wake this long after the plant sends (negative: before, then wait for the sample)

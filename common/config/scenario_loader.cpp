@@ -706,6 +706,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
   const Section section(field, {"domain_id", "transport", "network", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
+                                "obstacle_radius_m",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
   FleetSpec spec;
@@ -733,6 +734,7 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
   spec.hold_last_command_ms = optional_number(section, "hold_last_command_ms", closed(0.0, 10000.0), spec.hold_last_command_ms);
   spec.neighbour_predict_ms = optional_number(section, "neighbour_predict_ms", closed(0.0, 60000.0), spec.neighbour_predict_ms);
   spec.neighbour_forget_s = optional_number(section, "neighbour_forget_s", closed(0.0, 3600.0), spec.neighbour_forget_s);
+  spec.obstacle_radius_m = optional_number(section, "obstacle_radius_m", closed(0.1, 100.0), spec.obstacle_radius_m);
   if (spec.neighbour_forget_s * 1000.0 < spec.nav_timeout_ms) {
     fail(section.child_path("neighbour_forget_s"),
          format_number(spec.neighbour_forget_s) + " s is shorter than fleet.nav_timeout_ms " + format_number(spec.nav_timeout_ms),

@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   config.nav_timeout_ns = std::llround(scenario.fleet.nav_timeout_ms * 1e6);
   config.neighbour_predict_ns = std::llround(scenario.fleet.neighbour_predict_ms * 1e6);
   config.neighbour_forget_ns = std::llround(scenario.fleet.neighbour_forget_s * 1e9);
+  config.controller.obstacle_radius_m = scenario.fleet.obstacle_radius_m;
   config.hold_last_command = scenario.fleet.sensor_stale_action == "hold_last_command";
   config.hold_last_command_ns = std::llround(scenario.fleet.hold_last_command_ms * 1e6);
 

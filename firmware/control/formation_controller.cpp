@@ -81,9 +81,9 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
         u = min_u;  // keep the repulsion at its largest finite value
       }
       const double desired_u = 0.5 * (in.offset_m - nb.offset_m).squaredNorm();
-      const PotentialValue pot = evaluate_potential(cfg.potential, u, desired_u);
+      const PotentialSpec obstacle{PotentialKind::kLocal, cfg.potential.include_heading, cfg.obstacle_radius_m};
+      const PotentialValue pot = evaluate_potential(nb.obstacle_only ? obstacle : cfg.potential, u, desired_u);
       ++diag.neighbours_used;
-      if (nb.obstacle_only && pot.first >= 0.0) continue;  // an obstacle repels, it never attracts
       const Vector3 neighbour_eta_dot = rotation_body_to_earth(nb.eta(2)) * nb.nu;
       Vector3 relative_rate = eta_dot - neighbour_eta_dot;
       relative_rate(2) *= heading_weight;

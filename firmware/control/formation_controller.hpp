@@ -61,6 +61,9 @@ struct ControllerConfig {
   VirtualControl virtual_control = VirtualControl::kUnbounded;
   Vector3 virtual_speed_limit = Vector3::Constant(0.5);  // v_max: m/s, m/s, rad/s
   InputLimits limits;
+  // A neighbour kept as an obstacle only (NeighbourEntry::obstacle_only) acts through the local
+  // potential of this radius: repulsive within it, zero beyond, whatever the formation spacing.
+  double obstacle_radius_m = 2.0;
 };
 
 // Fault bits of one controller evaluation.

@@ -20,8 +20,8 @@ struct NeighbourEntry {
   Vector2 offset_m = Vector2::Zero();  // the neighbour's formation offset l_j
   double stamp_s = 0.0;                // when its state was measured
   // A silent neighbour kept for collision avoidance only (its state predicted or held by the
-  // executive): the potential acts on it only where it repels (U_ij below its minimum), never
-  // pulling this vessel towards it.
+  // executive): the controller applies to it only the local potential of
+  // ControllerConfig::obstacle_radius_m, which repels within that radius and never attracts.
   bool obstacle_only = false;
 };
 

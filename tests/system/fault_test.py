@@ -9,8 +9,10 @@ loss case); the other vessels detect the partition within 0.5 s (degraded, reaso
 lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades too. Then
 `tools/flotilla faults` on a three-case campaign: a partition and a vessel killed and restarted
 (detected, thrust zeroed by the plant's watchdog, resumed from its checkpoint) that must pass, and
-a case whose rule cannot hold, which must fail. DDS
-domains 130..132.
+a case whose rule cannot hold, which must fail. Then a lockstep campaign (the plant's sensor and
+actuator faults, at simulated time): a lost surge thruster and a position bias, each detected in
+the tracking error and recovered from, a rule that cannot hold during a bias failing, and the same
+figures from a second run (lockstep is deterministic). DDS domains 130..135.
 """
 import csv
 import json
@@ -157,6 +159,71 @@ cases:
         self.assertIn("| partition | pass |", md)
         self.assertIn("| impossible | **FAIL** |", md)
         self.assertGreater(os.path.getsize(os.path.join(out, "partition", "timeline.png")), 1000)
+
+    def test_c_a_lockstep_campaign_gives_asserted_verdicts_and_repeats_exactly(self):
+        campaign = os.path.join(WORK, "lockstep-campaign.yaml")
+        with open(campaign, "w") as f:
+            f.write(f"""name: lockstep
+scenario: {PAPER}
+cases:
+  - name: thruster_lost
+    duration_s: 20
+    clock: lockstep
+    faults: [{{kind: thruster_lost, vessel: 2, start_s: 8, end_s: 12, params: {{axis: surge}}}}]
+    verdict: {{min_separation_m: 2.0, converged_after_s: 5, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
+  - name: sensor_bias
+    duration_s: 20
+    clock: lockstep
+    faults: [{{kind: sensor_bias, vessel: 1, start_s: 8, end_s: 12, params: {{x_m: 0.5}}}}]
+    verdict: {{min_separation_m: 2.0, converged_after_s: 5, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
+  - name: bias_breaks_tracking
+    duration_s: 14
+    clock: lockstep
+    faults: [{{kind: sensor_bias, vessel: 1, start_s: 8, end_s: 12, params: {{x_m: 0.5}}}}]
+    verdict: {{converged_after_s: 5, max_error_after_convergence_m: 0.05}}
+""")
+        runs = []
+        for domain in ("133", "134"):
+            out = os.path.join(WORK, f"lockstep-campaign-{domain}")
+            result = subprocess.run([FLOTILLA, "faults", campaign, "--out", out, "--domain", domain],
+                                    capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+            self.assertEqual(result.returncode, 1, describe(result))  # the third case must fail
+            with open(os.path.join(out, "verdicts.json")) as f:
+                runs.append({v["case"]: v for v in json.load(f)})
+            with open(os.path.join(out, "thruster_lost", "metrics.json")) as f:
+                self.assertEqual(json.load(f)["info"]["clock"], "lockstep")
+        verdicts = runs[0]
+        for name in ("thruster_lost", "sensor_bias"):
+            v = verdicts[name]
+            self.assertTrue(v["pass"], v)
+            # the fault shows in the tracking error, and the fleet recovers from it
+            self.assertGreater(v["max_error_during_fault_m"], 0.05, v)
+            self.assertGreater(v["recovery_time_s"], 0.0, v)
+            self.assertLessEqual(v["recovery_time_s"], 8.0, v)
+        broken = verdicts["bias_breaks_tracking"]
+        self.assertFalse(broken["pass"], broken)
+        self.assertGreater(broken["max_error_after_convergence_m"], 0.05, broken)
+        # lockstep is deterministic: the second run gives the very same figures and mode changes
+        # (but for the vessels' return to waiting as the mission stops, which races with the end
+        # of the recording)
+        def repeatable(verdict):
+            during = [m for m in verdict["mode_timeline"] if m["to"] != "waiting"]
+            return {**{k: v for k, v in verdict.items() if k != "mode_timeline"}, "mode_timeline": during}
+        for name in verdicts:
+            self.assertEqual(repeatable(runs[0][name]), repeatable(runs[1][name]), name)
+
+    def test_d_lockstep_refuses_faults_it_cannot_apply(self):
+        campaign = os.path.join(WORK, "lockstep-bad.yaml")
+        with open(campaign, "w") as f:
+            f.write(f"name: bad\nscenario: {PAPER}\ncases:\n  - {{name: dropout, duration_s: 5, clock: lockstep, "
+                    f"faults: [{{kind: sensor_dropout, vessel: 1, start_s: 1, end_s: 2}}], "
+                    f"verdict: {{min_separation_m: 3}}}}\n")
+        result = subprocess.run([FLOTILLA, "faults", campaign, "--out", os.path.join(WORK, "lockstep-bad-out"),
+                                 "--domain", "135"],
+                                capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 2, describe(result))
+        self.assertIn("case dropout: clock lockstep cannot apply faults of kind sensor_dropout", result.stderr)
+        self.assertFalse(os.path.exists(os.path.join(WORK, "lockstep-bad-out", "dropout", "processes.json")))
 
     def test_b_a_bad_campaign_exits_2_and_starts_nothing(self):
         campaign = os.path.join(WORK, "bad-campaign.yaml")

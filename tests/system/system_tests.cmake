@@ -52,7 +52,7 @@ add_test(NAME flotilla_fault_test
   COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/fault_test.py)
 set_tests_properties(flotilla_fault_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-  TIMEOUT 300
+  TIMEOUT 600
   RUN_SERIAL TRUE)
 
 # The fleet on separate network hosts (fleet.network: namespaces): one network namespace per

@@ -301,37 +301,41 @@ TEST_F(ControllerFaults, SampledStepIntegratesTheEstimateByEuler) {
   EXPECT_LT((sampled.theta_hat() - 0.01 * expected.theta_hat_dot).cwiseAbs().maxCoeff(), 1e-15);
 }
 
-TEST(FormationController, AnObstacleOnlyNeighbourRepelsButNeverAttracts) {
-  // GIVEN vessel 1 and vessel 2 with formation offsets 4 m apart (the paper's global potential)
-  const FormationController law{ControllerConfig{}};
-  const Vector2 own_offset(0.0, 0.0), other_offset(4.0, 0.0);
-  const auto psi_pair_term = [&](double distance_m, bool obstacle_only) {
+TEST(FormationController, AnObstacleOnlyNeighbourRepelsWithinItsRadiusAndNeverAttracts) {
+  // GIVEN vessel 1 and vessel 2 with formation offsets 4 m apart (the paper's global potential) and
+  // an obstacle radius of 2 m
+  ControllerConfig config;
+  config.obstacle_radius_m = 2.0;
+  const FormationController law{config};
+  const auto pair_term = [&](double distance_m, bool obstacle_only) {
     NeighbourTable table;
-    table.upsert(NeighbourEntry{2, Pose(distance_m, 0.0, 0.0), BodyVelocity(0.1, 0.0, 0.0), other_offset, 0.0, obstacle_only});
+    table.upsert(NeighbourEntry{2, Pose(distance_m, 0.0, 0.0), BodyVelocity(0.1, 0.0, 0.0), Vector2(4.0, 0.0), 0.0,
+                                obstacle_only});
     ControllerInput in;
     in.t_s = 1.0;
     in.vessel_id = 1;
     in.eta = Pose::Zero();
     in.nu = BodyVelocity::Zero();
-    in.offset_m = own_offset;
-    in.reference = reference_for_offset(evaluate_reference(ReferenceSpec{}, in.t_s), own_offset);
+    in.offset_m = Vector2::Zero();
+    in.reference = reference_for_offset(evaluate_reference(ReferenceSpec{}, in.t_s), in.offset_m);
     in.neighbours = &table;
     const ControllerDiagnostics d = law.compute(in, ParameterVector::Zero()).diagnostics;
     EXPECT_EQ(d.neighbours_used, 1);
-    return std::make_pair(Vector3(d.psi - d.z1), Vector3(d.psi_dot));
+    EXPECT_EQ(d.faults, 0u);
+    return Vector3(d.psi - d.z1);
   };
-  // WHEN the neighbour is farther than its formation spacing (8 m)
-  // THEN as a formation neighbour it pulls (pair term < 0 in x: driven towards it), as an obstacle not at all
-  const auto far_neighbour = psi_pair_term(8.0, false);
-  EXPECT_LT(far_neighbour.first(0), 0.0);
-  const auto far_obstacle = psi_pair_term(8.0, true);
-  EXPECT_TRUE(far_obstacle.first.isZero(0.0));
-  // WHEN it is closer than its spacing (2 m) THEN the obstacle repels exactly like the neighbour
-  const auto near_neighbour = psi_pair_term(2.0, false);
-  const auto near_obstacle = psi_pair_term(2.0, true);
-  EXPECT_GT(near_neighbour.first(0), 0.0);
-  EXPECT_EQ(near_obstacle.first, near_neighbour.first);
-  EXPECT_EQ(near_obstacle.second, near_neighbour.second);
+  // WHEN the neighbour is farther than its formation spacing (8 m) THEN as a formation neighbour
+  // it pulls (pair term < 0 in x: driven towards it), as an obstacle it does nothing
+  EXPECT_LT(pair_term(8.0, false)(0), 0.0);
+  EXPECT_TRUE(pair_term(8.0, true).isZero(0.0));
+  // WHEN it is closer than the spacing but beyond the obstacle radius (3 m) THEN only the
+  // formation neighbour repels
+  EXPECT_GT(pair_term(3.0, false)(0), 0.0);
+  EXPECT_TRUE(pair_term(3.0, true).isZero(0.0));
+  // WHEN it is within the obstacle radius (1.5 m) THEN the obstacle repels too, harder closer in
+  const Vector3 near = pair_term(1.5, true);
+  EXPECT_GT(near(0), 0.0);
+  EXPECT_GT(pair_term(1.0, true)(0), near(0));
 }
 
 TEST(NeighbourTableTest, HoldsUpToItsCapacityAndReplacesById) {

@@ -11,6 +11,8 @@ Campaign file (YAML):
         duration_s: 60
         network: loopback            # optional; namespaces: one network namespace per process, the
                                      # network faults applied by nftables (tools/netns/README.md)
+        clock: realtime              # optional; lockstep (deterministic) takes the plant's sensor
+                                     # and actuator kinds but dropout (tools/README.md)
         faults: [ ...entries of the scenario's `faults:` (common/config/README.md)... ]
         verdict:                     # every rule given must hold
           min_separation_m: 3.0                # over the whole run
@@ -43,8 +45,9 @@ import os
 
 import yaml
 
-CASE_KEYS = {"name", "duration_s", "network", "faults", "verdict"}
+CASE_KEYS = {"name", "duration_s", "network", "clock", "faults", "verdict"}
 NETWORKS = ("loopback", "namespaces")
+CLOCKS = ("realtime", "lockstep")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
                 "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio",
@@ -100,6 +103,8 @@ def load_campaign(path):
         names.add(case["name"])
         if not isinstance(case["duration_s"], (int, float)) or not 0 < case["duration_s"] <= 3600:
             raise CampaignError(f"{where}.duration_s: {case['duration_s']!r}; allowed: a number in (0, 3600]")
+        if case.get("clock", "realtime") not in CLOCKS:
+            raise CampaignError(f"{where}.clock: {case['clock']!r}; allowed: {', '.join(CLOCKS)}")
         if case.get("network", "loopback") not in NETWORKS:
             raise CampaignError(f"{where}.network: {case['network']!r}; allowed: {', '.join(NETWORKS)}")
         if not isinstance(case["faults"], list):
