@@ -14,7 +14,7 @@ target_link_libraries(flotilla_sample_validation PUBLIC flotilla_control PRIVATE
 # The vessel's checkpoint of Theta_hat on disk (atomic write, checked read; POSIX only).
 add_library(flotilla_checkpoint comms/checkpoint.cpp)
 target_include_directories(flotilla_checkpoint PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flotilla_checkpoint PUBLIC flotilla_model PRIVATE flotilla_warnings)
+target_link_libraries(flotilla_checkpoint PUBLIC flotilla_model PRIVATE flotilla_atomic_file flotilla_warnings)
 
 add_library(flotilla_vessel_comms comms/vessel_comms.cpp)
 target_include_directories(flotilla_vessel_comms PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,3 +3,8 @@
 add_library(flotilla_results run_recorder.cpp timing_json.cpp)
 target_include_directories(flotilla_results PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_results PUBLIC flotilla_config flotilla_model PRIVATE flotilla_warnings)
+
+# Fixed-size checkpoint files: atomic write (temporary file, rename), exact read, CRC-32. POSIX only.
+add_library(flotilla_atomic_file atomic_file.cpp)
+target_include_directories(flotilla_atomic_file PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_atomic_file PRIVATE flotilla_warnings)

@@ -49,11 +49,25 @@ cases:
       - {kind: freeze_plant, start_s: 20, end_s: 21}           # SIGSTOP, SIGCONT
     verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0}
 
+  - name: plant_killed_and_restarted
+    duration_s: 40
+    faults:
+      - {kind: kill_plant, start_s: 20, end_s: 23}   # SIGKILL at 20 s; started again at 23 s, from its checkpoint
+    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0,
+              plant_resumes_from_checkpoint: true}
+
   - name: vessel_1_sensor_dropout_1s
     duration_s: 40
     faults:
       - {kind: sensor_dropout, vessel: 1, start_s: 20, end_s: 21}  # the plant sends vessel 1 nothing
     verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1]}
+
+  - name: gateway_unreachable_10s
+    duration_s: 50
+    faults:
+      # the shore side cut off both ways: no formation command, telemetry or NavState gets through
+      - {kind: partition, start_s: 20, end_s: 30, links: [{from: gateway, to: vessels}, {from: vessels, to: gateway}]}
+    verdict: {min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}
 
   - name: random_loss_20_namespaces
     duration_s: 60

@@ -1,12 +1,10 @@
 #include "firmware/comms/checkpoint.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
+
+#include "common/results/atomic_file.hpp"
 
 namespace flotilla {
 namespace {
@@ -16,15 +14,6 @@ constexpr std::uint32_t kVersion = 1;
 constexpr std::size_t kPayloadBytes = 8 + 4 + 4 + 8 + 8 * kParameterCount;
 constexpr std::size_t kFileBytes = kPayloadBytes + 4;
 using Buffer = std::array<unsigned char, kFileBytes>;
-
-std::uint32_t crc32(const unsigned char* data, std::size_t n) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) {
-    crc ^= data[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
 
 template <typename T>
 void put(Buffer& b, std::size_t& at, const T& value) {
@@ -39,15 +28,6 @@ T get(const Buffer& b, std::size_t& at) {
   return value;
 }
 
-std::string errno_text(const std::string& what, const std::string& path) {
-  return what + " " + path + ": " + std::strerror(errno);
-}
-
-std::string folder_of(const std::string& path) {
-  const auto slash = path.rfind('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-}
-
 }  // namespace
 
 bool write_checkpoint(const std::string& path, const VesselCheckpoint& c, std::string& error) {
@@ -60,66 +40,15 @@ bool write_checkpoint(const std::string& path, const VesselCheckpoint& c, std::s
   put(b, at, c.stamp_s);
   for (int k = 0; k < kParameterCount; ++k) put(b, at, c.theta_hat(k));
   put(b, at, crc32(b.data(), kPayloadBytes));
-
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    error = errno_text("cannot create", tmp);
-    return false;
-  }
-  std::size_t written = 0;
-  while (written < b.size()) {
-    const ssize_t n = ::write(fd, b.data() + written, b.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error = errno_text("cannot write", tmp);
-      ::close(fd);
-      return false;
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    error = errno_text("cannot fsync", tmp);
-    ::close(fd);
-    return false;
-  }
-  ::close(fd);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    error = errno_text("cannot rename to", path);
-    return false;
-  }
-  // The rename itself is durable once the folder is synced.
-  const int dir = ::open(folder_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
-  return true;
+  return write_file_atomically(path, b.data(), b.size(), FileSync::kDurable, error);
 }
 
 CheckpointRead read_checkpoint(const std::string& path, std::int32_t vessel_id, VesselCheckpoint& out,
                                std::string& why) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    if (errno == ENOENT) return CheckpointRead::kMissing;
-    why = errno_text("cannot open", path);
-    return CheckpointRead::kCorrupt;
-  }
   Buffer b{};
-  std::size_t got = 0;
-  unsigned char extra = 0;
-  while (got < b.size()) {
-    const ssize_t n = ::read(fd, b.data() + got, b.size() - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    got += static_cast<std::size_t>(n);
-  }
-  const bool longer = got == b.size() && ::read(fd, &extra, 1) == 1;
-  ::close(fd);
-  if (got != b.size() || longer) {
-    why = path + ": " + std::to_string(got) + (longer ? "+" : "") + " bytes, not " + std::to_string(kFileBytes);
-    return CheckpointRead::kCorrupt;
-  }
+  const FileRead read = read_exact_file(path, b.data(), b.size(), why);
+  if (read == FileRead::kMissing) return CheckpointRead::kMissing;
+  if (read != FileRead::kOk) return CheckpointRead::kCorrupt;
   if (std::memcmp(b.data(), kMagic, sizeof(kMagic)) != 0) {
     why = path + ": not a Flotilla checkpoint (bad magic)";
     return CheckpointRead::kCorrupt;

@@ -117,12 +117,34 @@ class PlantProcess {
     return false;
   }
 
+  // Real time: resume from the checkpoint at `path` if there is a valid one (a restarted plant),
+  // and write one there every kCheckpointTicks control ticks.
+  void use_checkpoint(const std::string& path) {
+    checkpoint_path_ = path;
+    flotilla::PlantCheckpoint c;
+    std::string why;
+    std::vector<std::int32_t> ids;
+    for (std::size_t i = 0; i < plant_.vessel_count(); ++i) ids.push_back(plant_.vessel(i).id);
+    switch (flotilla::read_plant_checkpoint(path, ids, c, why)) {
+      case flotilla::PlantCheckpointRead::kOk:
+        plant_.restore(c);
+        spdlog::info("resumed from checkpoint {} at t = {:.3f} s (tick {})", path, plant_.time_s(), plant_.tick());
+        break;
+      case flotilla::PlantCheckpointRead::kMissing:
+        break;  // a fresh start
+      case flotilla::PlantCheckpointRead::kCorrupt:
+        spdlog::warn("checkpoint refused ({}); starting from the scenario's initial state", why);
+        break;
+    }
+  }
+
   void run_realtime() {
     const flotilla::Scenario& s = options_.scenario;
     const std::int64_t step_ns = std::llround(1e9 / s.plant.step_hz);
     const double watchdog_s = s.plant.actuator_watchdog_ms / 1000.0;
-    const std::int64_t start_ns = flotilla::rt::monotonic_now_ns();
-    plant_.reset_watchdog_clock(0.0);
+    // A resumed plant starts at its checkpoint's step: its clock is set back by that much.
+    const std::int64_t start_ns = flotilla::rt::monotonic_now_ns() - plant_.step_index() * step_ns;
+    plant_.reset_watchdog_clock(plant_.time_s());
     std::int64_t late_steps = 0;
     spdlog::info("mission running, real time, {} Hz plant, {} ticks", s.plant.step_hz, plant_.final_tick());
     while (!g_stop && mission_state_ != msg::kMissionStopped) {
@@ -131,6 +153,7 @@ class PlantProcess {
         publish_truth();
         if (plant_.tick() >= plant_.final_tick()) break;
         drain_formation();
+        if (!checkpoint_path_.empty() && plant_.tick() % kCheckpointTicks == 0) write_checkpoint();
       }
       const double now_s = static_cast<double>(flotilla::rt::monotonic_now_ns() - start_ns) * 1e-9;
       drain_commands(now_s, -1);
@@ -210,6 +233,16 @@ class PlantProcess {
   void note_rss(long rss_kib) { rss_kib_ = rss_kib; }
 
  private:
+  static constexpr long long kCheckpointTicks = 10;  // 10 Hz at the paper's 100 Hz
+
+  void write_checkpoint() {
+    std::string error;
+    if (!flotilla::write_plant_checkpoint(checkpoint_path_, plant_.checkpoint(), error) && !checkpoint_warned_) {
+      spdlog::warn("cannot write the checkpoint: {} (warned once)", error);
+      checkpoint_warned_ = true;
+    }
+  }
+
   bool fail(std::string& error, const std::string& message) {
     error = message;
     return false;
@@ -306,6 +339,8 @@ class PlantProcess {
   std::shared_ptr<flotilla::dds::faults::FaultTable> faults_;  // the scenario's network faults, if any
   std::unique_ptr<flotilla::NetworkFaultSchedule> fault_schedule_;
   std::unique_ptr<flotilla::SensorActuatorFaults> sensor_faults_;  // the scenario's sensor and actuator faults
+  std::string checkpoint_path_;  // empty: none
+  bool checkpoint_warned_ = false;
   DataReader* formation_reader_ = nullptr;
   flotilla::dds::ReaderWaitSet waitset_;
   std::vector<long long> last_command_seq_;
@@ -319,7 +354,7 @@ class PlantProcess {
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {"--timing-out"}, {});
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {"--timing-out", "--checkpoint"}, {});
   if (!options) return 2;
   spdlog::set_pattern("[%H:%M:%S.%e] [plant] [%l] %v");
   std::signal(SIGINT, on_signal);
@@ -335,6 +370,8 @@ int main(int argc, char** argv) {
       flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
   for (const auto& warning : comms_grant.warnings) spdlog::warn("DDS threads: {}", warning);
   PlantProcess plant(*options);
+  const auto checkpoint = options->extra.find("--checkpoint");
+  if (checkpoint != options->extra.end() && !lockstep) plant.use_checkpoint(checkpoint->second);
   std::string error;
   if (!plant.start(error)) {
     spdlog::error("{}", error);

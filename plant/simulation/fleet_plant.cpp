@@ -70,4 +70,25 @@ VesselState FleetPlant::measure(std::size_t index) {
   return measured;
 }
 
+PlantCheckpoint FleetPlant::checkpoint() const {
+  PlantCheckpoint c;
+  c.step_index = step_index_;
+  for (const PlantVessel& v : vessels_) {
+    c.vessel_ids.push_back(v.id);
+    c.eta.push_back(v.state.eta);
+    c.nu.push_back(v.state.nu);
+  }
+  return c;
+}
+
+void FleetPlant::restore(const PlantCheckpoint& c) {
+  step_index_ = c.step_index;
+  for (std::size_t i = 0; i < vessels_.size() && i < c.eta.size(); ++i) {
+    vessels_[i].state.eta = c.eta[i];
+    vessels_[i].state.nu = c.nu[i];
+    vessels_[i].commanded_tau_n.setZero();
+    vessels_[i].applied_tau_n.setZero();
+  }
+}
+
 }  // namespace flotilla

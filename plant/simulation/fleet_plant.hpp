@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/config/scenario.hpp"
+#include "plant/simulation/plant_checkpoint.hpp"
 
 namespace flotilla {
 
@@ -51,6 +52,11 @@ class FleetPlant {
 
   // What vessel `index`'s sensors measure now (truth plus the scenario's seeded noise).
   VesselState measure(std::size_t index);
+
+  // The water now, and back to such a state (a restarted plant process): the mission step and
+  // every vessel's pose and velocity; commands and thrust start again from zero.
+  PlantCheckpoint checkpoint() const;
+  void restore(const PlantCheckpoint& checkpoint);
 
  private:
   VesselDynamics dynamics_;

@@ -7,9 +7,10 @@ the other vessels from 8 s to 14 s. Asserted: the run completes with every proce
 pair closer than 3.0 m and tracking error <= 0.1 m after convergence (the issue's verdict for the
 loss case); the other vessels detect the partition within 0.5 s (degraded, reason "neighbour
 lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades too. Then
-`tools/flotilla faults` on a three-case campaign: a partition and a vessel killed and restarted
-(detected, thrust zeroed by the plant's watchdog, resumed from its checkpoint) that must pass, and
-a case whose rule cannot hold, which must fail. Then a lockstep campaign (the plant's sensor and
+`tools/flotilla faults` on a four-case campaign: a partition, a vessel killed and restarted
+(detected, thrust zeroed by the plant's watchdog, resumed from its checkpoint) and the plant killed
+and restarted (every vessel in failsafe and back, the plant resumed from its checkpoint) that must
+pass, and a case whose rule cannot hold, which must fail. Then a lockstep campaign (the plant's sensor and
 actuator faults, at simulated time): a lost surge thruster and a position bias, each detected in
 the tracking error and recovered from, a rule that cannot hold during a bias failing, and the same
 figures from a second run (lockstep is deterministic). DDS domains 130..135.
@@ -93,10 +94,10 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
 
 
     def test_4_faults_not_applied_yet_and_lockstep_are_refused_before_anything_starts(self):
-        unapplied = os.path.join(WORK, "kill_plant.yaml")
+        unapplied = os.path.join(WORK, "stop_gateway.yaml")
         with open(PAPER) as src, open(unapplied, "w") as dst:
-            dst.write(src.read() + "faults:\n  - {kind: kill_plant, start_s: 5, end_s: 6}\n")
-        for argv, needle in (([unapplied], "kill_plant"), ([self.scenario, "--clock", "lockstep"], "real time only")):
+            dst.write(src.read() + "faults:\n  - {kind: stop_gateway, start_s: 5, end_s: 6}\n")
+        for argv, needle in (([unapplied], "stop_gateway"), ([self.scenario, "--clock", "lockstep"], "real time only")):
             out = os.path.join(WORK, "refused")
             result = subprocess.run([FLOTILLA, "run", *argv, "--out", out, "--domain", "131"],
                                     capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
@@ -106,7 +107,7 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
 
 
 class Campaign(unittest.TestCase):
-    """`tools/flotilla faults` on a three-case campaign: verdicts that follow the figures."""
+    """`tools/flotilla faults` on real-time and lockstep campaigns: verdicts that follow the figures."""
 
     def test_a_campaign_writes_verdicts_that_follow_its_rules(self):
         campaign = os.path.join(WORK, "campaign.yaml")
@@ -124,6 +125,11 @@ cases:
     faults: [{{kind: kill_vessel, vessel: 2, start_s: 6, end_s: 9}}]
     verdict: {{min_separation_m: 1.0, detect_within_s: 0.5, watchers: [1, 3, 4], watchdog_zeroes_vessel: 2,
               resumes_from_checkpoint: 2}}
+  - name: plant_killed
+    duration_s: 14
+    faults: [{{kind: kill_plant, start_s: 6, end_s: 8}}]
+    verdict: {{min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0,
+              plant_resumes_from_checkpoint: true}}
   - name: impossible
     duration_s: 8
     faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.1}}}}]
@@ -135,7 +141,7 @@ cases:
         self.assertEqual(result.returncode, 1, describe(result))  # the second case must fail
         with open(os.path.join(out, "verdicts.json")) as f:
             verdicts = {v["case"]: v for v in json.load(f)}
-        self.assertEqual(set(verdicts), {"partition", "kill_and_restart", "impossible"})
+        self.assertEqual(set(verdicts), {"partition", "kill_and_restart", "plant_killed", "impossible"})
         p = verdicts["partition"]
         self.assertTrue(p["pass"], p)
         self.assertLessEqual(p["detection_latency_s"], 0.5)
@@ -150,6 +156,17 @@ cases:
             statuses = [(p["role"], p["vessel_id"], p["status"]) for p in json.load(f)]
         self.assertIn(("vessel", 2, "killed by fault"), statuses)
         self.assertIn(("vessel", 2, "exited"), statuses)  # the restarted one
+        pk = verdicts["plant_killed"]
+        self.assertTrue(pk["pass"], pk)
+        self.assertTrue(pk["plant_resumed_from_checkpoint"])
+        failsafe = {m["vessel"] for m in pk["mode_timeline"] if m["to"] == "failsafe"}
+        self.assertEqual(failsafe, {1, 2, 3, 4}, pk["mode_timeline"])
+        with open(os.path.join(out, "plant_killed", "processes.json")) as f:
+            statuses = [(p["role"], p["status"]) for p in json.load(f)]
+        self.assertIn(("plant", "killed by fault"), statuses)
+        self.assertIn(("plant", "exited"), statuses)  # the restarted one
+        with open(os.path.join(out, "plant_killed", "metrics.json")) as f:
+            self.assertTrue(json.load(f)["info"]["complete"])  # the mission ran to its end
         i = verdicts["impossible"]
         self.assertFalse(i["pass"])
         self.assertEqual(i["run_exit_code"], 0)

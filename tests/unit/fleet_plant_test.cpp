@@ -8,8 +8,14 @@
 #include <string>
 #include <variant>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
 #include "common/config/scenario_loader.hpp"
 #include "plant/simulation/fleet_plant.hpp"
+#include "plant/simulation/plant_checkpoint.hpp"
 
 namespace flotilla {
 namespace {
@@ -263,6 +269,75 @@ TEST_F(FleetPlantTest, NoiseHasZeroMeanAndTheConfiguredStd) {
     EXPECT_NEAR(std_dev / configured[c], 1.0, kStdRelativeTolerance);
   }
   expect_same_state(plant.vessel(2).state, truth);
+}
+
+// ---- checkpoint: a restarted plant resumes the water where it was ------------------------------
+
+TEST_F(FleetPlantTest, ARestoredCheckpointContinuesBitForBitAsTheOriginal) {
+  // GIVEN a plant run for 37 ticks under commands, checkpointed to a file
+  FleetPlant original(scenario_);
+  for (std::size_t i = 0; i < original.vessel_count(); ++i) original.apply_command(i, i % 2 ? kTauA : kTauB, 0.0);
+  for (int k = 0; k < 37; ++k) original.advance_tick();
+  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_test.ckpt").string();
+  std::string error;
+  ASSERT_TRUE(write_plant_checkpoint(path, original.checkpoint(), error)) << error;
+
+  // WHEN a fresh plant reads it back and both get the same commands for 20 more ticks
+  std::vector<std::int32_t> ids;
+  for (std::size_t i = 0; i < original.vessel_count(); ++i) ids.push_back(original.vessel(i).id);
+  PlantCheckpoint read;
+  std::string why;
+  ASSERT_EQ(read_plant_checkpoint(path, ids, read, why), PlantCheckpointRead::kOk) << why;
+  FleetPlant restarted(scenario_);
+  restarted.restore(read);
+  EXPECT_EQ(restarted.step_index(), original.step_index());
+  EXPECT_EQ(restarted.tick(), 37);
+  for (FleetPlant* p : {&original, &restarted}) {
+    for (std::size_t i = 0; i < p->vessel_count(); ++i) p->apply_command(i, kTauA, 1.0);
+    for (int k = 0; k < 20; ++k) p->advance_tick();
+  }
+  // THEN the two agree exactly
+  for (std::size_t i = 0; i < original.vessel_count(); ++i) expect_same_state(restarted.vessel(i).state, original.vessel(i).state);
+  std::remove(path.c_str());
+}
+
+TEST_F(FleetPlantTest, AMissingOrDamagedCheckpointIsRefused) {
+  const FleetPlant plant(scenario_);
+  std::vector<std::int32_t> ids;
+  for (std::size_t i = 0; i < plant.vessel_count(); ++i) ids.push_back(plant.vessel(i).id);
+  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_bad.ckpt").string();
+  std::remove(path.c_str());
+  PlantCheckpoint out;
+  std::string why;
+  // GIVEN no file THEN missing
+  EXPECT_EQ(read_plant_checkpoint(path, ids, out, why), PlantCheckpointRead::kMissing);
+  std::string error;
+  ASSERT_TRUE(write_plant_checkpoint(path, plant.checkpoint(), error)) << error;
+  std::vector<char> bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto write_bytes = [&](const std::vector<char>& b) { std::ofstream(path, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size())); };
+  // GIVEN one flipped bit THEN a CRC mismatch
+  std::vector<char> flipped = bytes;
+  flipped[30] = static_cast<char>(flipped[30] ^ 1);
+  write_bytes(flipped);
+  EXPECT_EQ(read_plant_checkpoint(path, ids, out, why), PlantCheckpointRead::kCorrupt);
+  EXPECT_NE(why.find("CRC mismatch"), std::string::npos) << why;
+  // GIVEN a torn file THEN its size is refused
+  write_bytes(std::vector<char>(bytes.begin(), bytes.begin() + 40));
+  EXPECT_EQ(read_plant_checkpoint(path, ids, out, why), PlantCheckpointRead::kCorrupt);
+  EXPECT_NE(why.find("40 bytes"), std::string::npos) << why;
+  // GIVEN a whole file of another fleet THEN refused too
+  write_bytes(bytes);
+  std::vector<std::int32_t> other = ids;
+  other.back() = 9;
+  EXPECT_EQ(read_plant_checkpoint(path, other, out, why), PlantCheckpointRead::kCorrupt);
+  EXPECT_NE(why.find("expected 9"), std::string::npos) << why;
+  // AND the intact file reads back
+  EXPECT_EQ(read_plant_checkpoint(path, ids, out, why), PlantCheckpointRead::kOk) << why;
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -26,6 +26,7 @@ Campaign file (YAML):
           detect_mode: degraded                # or failsafe (own sensor stale), the mode to enter
           watchdog_zeroes_vessel: 3            # its applied thrust is 0 while it is dead
           resumes_from_checkpoint: 3           # its restart read its checkpoint
+          plant_resumes_from_checkpoint: true  # a restarted plant resumed the water from its checkpoint
           min_obstacle_time_s: 9               # each watcher kept a silent neighbour as an obstacle
                                                # (telemetry obstacle_count) this long in the fault
           min_drop_ratio: 0.17                 # namespaces: packets nftables dropped on the faulted
@@ -51,7 +52,7 @@ CLOCKS = ("realtime", "lockstep")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
                 "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio",
-                "min_obstacle_time_s"}
+                "min_obstacle_time_s", "plant_resumes_from_checkpoint"}
 # The mode the watchers must enter, and its reason bit (firmware/README.md).
 DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stale
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
@@ -123,6 +124,9 @@ def load_campaign(path):
             elif key == "detect_mode":
                 if value not in DETECT_MODES:
                     raise CampaignError(f"{where}.verdict.detect_mode: {value!r}; allowed: {', '.join(DETECT_MODES)}")
+            elif key == "plant_resumes_from_checkpoint":
+                if value is not True:
+                    raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: true")
             elif key in ("watchdog_zeroes_vessel", "resumes_from_checkpoint"):
                 if not isinstance(value, int) or value < 1:
                     raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: a vessel id")
@@ -231,7 +235,9 @@ def case_figures(case, run_dir, vessel_ids):
         fig["thrust_while_dead_n"] = _thrust_while_dead(run_dir, verdict["watchdog_zeroes_vessel"], first_start,
                                                         last_end)
     if "resumes_from_checkpoint" in verdict:
-        fig["resumed_from_checkpoint"] = _resumed(run_dir, verdict["resumes_from_checkpoint"])
+        fig["resumed_from_checkpoint"] = _resumed(run_dir, f"vessel-{verdict['resumes_from_checkpoint']}")
+    if verdict.get("plant_resumes_from_checkpoint"):
+        fig["plant_resumed_from_checkpoint"] = _resumed(run_dir, "plant", "resumed from checkpoint")
     if "min_obstacle_time_s" in verdict:
         fig["obstacle_time_s"] = _obstacle_time(run_dir, watchers, first_start, last_end)
     if case.get("network") == "namespaces":
@@ -274,13 +280,14 @@ def _thrust_while_dead(run_dir, vessel, start_s, end_s):
     return worst
 
 
-def _resumed(run_dir, vessel):
-    """True if a restart of the vessel resumed from its checkpoint (its log says so)."""
+def _resumed(run_dir, process, line="resuming from checkpoint"):
+    """True if a restart of the process ("vessel-3", "plant") resumed from its checkpoint (its log
+    says so)."""
     logs = os.path.join(run_dir, "logs")
     for name in sorted(os.listdir(logs)) if os.path.isdir(logs) else []:
-        if name.startswith(f"vessel-{vessel}.restart"):
+        if name.startswith(f"{process}.restart"):
             with open(os.path.join(logs, name), encoding="utf-8", errors="replace") as f:
-                if "resuming from checkpoint" in f.read():
+                if line in f.read():
                     return True
     return False
 
@@ -331,6 +338,9 @@ def judge(case, fig):
     if "resumes_from_checkpoint" in v:
         value = fig["resumed_from_checkpoint"]
         rule(f"vessel {v['resumes_from_checkpoint']} resumed from its checkpoint", value, True, value is True)
+    if v.get("plant_resumes_from_checkpoint"):
+        value = fig["plant_resumed_from_checkpoint"]
+        rule("the restarted plant resumed from its checkpoint", value, True, value is True)
     if "min_obstacle_time_s" in v:
         value = fig["obstacle_time_s"]
         rule("silent neighbour kept as an obstacle (s, every watcher) >=", value, v["min_obstacle_time_s"],
