@@ -111,6 +111,9 @@ class PlantProcess {
       publish_truth();
       waitset_.wait(0.1);
       drain_formation();
+      // Commands before the mission (vessels of a running mission, when this is a restarted
+      // plant) are not for this water yet; taken, so that they do not keep the wait awake.
+      drain_commands(plant_.time_s(), -2);
       if (mission_state_ == msg::kMissionRunning) return true;
       if (mission_state_ == msg::kMissionStopped) return false;
     }
@@ -143,9 +146,14 @@ class PlantProcess {
     const std::int64_t step_ns = std::llround(1e9 / s.plant.step_hz);
     const double watchdog_s = s.plant.actuator_watchdog_ms / 1000.0;
     // A resumed plant starts at its checkpoint's step: its clock is set back by that much.
-    const std::int64_t start_ns = flotilla::rt::monotonic_now_ns() - plant_.step_index() * step_ns;
+    std::int64_t start_ns = flotilla::rt::monotonic_now_ns() - plant_.step_index() * step_ns;
     plant_.reset_watchdog_clock(plant_.time_s());
-    std::int64_t late_steps = 0;
+    // A stall longer than this (the plant frozen, or the machine) is not caught up: stepping the
+    // water faster than real time would leave every vessel's commands several ticks behind it,
+    // which the formation law does not survive. The water pauses instead, and the clock moves on.
+    const std::int64_t max_catch_up_ns = 2 * std::llround(1e9 / s.firmware.control_rate_hz);
+    long long stalls = 0;
+    std::int64_t paused_ns = 0;
     spdlog::info("mission running, real time, {} Hz plant, {} ticks", s.plant.step_hz, plant_.final_tick());
     while (!g_stop && mission_state_ != msg::kMissionStopped) {
       if (plant_.step_index() % plant_.substeps_per_tick() == 0) {
@@ -160,10 +168,17 @@ class PlantProcess {
       plant_.update_watchdog(now_s, watchdog_s);
       plant_.step();
       const std::int64_t deadline_ns = start_ns + plant_.step_index() * step_ns;
-      if (flotilla::rt::monotonic_now_ns() > deadline_ns + 20 * step_ns) ++late_steps;
+      const std::int64_t late_ns = flotilla::rt::monotonic_now_ns() - deadline_ns;
+      if (late_ns > max_catch_up_ns) {
+        start_ns += late_ns;
+        paused_ns += late_ns;
+        ++stalls;
+        continue;
+      }
       flotilla::rt::sleep_until_ns(deadline_ns);
     }
-    spdlog::info("mission done at t = {:.3f} s; {} steps ran more than 20 steps late", plant_.time_s(), late_steps);
+    spdlog::info("mission done at t = {:.3f} s; {} stalls longer than {:.0f} ms paused the water for {:.3f} s in all",
+                 plant_.time_s(), stalls, static_cast<double>(max_catch_up_ns) * 1e-6, static_cast<double>(paused_ns) * 1e-9);
   }
 
   void run_lockstep() {

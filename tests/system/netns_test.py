@@ -4,7 +4,8 @@ namespace per process with its own address on a veth pair to a bridge, UDP only,
 faults applied by nftables to the real packets.
 
 Case: 20% loss on every inter-vessel link for the whole run, and vessel 2 partitioned from the
-other vessels from 8 s to 11 s, on a 15 s real-time run; a namespace left by an earlier
+other vessels from 8 s to 11 s, and a delay on one link (tc netem where the kernel has it, else
+skipped with the reason), on a 15 s real-time run; a namespace left by an earlier
 (crashed) run exists before it starts. Asserted: the stale namespace is removed and the run
 completes with every process exiting 0; nftables dropped 15-25 % of the packets on every
 inter-vessel link (at least 500 each) and none on any other link; the formation holds (no pair
@@ -40,6 +41,7 @@ FAULTS = f"""
 faults:
   - {{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}
   - {{kind: partition, start_s: {PARTITION[0]}, end_s: {PARTITION[1]}, isolate: vessel_2}}
+  - {{kind: delay, start_s: 12, end_s: 13, links: [{{from: vessel_1, to: vessel_3}}], params: {{delay_ms: 5, jitter_ms: 1}}}}
 """
 
 
@@ -121,6 +123,17 @@ class FleetInNamespaces(unittest.TestCase):
                        if r["from_mode"] == "degraded" and r["to_mode"] == "nominal" and float(r["t_s"]) >= end]
             self.assertTrue(nominal, f"vessel {vessel} never came back: {mine}")
             self.assertLessEqual(nominal[0] - end, 1.0, f"vessel {vessel}: {mine}")
+
+    def test_3b_delay_uses_netem_where_the_kernel_has_it_and_is_skipped_with_the_reason_where_not(self):
+        netem = self.network["netem"]
+        self.assertIsNotNone(netem, self.network)
+        delay = [f for f in self.network["faults"] if f["kind"] == "delay"]
+        self.assertTrue(delay, self.network["faults"])
+        if netem["available"]:
+            self.assertIn("applied_at_s", delay[0])
+        else:
+            self.assertIn("netem", delay[0]["skipped"])
+            self.assertIn("skipped", self.result.stderr)
 
     def test_4_no_namespace_is_left(self):
         self.assertEqual(self.left, [])
