@@ -101,6 +101,7 @@ firmware:
     fifo_priority: 80               # SCHED_FIFO 1..99; 0: normal scheduling
     comms_fifo_priority: 60         # Fast DDS's and the comms threads, below the control thread; 0: normal
     cpu: -1                         # pin the control thread to this CPU; -1: no pinning
+    comms_cpu: -1                   # pin Fast DDS's and the comms threads to this CPU; -1: no pinning
     prefault_stack_kib: 256
     warmup_cycles: 100              # timing, allocations and page faults are counted after these
   timing_budget:                    # what tools/flotilla timing judges a real-time run against
@@ -115,7 +116,7 @@ firmware:
 plant:
   step_hz: 1000.0
   actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
-  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
+  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, comms_cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
   # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
 
 # The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.

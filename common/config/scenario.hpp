@@ -28,6 +28,7 @@ struct RealtimeSpec {
   int fifo_priority = 80;         // SCHED_FIFO priority 1..99; 0: normal scheduling
   int comms_fifo_priority = 60;   // the DDS and comms threads (below the loop); 0: normal scheduling
   int cpu = -1;                   // CPU to pin the control thread to; -1: none
+  int comms_cpu = -1;             // CPU to pin the DDS and comms threads to; -1: none
   double prefault_stack_kib = 256.0;
   int warmup_cycles = 100;        // timing, allocations and page faults are counted after these
 };
@@ -60,7 +61,7 @@ struct SensorNoiseSpec {
 };
 
 struct PlantSpec {
-  RealtimeSpec realtime{true, 70, 60, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)
+  RealtimeSpec realtime{true, 70, 60, -1, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)
   double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
   double actuator_watchdog_ms = 200.0;  // a vessel's thrust is zeroed when its commands stop this long
   SensorNoiseSpec sensor_noise;

@@ -615,7 +615,8 @@ double optional_number(const Section& section, const std::string& key, const Ran
 
 // firmware.realtime or plant.realtime (the plant has no warm-up: it records from the first tick).
 RealtimeSpec read_realtime(const Field& field, bool vessel) {
-  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "comms_fifo_priority", "cpu", "prefault_stack_kib"};
+  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "comms_fifo_priority", "cpu", "comms_cpu",
+                                   "prefault_stack_kib"};
   if (vessel) keys.push_back("warmup_cycles");
   const Section section(field, keys);
   RealtimeSpec spec;
@@ -630,6 +631,7 @@ RealtimeSpec read_realtime(const Field& field, bool vessel) {
   spec.fifo_priority = whole("fifo_priority", 0, 99, spec.fifo_priority);
   spec.comms_fifo_priority = whole("comms_fifo_priority", 0, 99, spec.comms_fifo_priority);
   spec.cpu = whole("cpu", -1, 1023, spec.cpu);
+  spec.comms_cpu = whole("comms_cpu", -1, 1023, spec.comms_cpu);
   spec.warmup_cycles = whole("warmup_cycles", 0, 1e6, spec.warmup_cycles);
   spec.prefault_stack_kib = optional_number(section, "prefault_stack_kib", closed(0.0, 65536.0), spec.prefault_stack_kib);
   return spec;

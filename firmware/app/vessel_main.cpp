@@ -132,7 +132,8 @@ int main(int argc, char** argv) {
   // Lockstep runs flat out: there, real-time comms would only starve the shore side.
   flotilla::rt::RealtimeGrant comms_grant;
   flotilla::rt::apply_thread_realtime(
-      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
+      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, lockstep ? -1 : rt_spec.comms_cpu, 0},
+      comms_grant);
   for (const auto& warning : comms_grant.warnings) spdlog::warn("comms threads: {}", warning);
   flotilla::VesselComms comms(*options, vessel_id, *mailboxes, executive->transitions());
   if (checkpoint != options->extra.end()) comms.set_checkpoint(checkpoint->second, 1.0);

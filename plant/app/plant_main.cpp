@@ -382,7 +382,8 @@ int main(int argc, char** argv) {
   const bool lockstep = options->clock == flotilla::ClockMode::kLockstep;
   flotilla::rt::RealtimeGrant comms_grant;
   flotilla::rt::apply_thread_realtime(
-      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, -1, 0}, comms_grant);
+      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, lockstep ? -1 : rt_spec.comms_cpu, 0},
+      comms_grant);
   for (const auto& warning : comms_grant.warnings) spdlog::warn("DDS threads: {}", warning);
   PlantProcess plant(*options);
   const auto checkpoint = options->extra.find("--checkpoint");

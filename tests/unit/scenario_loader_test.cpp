@@ -623,6 +623,9 @@ const BadOverride kBadOverrides[] = {
      "fleet.neighbour_predict_ms=-1",
      {"fleet.neighbour_predict_ms (override 'fleet.neighbour_predict_ms=-1'): -1 is out of range",
       "allowed: [0, 60000]"}},
+    {"CommsCpuOutOfRange",
+     "firmware.realtime.comms_cpu=-2",
+     {"firmware.realtime.comms_cpu (override 'firmware.realtime.comms_cpu=-2'): -2 is out of range", "allowed: [-1, 1023]"}},
     {"ForgetBeforeTimeout",
      "fleet.neighbour_forget_s=0.05",
      {"fleet.neighbour_forget_s (override 'fleet.neighbour_forget_s=0.05'): 0.05 s is shorter than fleet.nav_timeout_ms 100",
@@ -638,11 +641,12 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(paper.fleet.neighbour_predict_ms, 1000.0);
   EXPECT_EQ(paper.fleet.neighbour_forget_s, 30.0);
   EXPECT_EQ(paper.fleet.network, "loopback");
+  EXPECT_EQ(paper.firmware.realtime.comms_cpu, -1);
   // WHEN overridden THEN the values are taken
   const auto loaded_held = load_variant(
       "name: paper-section-iv", "name: paper-section-iv",
       {"fleet.sensor_stale_action=hold_last_command", "fleet.hold_last_command_ms=300", "fleet.neighbour_predict_ms=0",
-       "fleet.neighbour_forget_s=5", "fleet.network=namespaces"});
+       "fleet.neighbour_forget_s=5", "fleet.network=namespaces", "firmware.realtime.comms_cpu=0"});
   ASSERT_TRUE(std::holds_alternative<Scenario>(loaded_held)) << std::get<ConfigError>(loaded_held).message;
   const Scenario& held = std::get<Scenario>(loaded_held);
   EXPECT_EQ(held.fleet.sensor_stale_action, "hold_last_command");
@@ -650,6 +654,7 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(held.fleet.neighbour_predict_ms, 0.0);
   EXPECT_EQ(held.fleet.neighbour_forget_s, 5.0);
   EXPECT_EQ(held.fleet.network, "namespaces");
+  EXPECT_EQ(held.firmware.realtime.comms_cpu, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(ScenarioLoader, BadOverrideTest, ::testing::ValuesIn(kBadOverrides),
