@@ -116,7 +116,7 @@ firmware:
 plant:
   step_hz: 1000.0
   actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
-  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, comms_cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
+  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
   # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
 
 # The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.
