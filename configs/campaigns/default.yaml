@@ -60,7 +60,16 @@ cases:
     duration_s: 40
     faults:
       - {kind: sensor_dropout, vessel: 1, start_s: 20, end_s: 21}  # the plant sends vessel 1 nothing
-    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1]}
+    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1],
+              failsafe_thrust: zero}
+
+  - name: vessel_1_sensor_dropout_1s_holding
+    duration_s: 40
+    set: {fleet.sensor_stale_action: hold_last_command, fleet.hold_last_command_ms: 2000}
+    faults:
+      - {kind: sensor_dropout, vessel: 1, start_s: 20, end_s: 21}  # the same, with the hold failsafe
+    verdict: {min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1],
+              failsafe_thrust: held}
 
   - name: gateway_unreachable_10s
     duration_s: 50

@@ -85,6 +85,12 @@ void MissionRunner::publish(std::uint8_t mission_state) {
   }
 }
 
+void MissionRunner::republish_running() {
+  if (!comms_->publish(make_formation_command(scenario_, epoch_, msg::kMissionRunning))) {
+    spdlog::error("cannot publish the formation command (epoch {})", epoch_);
+  }
+}
+
 void MissionRunner::drain() {
   truth_batch_.clear();
   comms_->take_truth(truth_batch_);
@@ -208,6 +214,7 @@ int MissionRunner::run(GatewayComms& comms) {
       }
       if (Clock::now() >= next_line) {
         print_status();
+        republish_running();
         next_line = Clock::now() + std::chrono::milliseconds(1000);
       }
     }

@@ -45,6 +45,9 @@ class MissionRunner {
  private:
   void drain();
   void publish(std::uint8_t mission_state);
+  // The running mission's command again, same epoch (once a second): a vessel or plant that
+  // joined late and missed the transient-local copy still gets its mission within a second.
+  void republish_running();
   void print_status() const;
   double seconds_since(Clock::time_point t0) const;
   bool write_outputs(EndReason reason, bool& checks_pass);

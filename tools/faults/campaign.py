@@ -13,6 +13,7 @@ Campaign file (YAML):
                                      # network faults applied by nftables (tools/netns/README.md)
         clock: realtime              # optional; lockstep (deterministic) takes the plant's sensor
                                      # and actuator kinds but dropout (tools/README.md)
+        set: {fleet.sensor_stale_action: hold_last_command}   # optional scenario overrides
         faults: [ ...entries of the scenario's `faults:` (common/config/README.md)... ]
         verdict:                     # every rule given must hold
           min_separation_m: 3.0                # over the whole run
@@ -27,6 +28,8 @@ Campaign file (YAML):
           watchdog_zeroes_vessel: 3            # its applied thrust is 0 while it is dead
           resumes_from_checkpoint: 3           # its restart read its checkpoint
           plant_resumes_from_checkpoint: true  # a restarted plant resumed the water from its checkpoint
+          failsafe_thrust: zero                # or held: the watchers' applied thrust in the fault
+                                               # window (after 0.2 s), 0 or not (trajectory.csv)
           min_obstacle_time_s: 9               # each watcher kept a silent neighbour as an obstacle
                                                # (telemetry obstacle_count) this long in the fault
           min_drop_ratio: 0.17                 # namespaces: packets nftables dropped on the faulted
@@ -46,13 +49,15 @@ import os
 
 import yaml
 
-CASE_KEYS = {"name", "duration_s", "network", "clock", "faults", "verdict"}
+CASE_KEYS = {"name", "duration_s", "network", "clock", "set", "faults", "verdict"}
+FAILSAFE_THRUSTS = ("zero", "held")
+FAILSAFE_MARGIN_S = 0.2  # sensor timeout (50 ms) plus the command's way to the plant, with room
 NETWORKS = ("loopback", "namespaces")
 CLOCKS = ("realtime", "lockstep")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
                 "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio",
-                "min_obstacle_time_s", "plant_resumes_from_checkpoint"}
+                "min_obstacle_time_s", "plant_resumes_from_checkpoint", "failsafe_thrust"}
 # The mode the watchers must enter, and its reason bit (firmware/README.md).
 DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stale
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
@@ -108,6 +113,10 @@ def load_campaign(path):
             raise CampaignError(f"{where}.clock: {case['clock']!r}; allowed: {', '.join(CLOCKS)}")
         if case.get("network", "loopback") not in NETWORKS:
             raise CampaignError(f"{where}.network: {case['network']!r}; allowed: {', '.join(NETWORKS)}")
+        sets = case.get("set", {})
+        if not isinstance(sets, dict) or not all(isinstance(k, str) and isinstance(v, (str, int, float, bool))
+                                                 for k, v in sets.items()):
+            raise CampaignError(f"{where}.set: not a map of dotted scenario keys to single values")
         if not isinstance(case["faults"], list):
             raise CampaignError(f"{where}.faults: not a list")
         verdict = case["verdict"]
@@ -124,6 +133,9 @@ def load_campaign(path):
             elif key == "detect_mode":
                 if value not in DETECT_MODES:
                     raise CampaignError(f"{where}.verdict.detect_mode: {value!r}; allowed: {', '.join(DETECT_MODES)}")
+            elif key == "failsafe_thrust":
+                if value not in FAILSAFE_THRUSTS:
+                    raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: {', '.join(FAILSAFE_THRUSTS)}")
             elif key == "plant_resumes_from_checkpoint":
                 if value is not True:
                     raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: true")
@@ -145,6 +157,8 @@ def write_case_scenario(base_scenario, case, fault_seed, path):
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
     overrides = [f"duration_s={case['duration_s']}", f"fleet.network={case.get('network', 'loopback')}"]
+    overrides += [f"{key}={str(value).lower() if isinstance(value, bool) else value}"
+                  for key, value in case.get("set", {}).items()]
     if fault_seed is not None:
         overrides.append(f"fleet.fault_seed={fault_seed}")
     return overrides
@@ -232,12 +246,15 @@ def case_figures(case, run_dir, vessel_ids):
         fig["detection_latency_s"] = max(detect) if detect else None
         fig["back_to_nominal_s"] = max(back) if back else None
     if "watchdog_zeroes_vessel" in verdict:
-        fig["thrust_while_dead_n"] = _thrust_while_dead(run_dir, verdict["watchdog_zeroes_vessel"], first_start,
+        fig["thrust_while_dead_n"] = _max_thrust(run_dir, verdict["watchdog_zeroes_vessel"], first_start,
                                                         last_end)
     if "resumes_from_checkpoint" in verdict:
         fig["resumed_from_checkpoint"] = _resumed(run_dir, f"vessel-{verdict['resumes_from_checkpoint']}")
     if verdict.get("plant_resumes_from_checkpoint"):
         fig["plant_resumed_from_checkpoint"] = _resumed(run_dir, "plant", "resumed from checkpoint")
+    if "failsafe_thrust" in verdict:
+        fig["failsafe_thrust_n"] = max(_max_thrust(run_dir, v, first_start, last_end, FAILSAFE_MARGIN_S)
+                                       for v in watchers)
     if "min_obstacle_time_s" in verdict:
         fig["obstacle_time_s"] = _obstacle_time(run_dir, watchers, first_start, last_end)
     if case.get("network") == "namespaces":
@@ -269,13 +286,14 @@ def _network_drops(run_dir):
             "network_drop_ratio": dropped / packets if packets else None}
 
 
-def _thrust_while_dead(run_dir, vessel, start_s, end_s):
-    """The largest |tau| the plant applied to the vessel from the watchdog's time on until it came back."""
+def _max_thrust(run_dir, vessel, start_s, end_s, margin_s=WATCHDOG_MARGIN_S):
+    """The largest |tau| the plant applied to the vessel from start_s + margin_s (the watchdog's
+    time, by default) until end_s."""
     worst = 0.0
     with open(os.path.join(run_dir, "trajectory.csv"), encoding="utf-8") as f:
         for r in csv.DictReader(f):
             t = float(r["t_s"])
-            if int(r["vessel"]) == vessel and start_s + WATCHDOG_MARGIN_S <= t < end_s:
+            if int(r["vessel"]) == vessel and start_s + margin_s <= t < end_s:
                 worst = max(worst, abs(float(r["tau_x_n"])), abs(float(r["tau_y_n"])), abs(float(r["tau_n_nm"])))
     return worst
 
@@ -338,6 +356,11 @@ def judge(case, fig):
     if "resumes_from_checkpoint" in v:
         value = fig["resumed_from_checkpoint"]
         rule(f"vessel {v['resumes_from_checkpoint']} resumed from its checkpoint", value, True, value is True)
+    if "failsafe_thrust" in v:
+        value = fig["failsafe_thrust_n"]
+        held = v["failsafe_thrust"] == "held"
+        rule(f"thrust applied in failsafe ({v['failsafe_thrust']}), max |tau|", value, v["failsafe_thrust"],
+             value is not None and (value > 0.0 if held else value == 0.0))
     if v.get("plant_resumes_from_checkpoint"):
         value = fig["plant_resumed_from_checkpoint"]
         rule("the restarted plant resumed from its checkpoint", value, True, value is True)
