@@ -15,19 +15,6 @@ constexpr std::size_t kPayloadBytes = 8 + 4 + 4 + 8 + 8 * kParameterCount;
 constexpr std::size_t kFileBytes = kPayloadBytes + 4;
 using Buffer = std::array<unsigned char, kFileBytes>;
 
-template <typename T>
-void put(Buffer& b, std::size_t& at, const T& value) {
-  std::memcpy(b.data() + at, &value, sizeof(T));
-  at += sizeof(T);
-}
-template <typename T>
-T get(const Buffer& b, std::size_t& at) {
-  T value;
-  std::memcpy(&value, b.data() + at, sizeof(T));
-  at += sizeof(T);
-  return value;
-}
-
 }  // namespace
 
 bool write_checkpoint(const std::string& path, const VesselCheckpoint& c, std::string& error) {
@@ -35,11 +22,11 @@ bool write_checkpoint(const std::string& path, const VesselCheckpoint& c, std::s
   std::size_t at = 0;
   std::memcpy(b.data(), kMagic, sizeof(kMagic));
   at += sizeof(kMagic);
-  put(b, at, kVersion);
-  put(b, at, c.vessel_id);
-  put(b, at, c.stamp_s);
-  for (int k = 0; k < kParameterCount; ++k) put(b, at, c.theta_hat(k));
-  put(b, at, crc32(b.data(), kPayloadBytes));
+  put_field(b.data(), at, kVersion);
+  put_field(b.data(), at, c.vessel_id);
+  put_field(b.data(), at, c.stamp_s);
+  for (int k = 0; k < kParameterCount; ++k) put_field(b.data(), at, c.theta_hat(k));
+  put_field(b.data(), at, crc32(b.data(), kPayloadBytes));
   return write_file_atomically(path, b.data(), b.size(), FileSync::kDurable, error);
 }
 
@@ -54,12 +41,12 @@ CheckpointRead read_checkpoint(const std::string& path, std::int32_t vessel_id, 
     return CheckpointRead::kCorrupt;
   }
   std::size_t at = sizeof(kMagic);
-  const auto version = get<std::uint32_t>(b, at);
+  const auto version = get_field<std::uint32_t>(b.data(), at);
   VesselCheckpoint c;
-  c.vessel_id = get<std::int32_t>(b, at);
-  c.stamp_s = get<double>(b, at);
-  for (int k = 0; k < kParameterCount; ++k) c.theta_hat(k) = get<double>(b, at);
-  const auto stored_crc = get<std::uint32_t>(b, at);
+  c.vessel_id = get_field<std::int32_t>(b.data(), at);
+  c.stamp_s = get_field<double>(b.data(), at);
+  for (int k = 0; k < kParameterCount; ++k) c.theta_hat(k) = get_field<double>(b.data(), at);
+  const auto stored_crc = get_field<std::uint32_t>(b.data(), at);
   if (stored_crc != crc32(b.data(), kPayloadBytes)) {
     why = path + ": CRC mismatch";
     return CheckpointRead::kCorrupt;

@@ -15,19 +15,6 @@ constexpr std::size_t kVesselBytes = 4 + 6 * 8;
 
 std::size_t file_bytes(std::size_t vessels) { return kHeaderBytes + vessels * kVesselBytes + 4; }
 
-template <typename T>
-void put(std::vector<unsigned char>& b, std::size_t& at, const T& value) {
-  std::memcpy(b.data() + at, &value, sizeof(T));
-  at += sizeof(T);
-}
-template <typename T>
-T get(const std::vector<unsigned char>& b, std::size_t& at) {
-  T value;
-  std::memcpy(&value, b.data() + at, sizeof(T));
-  at += sizeof(T);
-  return value;
-}
-
 }  // namespace
 
 bool write_plant_checkpoint(const std::string& path, const PlantCheckpoint& c, std::string& error) {
@@ -40,15 +27,15 @@ bool write_plant_checkpoint(const std::string& path, const PlantCheckpoint& c, s
   std::size_t at = 0;
   std::memcpy(b.data(), kMagic, sizeof(kMagic));
   at += sizeof(kMagic);
-  put(b, at, kVersion);
-  put(b, at, static_cast<std::uint32_t>(n));
-  put(b, at, static_cast<std::int64_t>(c.step_index));
+  put_field(b.data(), at, kVersion);
+  put_field(b.data(), at, static_cast<std::uint32_t>(n));
+  put_field(b.data(), at, static_cast<std::int64_t>(c.step_index));
   for (std::size_t i = 0; i < n; ++i) {
-    put(b, at, c.vessel_ids[i]);
-    for (int k = 0; k < 3; ++k) put(b, at, c.eta[i](k));
-    for (int k = 0; k < 3; ++k) put(b, at, c.nu[i](k));
+    put_field(b.data(), at, c.vessel_ids[i]);
+    for (int k = 0; k < 3; ++k) put_field(b.data(), at, c.eta[i](k));
+    for (int k = 0; k < 3; ++k) put_field(b.data(), at, c.nu[i](k));
   }
-  put(b, at, crc32(b.data(), at));
+  put_field(b.data(), at, crc32(b.data(), at));
   return write_file_atomically(path, b.data(), b.size(), FileSync::kNone, error);
 }
 
@@ -65,26 +52,26 @@ PlantCheckpointRead read_plant_checkpoint(const std::string& path, const std::ve
   }
   const std::size_t payload = b.size() - 4;
   std::size_t at = payload;
-  if (get<std::uint32_t>(b, at) != crc32(b.data(), payload)) {
+  if (get_field<std::uint32_t>(b.data(), at) != crc32(b.data(), payload)) {
     why = path + ": CRC mismatch";
     return PlantCheckpointRead::kCorrupt;
   }
   at = sizeof(kMagic);
-  const auto version = get<std::uint32_t>(b, at);
-  const auto count = get<std::uint32_t>(b, at);
+  const auto version = get_field<std::uint32_t>(b.data(), at);
+  const auto count = get_field<std::uint32_t>(b.data(), at);
   if (version != kVersion || count != n) {
     why = path + ": version " + std::to_string(version) + " with " + std::to_string(count) + " vessels, this build reads " +
           std::to_string(kVersion) + " with " + std::to_string(n);
     return PlantCheckpointRead::kCorrupt;
   }
   PlantCheckpoint c;
-  c.step_index = static_cast<long long>(get<std::int64_t>(b, at));
+  c.step_index = static_cast<long long>(get_field<std::int64_t>(b.data(), at));
   for (std::size_t i = 0; i < n; ++i) {
-    c.vessel_ids.push_back(get<std::int32_t>(b, at));
+    c.vessel_ids.push_back(get_field<std::int32_t>(b.data(), at));
     Pose eta;
     BodyVelocity nu;
-    for (int k = 0; k < 3; ++k) eta(k) = get<double>(b, at);
-    for (int k = 0; k < 3; ++k) nu(k) = get<double>(b, at);
+    for (int k = 0; k < 3; ++k) eta(k) = get_field<double>(b.data(), at);
+    for (int k = 0; k < 3; ++k) nu(k) = get_field<double>(b.data(), at);
     if (c.vessel_ids.back() != vessel_ids[i] || !eta.allFinite() || !nu.allFinite()) {
       why = path + ": entry " + std::to_string(i) + " is vessel " + std::to_string(c.vessel_ids.back()) +
             " (expected " + std::to_string(vessel_ids[i]) + ") or not finite";

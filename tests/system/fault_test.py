@@ -25,11 +25,8 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import system_test_support as support  # noqa: E402
+from system_test_support import FLOTILLA, PAPER, describe  # noqa: E402
 
-SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
-                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
-PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
 WORK = tempfile.mkdtemp(prefix="flotilla-fault-test-")
 PARTITION = (8.0, 14.0)
 DETECT_WITHIN_S = 0.5
@@ -42,9 +39,6 @@ faults:
   - {{kind: partition, start_s: {PARTITION[0]}, end_s: {PARTITION[1]}, isolate: vessel_2}}
 """
 
-
-def describe(result):
-    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-3000:]}\n--- stderr\n{result.stderr[-3000:]}"
 
 
 class NetworkFaultsOnARealFleet(unittest.TestCase):

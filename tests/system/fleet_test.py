@@ -21,10 +21,8 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import system_test_support as support  # noqa: E402
+from system_test_support import FLOTILLA, PAPER  # noqa: E402
 
-SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
-PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
 HEADER = "t_s,vessel,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,x_d_m,y_d_m,psi_d_rad,tau_x_n,tau_y_n,tau_n_nm"
 FLEET_BINARIES = ("flotilla-plant", "flotilla-vessel", "flotilla-gateway")
 SAMPLE_PERIOD_S = 0.5           # paper.yaml output.sample_period_s

@@ -27,11 +27,8 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import system_test_support as support  # noqa: E402
+from system_test_support import FLOTILLA, PAPER, describe  # noqa: E402
 
-SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
-                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
-PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
 WORK = tempfile.mkdtemp(prefix="flotilla-netns-test-")
 PARTITION = (8.0, 11.0)
 NEIGHBOUR_LOST = 4  # mode reason bit (firmware/README.md)
@@ -44,9 +41,6 @@ faults:
   - {{kind: delay, start_s: 12, end_s: 13, links: [{{from: vessel_1, to: vessel_3}}], params: {{delay_ms: 5, jitter_ms: 1}}}}
 """
 
-
-def describe(result):
-    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-3000:]}\n--- stderr\n{result.stderr[-3000:]}"
 
 
 def namespaces(domain):

@@ -1,10 +1,21 @@
-"""What the system tests (fleet, wire, timing, fault) share: finding a run's live processes, and
-the main that runs a test module, keeps its outputs for a failure and removes them otherwise."""
+"""What the system tests (fleet, wire, timing, fault, netns) share: where the sources and the
+launcher are, how a failed command is described, finding a run's live processes, and the main
+that runs a test module, keeps its outputs for a failure and removes them otherwise."""
 import glob
 import os
 import shutil
 import sys
 import unittest
+
+SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
+                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
+PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
+
+
+def describe(result):
+    """A finished subprocess.run: its exit code and the tails of its output, for a failure message."""
+    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-4000:]}\n--- stderr\n{result.stderr[-4000:]}"
 
 
 def processes_on_domain(domain, binaries):

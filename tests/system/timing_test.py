@@ -16,11 +16,8 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import system_test_support as support  # noqa: E402
+from system_test_support import FLOTILLA, PAPER, SOURCE_DIR, describe  # noqa: E402
 
-SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
-                            os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
-FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
-PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tools", "timing"))
 import timing_report  # noqa: E402
 
@@ -33,9 +30,6 @@ def flotilla(*args):
     return subprocess.run([FLOTILLA, *args], capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
                           stdin=subprocess.DEVNULL)
 
-
-def describe(result):
-    return f"exit {result.returncode}\n--- stdout\n{result.stdout[-4000:]}\n--- stderr\n{result.stderr[-4000:]}"
 
 
 def leftover_processes():

@@ -27,11 +27,9 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import system_test_support as support  # noqa: E402
+from system_test_support import FLOTILLA, PAPER, SOURCE_DIR  # noqa: E402
 
-SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR", os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 BIN_DIR = os.environ.get("FLOTILLA_BIN_DIR", os.path.join(SOURCE_DIR, "build", "bin"))
-FLOTILLA = os.path.join(SOURCE_DIR, "tools", "flotilla")
-PAPER = os.path.join(SOURCE_DIR, "configs", "paper.yaml")
 VESSELS = 4                        # paper.yaml's fleet
 LOCKSTEP_DURATION_S = 20.0
 REALTIME_DURATION_S = 15.0

@@ -66,7 +66,6 @@ class FleetNetwork:
         self.prefix = f"flt{domain}-"
         self.hub = self.prefix + "hub"
         self.hosts = dict(hosts)
-        self.pid_of = dict(hosts)
         self.label_of = {pid: label for label, pid in hosts.items()}
         self.ns = {label: self.prefix + self._short(label) for label in hosts}
         self.address = {label: host_address(domain, pid) for label, pid in hosts.items()}
