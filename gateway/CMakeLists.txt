@@ -1,5 +1,5 @@
 # The shore side (issue 3): mission commands, telemetry, recording.
-#   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking
+#   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking, journal
 #   flotilla_gateway_comms      Fast DDS: the gateway's participant, writer, readers, conversions
 #   flotilla-gateway            the process (gateway/app)
 
@@ -7,11 +7,12 @@ add_library(flotilla_gateway_recording STATIC
   recording/truth_assembler.cpp
   recording/mission_recorder.cpp
   recording/telemetry_log.cpp
-  recording/startup_tracker.cpp)
+  recording/startup_tracker.cpp
+  recording/mission_journal.cpp)
 target_include_directories(flotilla_gateway_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_gateway_recording
   PUBLIC flotilla_results flotilla_config flotilla_control flotilla_model
-  PRIVATE flotilla_warnings)
+  PRIVATE flotilla_atomic_file flotilla_warnings)
 # The recording logic is tested without DDS: keep transport and logging out of it.
 flotilla_forbid_links(flotilla_gateway_recording fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
 

@@ -33,7 +33,7 @@ enum class FaultKind : std::uint8_t {
   kFreezeVessel,  // freeze_vessel: SIGSTOP at start_s, SIGCONT at end_s (end_s required)
   kKillPlant,     // kill_plant: SIGKILL at start_s; restarted at end_s if given, else never
   kFreezePlant,   // freeze_plant: SIGSTOP at start_s, SIGCONT at end_s (end_s required)
-  kStopGateway,   // stop_gateway: the gateway stopped at start_s; restarted at end_s if given
+  kStopGateway,   // stop_gateway: the gateway SIGKILLed at start_s, restarted at end_s (required)
   // Sensors and actuators of one vessel, by the plant.
   kSensorDropout,     // sensor_dropout: no sensor samples sent to the vessel
   kSensorFreeze,      // sensor_freeze: the sample of start_s sent again and again (fresh stamps)
@@ -63,10 +63,11 @@ constexpr FaultClass fault_class(FaultKind kind) {
   return FaultClass::kSensorActuator;
 }
 
-// A freeze must end (a process stopped for ever would only hang the run); every other kind may
-// last to the end of the run.
+// A freeze must end (a process stopped for ever would only hang the run), and so must a lost
+// gateway (the gateway ends the mission and writes its record: a restarted one rejoins it); every
+// other kind may last to the end of the run.
 constexpr bool fault_needs_end(FaultKind kind) {
-  return kind == FaultKind::kFreezeVessel || kind == FaultKind::kFreezePlant;
+  return kind == FaultKind::kFreezeVessel || kind == FaultKind::kFreezePlant || kind == FaultKind::kStopGateway;
 }
 
 // Endpoints of network links: the same numbers as the DDS participant ids
@@ -152,5 +153,15 @@ struct FaultTimeline {
   const FaultSpec* end() const { return faults.data() + count; }
   const FaultSpec& operator[](std::size_t k) const { return faults[k]; }
 };
+
+// The longest stop_gateway of a timeline (end_s - start_s; 0 without one): how much ground truth
+// the plant must keep for a rejoining gateway (dds::truth_history_depth).
+inline double longest_gateway_outage_s(const FaultTimeline& timeline) {
+  double longest = 0.0;
+  for (const FaultSpec& f : timeline) {
+    if (f.kind == FaultKind::kStopGateway && f.end_s && *f.end_s - f.start_s > longest) longest = *f.end_s - f.start_s;
+  }
+  return longest;
+}
 
 }  // namespace flotilla

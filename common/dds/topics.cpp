@@ -1,5 +1,8 @@
 #include "common/dds/topics.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace flotilla::dds {
 
 using namespace eprosima::fastdds::dds;
@@ -60,6 +63,18 @@ DataWriterQos record_writer_qos(std::int32_t depth) {
 }
 DataReaderQos record_reader_qos(std::int32_t depth) {
   return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, depth);
+}
+DataWriterQos truth_writer_qos(std::int32_t depth) {
+  return configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, depth);
+}
+DataReaderQos truth_reader_qos(std::int32_t depth) {
+  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, depth);
+}
+std::int32_t truth_history_depth(double longest_gateway_outage_s, double control_rate_hz) {
+  constexpr std::int32_t kMinimum = 256;
+  if (longest_gateway_outage_s <= 0.0) return kMinimum;
+  const double ticks = std::ceil((longest_gateway_outage_s + kTruthHistoryMarginS) * control_rate_hz);
+  return std::max(kMinimum, static_cast<std::int32_t>(std::min(ticks, 1.0e6)));
 }
 
 }  // namespace flotilla::dds

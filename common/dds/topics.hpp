@@ -37,9 +37,18 @@ eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
 // FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).
 eprosima::fastdds::dds::DataWriterQos formation_writer_qos();
 eprosima::fastdds::dds::DataReaderQos formation_reader_qos();
-// Telemetry and PlantTruth: reliable, keep last `depth` (recorded, so not to be lost).
+// Telemetry: reliable, keep last `depth` (recorded, so not to be lost).
 eprosima::fastdds::dds::DataWriterQos record_writer_qos(std::int32_t depth);
 eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
+// PlantTruth: reliable, transient local, keep last `depth` per vessel, so that a gateway that
+// rejoins after a loss gets the ticks it missed from the plant's history.
+eprosima::fastdds::dds::DataWriterQos truth_writer_qos(std::int32_t depth);
+eprosima::fastdds::dds::DataReaderQos truth_reader_qos(std::int32_t depth);
+// The truth history per vessel: 256 ticks, or the longest gateway outage of the scenario's
+// timeline plus kTruthHistoryMarginS (the restarted gateway's start and discovery) at the
+// control rate, whichever is more.
+inline constexpr double kTruthHistoryMarginS = 10.0;
+std::int32_t truth_history_depth(double longest_gateway_outage_s, double control_rate_hz);
 
 // Registers the type (once per participant) and creates or finds the topic; nullptr on failure.
 template <typename PubSubType>

@@ -1,8 +1,10 @@
 // flotilla-gateway: the shore side of a fleet run.
 //   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
-//                    [--domain D] [--transport shm|udp|both]
+//                    [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]
 // Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
 // the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
+// With --journal it journals what it records; with --rejoin it resumes the mission of that
+// journal (a gateway restarted after its own loss).
 // Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
 // failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
 // 2 bad command line or config (nothing started). Status lines on stdout, log on stderr.
@@ -24,6 +26,7 @@
 
 #include "common/config/scenario_loader.hpp"
 #include "common/dds/participant.hpp"
+#include "common/dds/topics.hpp"
 #include "gateway/app/mission_runner.hpp"
 #include "gateway/comms/gateway_comms.hpp"
 
@@ -31,7 +34,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
-    "                        [--domain D] [--transport shm|udp|both]\n";
+    "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
@@ -45,6 +48,8 @@ struct Arguments {
   std::string clock;
   std::string domain;
   std::string transport;
+  std::string journal;
+  bool rejoin = false;
 };
 
 // The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
@@ -106,8 +111,12 @@ int main(int argc, char** argv) {
       std::printf("%s", kUsage);
       return 0;
     }
+    if (arg == "--rejoin") {
+      args.rejoin = true;
+      continue;
+    }
     if (arg == "--scenario" || arg == "--set" || arg == "--out" || arg == "--clock" || arg == "--domain" ||
-        arg == "--transport") {
+        arg == "--transport" || arg == "--journal") {
       if (k + 1 >= argc) return usage_error(arg + " needs a value");
       const std::string value = argv[++k];
       if (arg == "--scenario") args.scenario_path = value;
@@ -116,6 +125,7 @@ int main(int argc, char** argv) {
       if (arg == "--clock") args.clock = value;
       if (arg == "--domain") args.domain = value;
       if (arg == "--transport") args.transport = value;
+      if (arg == "--journal") args.journal = value;
     } else {
       return usage_error((!arg.empty() && arg[0] == '-' ? "unknown option " : "unexpected argument ") + arg);
     }
@@ -125,6 +135,7 @@ int main(int argc, char** argv) {
   if (args.clock != "realtime" && args.clock != "lockstep") {
     return usage_error("--clock must be realtime or lockstep (got '" + args.clock + "')");
   }
+  if (args.rejoin && args.journal.empty()) return usage_error("--rejoin needs --journal FILE (the mission to rejoin)");
   std::uint32_t domain_override = 0;
   if (!args.domain.empty() && !parse_domain(args.domain, domain_override)) {
     return usage_error("--domain must be a whole number in [0, 232] (got '" + args.domain + "')");
@@ -163,17 +174,24 @@ int main(int argc, char** argv) {
   settings.domain_id = scenario.fleet.domain_id;
   settings.out_dir = args.out_dir;
   settings.overrides = args.overrides;
-
-  std::string error;
-  flotilla::gateway::MissionRunner runner(scenario, settings, g_stop_requested, gateway_start);
-  if (!runner.open_outputs(error)) return usage_error("--out " + args.out_dir + ": " + error);
+  settings.journal_path = args.journal;
+  settings.rejoin = args.rejoin;
 
   setup_logging();
+  std::string error;
+  flotilla::gateway::MissionRunner runner(scenario, settings, g_stop_requested, gateway_start);
+  if (!runner.open_outputs(error)) {
+    std::fprintf(stderr, "flotilla-gateway: %s\n", error.c_str());
+    return 2;
+  }
+
   install_signal_handlers();
   auto comms = flotilla::gateway::GatewayComms::create(
-      flotilla::gateway::CommsOptions{scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults,
-                                      scenario.fleet.fault_seed, scenario.duration_s,
-                                      scenario.fleet.network == "namespaces", scenario.vessels.size()},
+      flotilla::gateway::CommsOptions{
+          scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults, scenario.fleet.fault_seed,
+          scenario.duration_s, scenario.fleet.network == "namespaces", scenario.vessels.size(),
+          flotilla::dds::truth_history_depth(flotilla::longest_gateway_outage_s(scenario.faults),
+                                             scenario.firmware.control_rate_hz)},
       error);
   if (!comms) {
     spdlog::error("{}", error);

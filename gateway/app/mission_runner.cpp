@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "common/results/run_recorder.hpp"
@@ -19,6 +21,31 @@ constexpr double kStatusPeriodS = 1.0;       // status and waiting lines, wall t
 constexpr double kRealtimeGraceS = 10.0;     // real time: give up duration + this after the start
 constexpr double kLockstepStallMinS = 30.0;  // lockstep: give up when no tick completes this long
 constexpr double kStopLingerS = 0.3;         // keep the stopped command served before leaving
+
+std::int64_t monotonic_ns(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+std::chrono::steady_clock::time_point from_monotonic_ns(std::int64_t ns) {
+  return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns));
+}
+
+// Cuts a text file after its last newline (a line torn by the previous gateway's death); false
+// with the reason if it cannot. A missing file is fine.
+bool cut_torn_line(const std::string& path, std::string& error) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return true;
+  std::ifstream file(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!file.eof() && file.fail()) {
+    error = path + ": cannot read";
+    return false;
+  }
+  const std::size_t keep = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+  if (keep == text.size()) return true;
+  std::filesystem::resize_file(path, keep, ec);
+  if (ec) error = path + ": cannot cut its torn last line: " + ec.message();
+  return !ec;
+}
 
 void set_metric(std::vector<Metric>& metrics, const std::string& name, double value) {
   for (Metric& m : metrics) {
@@ -65,12 +92,58 @@ MissionRunner::MissionRunner(const Scenario& scenario, const RunSettings& settin
 
 bool MissionRunner::open_outputs(std::string& error) {
   const std::string path = settings_.out_dir + "/telemetry.csv";
+  const JournalMission mission{vessel_count_, recorder_.schedule().final_seq, scenario_.firmware.control_rate_hz};
+  if (settings_.rejoin) {
+    JournalContent journal;
+    std::string why;
+    const JournalRead read = read_journal(settings_.journal_path, mission, journal, why);
+    if (read == JournalRead::kBad) {
+      error = why;
+      return false;
+    }
+    if (read == JournalRead::kOk && journal.start) {
+      if (!cut_torn_line(path, error) || !resume_from(journal, error)) return false;
+      telemetry_csv_.open(path, std::ios::app);
+      if (!telemetry_csv_) {
+        error = path + ": cannot open for appending";
+        return false;
+      }
+      return true;
+    }
+    spdlog::warn("--rejoin: {} {}; starting the mission afresh", settings_.journal_path,
+                 read == JournalRead::kMissing ? "does not exist" : "ends before the mission started");
+  }
   telemetry_csv_.open(path);
   if (!telemetry_csv_) {
     error = path + ": cannot open for writing";
     return false;
   }
   telemetry_csv_ << kTelemetryHeader << '\n';
+  return settings_.journal_path.empty() || journal_.create(settings_.journal_path, mission, error);
+}
+
+bool MissionRunner::resume_from(const JournalContent& journal, std::string& error) {
+  if (!journal_.reopen(settings_.journal_path, journal.valid_bytes, error)) return false;
+  for (const VesselTruth& t : journal.truth) {
+    startup_.note_truth(t.vessel_id);
+    recorder_.add_truth(t);
+  }
+  recorder_.process();
+  for (const TelemetryRecord& r : journal.telemetry) telemetry_.add(r);
+  epoch_ = journal.start->epoch;
+  gateway_start_ = from_monotonic_ns(journal.start->gateway_start_ns);
+  mission_start_ = from_monotonic_ns(journal.start->mission_start_ns);
+  rejoins_ = journal.rejoins_ns.size() + 1;
+  rejoined_ = true;
+  journal_.add_rejoin(monotonic_ns(Clock::now()));
+  flush_journal();
+  const FleetSnapshot& last = recorder_.latest();
+  spdlog::info(
+      "rejoining the mission of epoch {} from {}: {} truth samples (record up to t = {:.2f} s), {} telemetry samples"
+      "{}; mission started {:.2f} s ago",
+      epoch_, settings_.journal_path, journal.truth.size(), last.valid ? last.t_s : 0.0, journal.telemetry.size(),
+      journal.damaged_bytes > 0 ? ", " + std::to_string(journal.damaged_bytes) + " torn bytes at its end dropped" : "",
+      seconds_since(*mission_start_));
   return true;
 }
 
@@ -97,6 +170,7 @@ void MissionRunner::drain() {
   for (const VesselTruth& t : truth_batch_) {
     startup_.note_truth(t.vessel_id);
     recorder_.add_truth(t);
+    journal_.add(t);
   }
   telemetry_batch_.clear();
   comms_->take_telemetry(telemetry_batch_);
@@ -104,7 +178,9 @@ void MissionRunner::drain() {
     if (!telemetry_.add(r)) continue;
     startup_.note_telemetry(r.vessel_id, r.neighbour_count);
     telemetry_csv_ << telemetry_csv_row(r);
+    journal_.add(r);
   }
+  if (!telemetry_batch_.empty()) telemetry_csv_.flush();  // whole lines on disk, should this gateway be lost
   nav_batch_.clear();
   comms_->take_nav(nav_batch_);
   for (const NavRecord& n : nav_batch_) {
@@ -113,6 +189,15 @@ void MissionRunner::drain() {
     nav_[static_cast<std::size_t>(n.vessel_id - 1)] = n;
   }
   recorder_.process();
+  flush_journal();
+}
+
+void MissionRunner::flush_journal() {
+  std::string error;
+  if (journal_.is_open() && !journal_.flush(error)) {
+    spdlog::error("{}; the journal is closed (a gateway restarted now could not rejoin)", error);
+    journal_.close();
+  }
 }
 
 void MissionRunner::print_status() const {
@@ -148,47 +233,21 @@ int MissionRunner::run(GatewayComms& comms) {
   comms_ = &comms;
   EndReason reason = EndReason::kCompleted;
 
-  // 1. The mission, waiting: vessels that join now (or later: transient local) learn it.
-  publish(msg::kMissionWaiting);
-  spdlog::info("mission published: {} vessels, {:.1f} s, control {:g} Hz, {} clock, domain {}, transport {}",
-               vessel_count_, scenario_.duration_s, scenario_.firmware.control_rate_hz,
-               settings_.lockstep ? "lockstep" : "realtime", settings_.domain_id, settings_.transport_name);
+  if (rejoined_) {
+    // The fleet kept its mission while the gateway was gone: serve the same command again.
+    republish_running();
+    spdlog::info("mission rejoined (epoch {}, {} clock, domain {}, transport {}), {:.2f} s after its start",
+                 epoch_, settings_.lockstep ? "lockstep" : "realtime", settings_.domain_id, settings_.transport_name,
+                 seconds_since(*mission_start_));
+  } else {
+    // 1. The mission, waiting: vessels that join now (or later: transient local) learn it.
+    publish(msg::kMissionWaiting);
+    spdlog::info("mission published: {} vessels, {:.1f} s, control {:g} Hz, {} clock, domain {}, transport {}",
+                 vessel_count_, scenario_.duration_s, scenario_.firmware.control_rate_hz,
+                 settings_.lockstep ? "lockstep" : "realtime", settings_.domain_id, settings_.transport_name);
 
-  // 2. Wait for the fleet.
-  Clock::time_point next_line = Clock::now();
-  while (true) {
-    if (stop_requested_.load()) {
-      reason = EndReason::kInterrupted;
-      break;
-    }
-    comms_->wait(kWaitSliceS);
-    drain();
-    if (startup_.fleet_up()) break;
-    if (Clock::now() >= next_line) {
-      std::printf("[gateway] waiting: %s\n", startup_.progress().c_str());
-      std::fflush(stdout);
-      next_line = Clock::now() + std::chrono::milliseconds(1000);
-    }
-    if (seconds_since(gateway_start_) > scenario_.fleet.startup_timeout_s) {
-      spdlog::error("fleet not up within fleet.startup_timeout_s = {:g} s: {}", scenario_.fleet.startup_timeout_s,
-                    startup_.missing());
-      reason = EndReason::kStartupTimeout;
-      break;
-    }
-  }
-
-  // 3. Start, and record until the final tick is complete.
-  if (reason == EndReason::kCompleted) {
-    std::printf("[gateway] waiting: %s\n", startup_.progress().c_str());
-    std::fflush(stdout);
-    publish(msg::kMissionRunning);
-    mission_start_ = Clock::now();
-    spdlog::info("mission started, {:.2f} s after gateway start", seconds_since(gateway_start_));
-    const double stall_limit_s = std::max(kLockstepStallMinS, 4.0e-3 * scenario_.fleet.lockstep_timeout_ms);
-    const double realtime_limit_s = scenario_.duration_s + kRealtimeGraceS;
-    Clock::time_point last_progress = Clock::now();
-    std::uint64_t last_ticks = recorder_.ticks_recorded();
-    next_line = Clock::now() + std::chrono::milliseconds(1000);
+    // 2. Wait for the fleet.
+    Clock::time_point next_line = Clock::now();
     while (true) {
       if (stop_requested_.load()) {
         reason = EndReason::kInterrupted;
@@ -196,28 +255,33 @@ int MissionRunner::run(GatewayComms& comms) {
       }
       comms_->wait(kWaitSliceS);
       drain();
-      if (recorder_.complete()) break;
-      if (recorder_.ticks_recorded() != last_ticks) {
-        last_ticks = recorder_.ticks_recorded();
-        last_progress = Clock::now();
-      }
-      if (!settings_.lockstep && seconds_since(*mission_start_) > realtime_limit_s) {
-        spdlog::error("the final tick ({}) was not complete {:g} s after the start; giving up",
-                      recorder_.schedule().final_seq, realtime_limit_s);
-        reason = EndReason::kMissionTimeout;
-        break;
-      }
-      if (settings_.lockstep && seconds_since(last_progress) > stall_limit_s) {
-        spdlog::error("no control tick completed for {:g} s (lockstep stalled); giving up", stall_limit_s);
-        reason = EndReason::kStalled;
-        break;
-      }
+      if (startup_.fleet_up()) break;
       if (Clock::now() >= next_line) {
-        print_status();
-        republish_running();
+        std::printf("[gateway] waiting: %s\n", startup_.progress().c_str());
+        std::fflush(stdout);
         next_line = Clock::now() + std::chrono::milliseconds(1000);
       }
+      if (seconds_since(gateway_start_) > scenario_.fleet.startup_timeout_s) {
+        spdlog::error("fleet not up within fleet.startup_timeout_s = {:g} s: {}", scenario_.fleet.startup_timeout_s,
+                      startup_.missing());
+        reason = EndReason::kStartupTimeout;
+        break;
+      }
     }
+    if (reason == EndReason::kCompleted) {
+      std::printf("[gateway] waiting: %s\n", startup_.progress().c_str());
+      std::fflush(stdout);
+      publish(msg::kMissionRunning);
+      mission_start_ = Clock::now();
+      journal_.add_start(JournalStart{epoch_, monotonic_ns(gateway_start_), monotonic_ns(*mission_start_)});
+      flush_journal();
+      spdlog::info("mission started, {:.2f} s after gateway start", seconds_since(gateway_start_));
+    }
+  }
+
+  // 3. Record until the final tick is complete.
+  if (reason == EndReason::kCompleted) {
+    reason = record_mission();
     mission_end_ = Clock::now();
     print_status();
   }
@@ -234,6 +298,38 @@ int MissionRunner::run(GatewayComms& comms) {
   bool checks_pass = false;
   if (!write_outputs(reason, checks_pass)) return 1;
   return reason == EndReason::kCompleted && checks_pass ? 0 : 1;
+}
+
+EndReason MissionRunner::record_mission() {
+  const double stall_limit_s = std::max(kLockstepStallMinS, 4.0e-3 * scenario_.fleet.lockstep_timeout_ms);
+  const double realtime_limit_s = scenario_.duration_s + kRealtimeGraceS;
+  Clock::time_point last_progress = Clock::now();
+  std::uint64_t last_ticks = recorder_.ticks_recorded();
+  Clock::time_point next_line = Clock::now() + std::chrono::milliseconds(rejoined_ ? 0 : 1000);
+  while (true) {
+    if (stop_requested_.load()) return EndReason::kInterrupted;
+    comms_->wait(kWaitSliceS);
+    drain();
+    if (recorder_.complete()) return EndReason::kCompleted;
+    if (recorder_.ticks_recorded() != last_ticks) {
+      last_ticks = recorder_.ticks_recorded();
+      last_progress = Clock::now();
+    }
+    if (!settings_.lockstep && seconds_since(*mission_start_) > realtime_limit_s) {
+      spdlog::error("the final tick ({}) was not complete {:g} s after the start; giving up",
+                    recorder_.schedule().final_seq, realtime_limit_s);
+      return EndReason::kMissionTimeout;
+    }
+    if (settings_.lockstep && seconds_since(last_progress) > stall_limit_s) {
+      spdlog::error("no control tick completed for {:g} s (lockstep stalled); giving up", stall_limit_s);
+      return EndReason::kStalled;
+    }
+    if (Clock::now() >= next_line) {
+      print_status();
+      republish_running();
+      next_line = Clock::now() + std::chrono::milliseconds(1000);
+    }
+  }
 }
 
 bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
@@ -263,6 +359,7 @@ bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
   set_metric(metrics, "mode_transitions", static_cast<double>(telemetry_.transitions().size()));
   set_metric(metrics, "mode_transitions_missed", static_cast<double>(telemetry_.transitions_missed()));
   set_metric(metrics, "vessel_restarts_seen", static_cast<double>(telemetry_.restarts()));
+  set_metric(metrics, "gateway_rejoins", static_cast<double>(rejoins_));
   const std::vector<CheckResult> checks = evaluate_checks(metrics, scenario_.fleet_checks);
   checks_pass = std::all_of(checks.begin(), checks.end(), [](const CheckResult& c) { return c.pass; });
 
@@ -292,6 +389,12 @@ bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
     ok = false;
   }
   if (!ok) return false;
+  if (complete && journal_.is_open()) {
+    // The record is whole in the outputs now; a restarted gateway has nothing left to rejoin.
+    journal_.close();
+    std::error_code ignored;
+    std::filesystem::remove(settings_.journal_path, ignored);
+  }
 
   spdlog::info(
       "wrote {}{{trajectory.csv, metrics.json, telemetry.csv, modes.csv}}: {} sample times, {} telemetry samples, "

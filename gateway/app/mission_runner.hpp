@@ -13,6 +13,7 @@
 
 #include "common/config/scenario.hpp"
 #include "gateway/comms/gateway_comms.hpp"
+#include "gateway/recording/mission_journal.hpp"
 #include "gateway/recording/mission_recorder.hpp"
 #include "gateway/recording/startup_tracker.hpp"
 #include "gateway/recording/telemetry_log.hpp"
@@ -25,6 +26,8 @@ struct RunSettings {
   std::uint32_t domain_id = 0;
   std::string out_dir;
   std::vector<std::string> overrides;
+  std::string journal_path;  // empty: no journal
+  bool rejoin = false;       // resume the mission of journal_path (mission_journal.hpp)
 };
 
 enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
@@ -36,14 +39,21 @@ class MissionRunner {
   MissionRunner(const Scenario& scenario, const RunSettings& settings, const std::atomic<bool>& stop_requested,
                 Clock::time_point gateway_start);
 
-  // Opens DIR/telemetry.csv; false (with the reason) if it cannot.
+  // Opens DIR/telemetry.csv and the journal. With `rejoin`, replays the journal first: the
+  // mission it started is resumed (same epoch and start, the record so far), telemetry.csv is
+  // appended to; a journal that is missing or ends before the mission's start gives a warning and
+  // a fresh start. False (with the reason) if a file cannot be opened or the journal is damaged
+  // or another mission's.
   bool open_outputs(std::string& error);
 
   // The whole mission; returns the exit code (0 completed and checks passed, 1 otherwise).
   int run(GatewayComms& comms);
 
  private:
+  bool resume_from(const JournalContent& journal, std::string& error);
+  EndReason record_mission();
   void drain();
+  void flush_journal();
   void publish(std::uint8_t mission_state);
   // The running mission's command again, same epoch (once a second): a vessel or plant that
   // joined late and missed the transient-local copy still gets its mission within a second.
@@ -68,6 +78,10 @@ class MissionRunner {
   std::vector<std::optional<NavRecord>> nav_;  // newest NavState per vessel
   std::uint64_t nav_samples_ = 0;
   std::ofstream telemetry_csv_;
+
+  JournalWriter journal_;
+  bool rejoined_ = false;       // this gateway resumed a mission from the journal
+  std::uint64_t rejoins_ = 0;   // rejoins of this mission, this one included
 
   std::vector<VesselTruth> truth_batch_;
   std::vector<TelemetryRecord> telemetry_batch_;

@@ -19,7 +19,6 @@ using namespace eprosima::fastdds::dds;
 
 namespace {
 
-constexpr std::int32_t kTruthDepth = 256;     // per vessel: ~2.5 s of ticks at 100 Hz
 constexpr std::int32_t kTelemetryDepth = 64;  // per vessel: ~13 s at 5 Hz
 
 Vector3 to_vector3(const std::array<double, 3>& a) { return Vector3(a[0], a[1], a[2]); }
@@ -102,7 +101,9 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.name = "flotilla-gateway";
   participant_options.network_namespaces = options.network_namespaces;
   participant_options.namespace_peers = dds::fleet_participant_ids(options.vessel_count);
-  if (options.faults != nullptr && has_network_faults(*options.faults) && !options.network_namespaces) {
+  // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
+  if (options.faults != nullptr && has_network_faults(*options.faults) && !options.network_namespaces &&
+      !options.lockstep) {
     comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.fault_seed);
     comms->fault_schedule_ = std::make_unique<NetworkFaultSchedule>(*options.faults, kFaultEndpointGateway, options.duration_s);
     participant_options.faults = comms->faults_;
@@ -128,7 +129,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   }
   comms->formation_writer_ = publisher->create_datawriter(formation_topic, dds::formation_writer_qos());
   comms->truth_reader_ =
-      plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::record_reader_qos(kTruthDepth)));
+      plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos(options.truth_depth)));
   comms->telemetry_reader_ =
       vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));
   comms->nav_reader_ =

@@ -1,6 +1,7 @@
 // The gateway's DDS side: one loopback participant (id kGatewayParticipantId) with
 //   writer  FormationCommand  flotilla/formation  partition "gateway"   reliable, transient local, keep last 1
-//   reader  PlantTruth        flotilla/truth      partition "plant"     reliable, keep last 256
+//   reader  PlantTruth        flotilla/truth      partition "plant"     reliable, transient local, keep last
+//                                                                        dds::truth_history_depth (>= 256)
 //   reader  Telemetry         flotilla/telemetry  partition "vessel_*"  reliable, keep last 64
 //   reader  NavState          flotilla/nav        partition "vessel_*"  state QoS (best effort / lockstep reliable)
 // and a WaitSet over the three readers. Samples leave as the pure records of gateway/recording.
@@ -44,6 +45,7 @@ struct CommsOptions {
   double duration_s = 0.0;
   bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
   std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers
+  std::int32_t truth_depth = 256;   // per vessel, as the plant's writer (dds::truth_history_depth)
 };
 
 VesselTruth to_vessel_truth(const msg::PlantTruth& sample);

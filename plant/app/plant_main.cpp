@@ -23,6 +23,7 @@
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
 #include "common/config/network_fault_schedule.hpp"
+#include "plant/app/truth_publisher.hpp"
 #include "plant/simulation/sensor_actuator_faults.hpp"
 #include "flotillaPubSubTypes.h"
 #include "common/results/json_text.hpp"
@@ -62,7 +63,9 @@ class PlantProcess {
         sensor_faults_ = std::make_unique<flotilla::SensorActuatorFaults>(s.faults, s.duration_s, s.fleet.fault_seed);
       }
     }
-    if (flotilla::has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
+    const bool lockstep = options_.clock == flotilla::ClockMode::kLockstep;
+    // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
+    if (flotilla::has_network_faults(s.faults) && !p.network_namespaces && !lockstep) {
       faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
       fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
       p.faults = faults_;
@@ -70,7 +73,6 @@ class PlantProcess {
     }
     participant_ = flotilla::dds::make_participant(p, error);
     if (participant_ == nullptr) return false;
-    const bool lockstep = options_.clock == flotilla::ClockMode::kLockstep;
     publisher_ = participant_->create_publisher(flotilla::dds::publisher_qos(flotilla::dds::kPlantPartition));
     vessel_subscriber_ = participant_->create_subscriber(flotilla::dds::subscriber_qos(flotilla::dds::kAnyVesselPartition));
     gateway_subscriber_ = participant_->create_subscriber(flotilla::dds::subscriber_qos(flotilla::dds::kGatewayPartition));
@@ -88,9 +90,12 @@ class PlantProcess {
     Topic* truth = flotilla::dds::make_topic<msg::PlantTruthPubSubType>(participant_, flotilla::dds::kTruthTopic);
     Topic* formation = flotilla::dds::make_topic<msg::FormationCommandPubSubType>(participant_, flotilla::dds::kFormationTopic);
     if (truth == nullptr || formation == nullptr) return fail(error, "cannot create the truth and formation topics");
-    truth_writer_ = publisher_->create_datawriter(truth, flotilla::dds::record_writer_qos(256));
+    const std::int32_t truth_depth =
+        flotilla::dds::truth_history_depth(flotilla::longest_gateway_outage_s(s.faults), s.firmware.control_rate_hz);
+    truth_writer_ = publisher_->create_datawriter(truth, flotilla::dds::truth_writer_qos(truth_depth));
     formation_reader_ = gateway_subscriber_->create_datareader(formation, flotilla::dds::formation_reader_qos());
     if (truth_writer_ == nullptr || formation_reader_ == nullptr) return fail(error, "cannot create the truth/formation endpoints");
+    truth_publisher_ = std::make_unique<flotilla::plant::TruthPublisher>(truth_writer_, !lockstep);
     waitset_.add(formation_reader_);
     last_command_seq_.assign(plant_.vessel_count(), -1);
     latency_.resize(plant_.vessel_count());
@@ -98,6 +103,11 @@ class PlantProcess {
   }
 
   void stop() {
+    if (truth_publisher_) {
+      truth_publisher_->stop();
+      if (truth_publisher_->dropped() > 0)
+        spdlog::warn("{} truth samples dropped: the truth queue was full", truth_publisher_->dropped());
+    }
     waitset_.detach_all();
     flotilla::dds::destroy_participant(participant_);
     participant_ = nullptr;
@@ -298,7 +308,7 @@ class PlantProcess {
       truth.tau_applied({v.applied_tau_n(0), v.applied_tau_n(1), v.applied_tau_n(2)});
       truth.watchdog_tripped(v.watchdog_tripped);
       truth.commands_received(v.commands_received);
-      truth_writer_->write(&truth);
+      truth_publisher_->publish(truth);
     }
   }
 
@@ -351,6 +361,7 @@ class PlantProcess {
   std::vector<DataWriter*> sensor_writers_;
   std::vector<DataReader*> actuator_readers_;
   DataWriter* truth_writer_ = nullptr;
+  std::unique_ptr<flotilla::plant::TruthPublisher> truth_publisher_;  // writes truth_writer_ off the loop
   std::shared_ptr<flotilla::dds::faults::FaultTable> faults_;  // the scenario's network faults, if any
   std::unique_ptr<flotilla::NetworkFaultSchedule> fault_schedule_;
   std::unique_ptr<flotilla::SensorActuatorFaults> sensor_faults_;  // the scenario's sensor and actuator faults

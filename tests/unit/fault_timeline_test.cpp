@@ -99,6 +99,18 @@ TEST_F(FaultTimelineTest, PaperScenarioHasNoFaults) {
   EXPECT_TRUE(s.faults.empty());
 }
 
+TEST_F(FaultTimelineTest, LongestGatewayOutageIsTheLongestStopGateway) {
+  // The plant sizes its truth history on this: a rejoining gateway must find every tick it missed.
+  EXPECT_EQ(longest_gateway_outage_s(loaded_or_fail(load_with_faults(
+                "  - {kind: kill_plant, start_s: 10, end_s: 50}\n")).faults),
+            0.0);
+  EXPECT_EQ(longest_gateway_outage_s(loaded_or_fail(load_with_faults(
+                "  - {kind: stop_gateway, start_s: 10, end_s: 12.5}\n"
+                "  - {kind: stop_gateway, start_s: 40, end_s: 47}\n"
+                "  - {kind: stop_gateway, start_s: 60, end_s: 61}\n")).faults),
+            7.0);
+}
+
 TEST_F(FaultTimelineTest, EveryKindLoadsWithItsValues) {
   // GIVEN the paper's scenario with one fault of each kind (and a second partition, and
   // overlapping faults that may overlap: different kinds on one link, different thruster axes)
@@ -336,6 +348,9 @@ const BadFaults kBadFaults[] = {
     {"MissingEndForPlantFreeze",
      "  - {kind: freeze_plant, start_s: 10}\n",
      {": faults[0].end_s: missing required key", "(required: a freeze_plant must end)"}},
+    {"MissingEndForGatewayStop",
+     "  - {kind: stop_gateway, start_s: 10}\n",
+     {": faults[0].end_s: missing required key", "(required: a stop_gateway must end)"}},
     {"VesselIdZero",
      "  - {kind: kill_vessel, vessel: 0, start_s: 10}\n",
      {": faults[0].vessel: 0 is out of range", "allowed: a vessel id of this scenario, a whole number in [1, 4]"}},

@@ -68,6 +68,22 @@ TEST(GatewayCli, BadConfigExits2NamingTheKey) {
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
 }
 
+TEST(GatewayCli, RejoinNeedsAJournalOfThisMission) {
+  const std::string ok = " --scenario " + kPaper + " --out " + out_dir() + " --clock realtime";
+  const Result bare = run(ok + " --rejoin");
+  EXPECT_EQ(bare.code, 2);
+  EXPECT_NE(bare.err.find("--rejoin needs --journal"), std::string::npos) << bare.err;
+  // A file that is not a journal is refused, named, before any DDS entity exists
+  const std::string foreign = out_dir() + ".not-a-journal";
+  std::ofstream(foreign) << "t_s,vessel\n";
+  const Result bad = run(ok + " --rejoin --journal " + foreign);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find(foreign + ": not a gateway journal"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  std::filesystem::remove(foreign);
+  std::filesystem::remove_all(out_dir());
+}
+
 TEST(GatewayCli, HelpExits0) { EXPECT_EQ(run("--help").code, 0); }
 
 }  // namespace
