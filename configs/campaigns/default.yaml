@@ -1,6 +1,7 @@
 # The default fault campaign (tools/flotilla faults configs/campaigns/default.yaml --out DIR):
-# the paper's scenario in real time with network, process and sensor faults, each with its
-# verdict. The last case runs each process in its own network namespace (root; tools/netns/).
+# the paper's scenario with network, process and sensor faults, each with its
+# verdict. One case runs in lockstep (simulated time); the last runs each process in its own
+# network namespace (root; tools/netns/).
 name: default
 scenario: ../paper.yaml
 fault_seed: 1
@@ -34,6 +35,14 @@ cases:
     faults:
       - {kind: partition, start_s: 30, end_s: 40, isolate: vessel_2}
     verdict: {min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4]}
+
+  - name: vessel_2_partitioned_10s_lockstep
+    duration_s: 50
+    clock: lockstep                    # the same case at simulated time: repeatable to the bit
+    faults:
+      - {kind: partition, start_s: 30, end_s: 40, isolate: vessel_2}
+    verdict: {min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4],
+              min_obstacle_time_s: 9}
 
   - name: vessel_3_killed_and_restarted
     duration_s: 90
@@ -77,6 +86,14 @@ cases:
       # the shore side cut off both ways: no formation command, telemetry or NavState gets through
       - {kind: partition, start_s: 20, end_s: 30, links: [{from: gateway, to: vessels}, {from: vessels, to: gateway}]}
     verdict: {min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}
+
+  - name: gateway_lost_10s
+    duration_s: 50
+    faults:
+      # the shore side SIGKILLed at 20 s, restarted at 30 s: it rejoins from its journal
+      - {kind: stop_gateway, start_s: 20, end_s: 30}
+    verdict: {min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1, keeps_mission: true,
+              gateway_rejoins: 1}
 
   - name: random_loss_20_namespaces
     duration_s: 60

@@ -3,7 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -13,6 +15,7 @@
 
 #include "common/config/network_fault_schedule.hpp"
 #include "firmware/comms/checkpoint.hpp"
+#include "firmware/comms/lockstep_link_faults.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
@@ -87,9 +90,10 @@ bool to_mission(const msg::FormationCommand& c, std::int32_t own_id, MissionSnap
   return true;
 }
 
-// The last few NavStates of one neighbour, by sequence (lockstep needs the one of tick k-1).
+// The last NavStates of one neighbour, by sequence (lockstep needs the one of tick k-1, and with
+// network faults the newest one visible at tick k: delays up to kDepth - 2 ticks).
 struct NeighbourHistory {
-  static constexpr int kDepth = 8;
+  static constexpr int kDepth = 64;
   std::array<NeighbourSample, kDepth> samples{};
   int count = 0;
   std::uint64_t last_seq = 0;
@@ -135,6 +139,10 @@ struct VesselComms::Impl {
   // Network faults of the scenario on this vessel's outgoing links (null without any).
   std::shared_ptr<dds::faults::FaultTable> faults;
   std::unique_ptr<NetworkFaultSchedule> fault_schedule;
+  // Lockstep: the network faults on the incoming vessel links, at simulated time (null without any).
+  std::unique_ptr<LockstepLinkFaults> lockstep_faults;
+  std::int64_t period_ns = 0;
+  std::array<std::optional<NeighbourSample>, kMaxVessels + 1> visible{};  // lockstep: newest seen, by vessel id
 
   // receive thread state
   MissionSnapshot mission;
@@ -147,6 +155,15 @@ struct VesselComms::Impl {
   Impl(const ProcessOptions& o, std::int32_t id, VesselMailboxes& m, TransitionRing& t)
       : options(o), vessel_id(id), mailboxes(m), transitions(t), lockstep(o.clock == ClockMode::kLockstep) {
     limits.control_period_s = control_period_s(o.scenario);
+    period_ns = std::llround(limits.control_period_s * 1e9);
+  }
+
+  // Lockstep: the mission time (ns) from which this vessel sees a neighbour's NavState of tick
+  // `seq`: one tick after it was sent, later by the link's delay, never if the link lost it.
+  std::int64_t lockstep_seen_ns(std::int32_t neighbour, std::uint64_t seq) {
+    const std::uint64_t tick = lockstep_faults ? lockstep_faults->visible_from_tick(neighbour, seq) : seq + 1;
+    if (tick == LockstepLinkFaults::kLost) return std::numeric_limits<std::int64_t>::max();
+    return static_cast<std::int64_t>(tick - 1) * period_ns;
   }
 
   NeighbourSnapshot latest_snapshot() const {
@@ -159,7 +176,10 @@ struct VesselComms::Impl {
   }
 
   // Lockstep: the tick's inputs are the own SensorState k and each neighbour's NavState
-  // max(k - 1, 0). Released when all are in, or after the timeout with those that are.
+  // max(k - 1, 0). Released when all are in, or after the timeout with those that are. With
+  // network faults, the control law gets each neighbour's newest NavState it can see at tick k
+  // (received_ns: the mission time it arrived; LockstepLinkFaults) instead, possibly an older
+  // one, or none; the tick still waits for k - 1 to be in, so that the release is deterministic.
   void try_release_tick(std::atomic<std::uint64_t>& timeouts) {
     if (!tick_pending) return;
     const bool running = sensor.mission_running && mission.valid && mission.state == msg::kMissionRunning;
@@ -171,12 +191,23 @@ struct VesselComms::Impl {
       const std::uint64_t needed = sensor.seq > 0 ? sensor.seq - 1 : 0;
       for (int id = 1; id <= mission.vessel_count; ++id) {
         if (id == vessel_id) continue;
-        const NeighbourSample* s = neighbours[static_cast<std::size_t>(id)].find(needed);
+        const NeighbourHistory& history = neighbours[static_cast<std::size_t>(id)];
+        const NeighbourSample* s = history.find(needed);
         if (s == nullptr) {
           complete = false;
           continue;
         }
-        snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *s;
+        if (!lockstep_faults) {
+          snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *s;
+          continue;
+        }
+        std::optional<NeighbourSample>& seen = visible[static_cast<std::size_t>(id)];
+        const std::int64_t now_ns = static_cast<std::int64_t>(needed) * period_ns;
+        for (int k = 0; k < std::min(history.count, NeighbourHistory::kDepth); ++k) {
+          const NeighbourSample& candidate = history.samples[static_cast<std::size_t>(k)];
+          if (candidate.received_ns <= now_ns && (!seen || candidate.seq > seen->seq)) seen = candidate;
+        }
+        if (seen) snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *seen;
       }
     }
     const std::int64_t waited_ns = rt::monotonic_now_ns() - tick_pending_since_ns;
@@ -212,7 +243,11 @@ bool VesselComms::start(std::string& error) {
   p.name = "flotilla-vessel-" + std::to_string(d.vessel_id);
   p.network_namespaces = s.fleet.network == "namespaces";
   p.namespace_peers = dds::fleet_participant_ids(s.vessels.size());
-  if (has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
+  if (has_network_faults(s.faults) && d.lockstep) {  // at simulated time, on what this vessel takes in
+    d.lockstep_faults = std::make_unique<LockstepLinkFaults>(s.faults, d.vessel_id, s.duration_s,
+                                                             s.firmware.control_rate_hz, s.fleet.fault_seed);
+    spdlog::info("network faults in the scenario: applied at simulated time to the neighbours' NavStates (lockstep)");
+  } else if (has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
     d.faults = std::make_shared<dds::faults::FaultTable>(s.fleet.fault_seed);
     d.fault_schedule = std::make_unique<NetworkFaultSchedule>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s);
     p.faults = d.faults;
@@ -305,7 +340,9 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
                                                       d.neighbours[slot].last_seq, d.limits);
       rejects_.count(verdict);
       if (verdict != RejectReason::kAccepted) continue;
-      d.neighbours[slot].add(NeighbourSample{nav.vessel_id(), nav.seq(), nav.stamp_s(), rt::monotonic_now_ns(),
+      // Lockstep ages samples in mission time (the executive's now is the tick's), real time in wall time.
+      const std::int64_t received_ns = d.lockstep ? d.lockstep_seen_ns(nav.vessel_id(), nav.seq()) : rt::monotonic_now_ns();
+      d.neighbours[slot].add(NeighbourSample{nav.vessel_id(), nav.seq(), nav.stamp_s(), received_ns,
                                              to_pose(nav.eta()), to_pose(nav.nu())});
       neighbours_changed = true;
     }
@@ -326,8 +363,10 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
   Impl& d = *impl_;
   double next_checkpoint_s = 0.0;
   bool checkpoint_warned = false;
-  const std::int64_t telemetry_period_ns = std::llround(1e9 / d.options.scenario.fleet.telemetry_rate_hz);
+  const double telemetry_rate_hz = d.options.scenario.fleet.telemetry_rate_hz;
+  const std::int64_t telemetry_period_ns = std::llround(1e9 / telemetry_rate_hz);
   std::int64_t next_telemetry_ns = rt::monotonic_now_ns();
+  double next_telemetry_s = 0.0;  // lockstep, running: mission time
   StepReport report;
   LoopStats stats;
   std::uint64_t command_seq = 0, telemetry_seq = 0, transitions_total = 0;
@@ -381,10 +420,17 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
       spdlog::info("mode {} -> {} at t = {:.3f} s (reasons 0x{:x})", vessel_mode_name(event.from),
                    vessel_mode_name(event.to), event.stamp_s, event.reasons);
     }
-    const std::int64_t now_ns = rt::monotonic_now_ns();
-    if (now_ns < next_telemetry_ns) continue;
-    next_telemetry_ns += telemetry_period_ns;
-    if (next_telemetry_ns < now_ns) next_telemetry_ns = now_ns + telemetry_period_ns;
+    // Telemetry at fleet.telemetry_rate_hz of wall time; in a running lockstep mission, of mission
+    // time (the run is several times faster than real time, and its record repeatable).
+    if (d.lockstep && report.mode != VesselMode::kWaiting) {
+      if (report.stamp_s < next_telemetry_s) continue;
+      next_telemetry_s = (std::floor(report.stamp_s * telemetry_rate_hz + 1e-9) + 1.0) / telemetry_rate_hz;
+    } else {
+      const std::int64_t now_ns = rt::monotonic_now_ns();
+      if (now_ns < next_telemetry_ns) continue;
+      next_telemetry_ns += telemetry_period_ns;
+      if (next_telemetry_ns < now_ns) next_telemetry_ns = now_ns + telemetry_period_ns;
+    }
     d.mailboxes.stats.read(stats);
     telemetry.seq(++telemetry_seq);
     telemetry.stamp_s(report.stamp_s);

@@ -35,7 +35,7 @@ void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, 
       const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
       if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
       const std::int64_t age_ns = now_ns - n.received_ns;
-      const bool silent = !config_.lockstep && age_ns > config_.nav_timeout_ns;
+      const bool silent = age_ns > config_.nav_timeout_ns;  // lockstep: in mission time
       if (silent != obstacles || (silent && age_ns > config_.neighbour_forget_ns)) continue;
       const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
       NeighbourEntry entry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s, silent};

@@ -10,10 +10,11 @@ lost") and are back to nominal within 1 s of its end; vessel 2 itself degrades t
 `tools/flotilla faults` on a four-case campaign: a partition, a vessel killed and restarted
 (detected, thrust zeroed by the plant's watchdog, resumed from its checkpoint) and the plant killed
 and restarted (every vessel in failsafe and back, the plant resumed from its checkpoint) that must
-pass, and a case whose rule cannot hold, which must fail. Then a lockstep campaign (the plant's sensor and
-actuator faults, at simulated time): a lost surge thruster and a position bias, each detected in
-the tracking error and recovered from, a rule that cannot hold during a bias failing, and the same
-figures from a second run (lockstep is deterministic). DDS domains 130..135.
+pass, and a case whose rule cannot hold, which must fail. Then a lockstep campaign (faults at
+simulated time): a lost surge thruster and a position bias, each detected in the tracking error and
+recovered from, a rule that cannot hold during a bias failing, a partition of vessel 2 (detected,
+kept as an obstacle, recovered), 20 % loss and a 50 +- 20 ms delay between vessels (converges), and the same figures from a second run (lockstep is deterministic). And the gateway lost for 4 s and
+restarted: the fleet keeps its mission and the record is whole. DDS domains 130..136.
 """
 import csv
 import json
@@ -87,21 +88,102 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
             self.assertEqual(before, [], f"vessel {vessel} degraded before the partition: {mine}")
 
 
-    def test_4_faults_not_applied_yet_and_lockstep_are_refused_before_anything_starts(self):
-        unapplied = os.path.join(WORK, "stop_gateway.yaml")
-        with open(PAPER) as src, open(unapplied, "w") as dst:
-            dst.write(src.read() + "faults:\n  - {kind: stop_gateway, start_s: 5, end_s: 6}\n")
-        for argv, needle in (([unapplied], "stop_gateway"), ([self.scenario, "--clock", "lockstep"], "real time only")):
-            out = os.path.join(WORK, "refused")
-            result = subprocess.run([FLOTILLA, "run", *argv, "--out", out, "--domain", "131"],
+    def test_4_real_time_faults_in_lockstep_are_refused_before_anything_starts(self):
+        for name, fault, needle in (
+                ("kill", "{kind: kill_vessel, vessel: 2, start_s: 5, end_s: 6}", "kill_vessel run in real time only"),
+                ("plant-link", "{kind: loss, start_s: 0, links: [{from: plant, to: vessels}], params: {probability: 0.1}}",
+                 "touches the plant or the gateway")):
+            scenario = os.path.join(WORK, f"lockstep-{name}.yaml")
+            with open(PAPER) as src, open(scenario, "w") as dst:
+                dst.write(src.read() + f"faults:\n  - {fault}\n")
+            out = os.path.join(WORK, f"refused-{name}")
+            result = subprocess.run([FLOTILLA, "run", scenario, "--clock", "lockstep", "--out", out, "--domain", "131"],
                                     capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
             self.assertEqual(result.returncode, 2, describe(result))
             self.assertIn(needle, result.stderr)
             self.assertFalse(os.path.exists(os.path.join(out, "processes.json")))
 
 
+class GatewayLost(unittest.TestCase):
+    """The gateway SIGKILLed at 6 s and restarted at 10 s (stop_gateway): the fleet keeps its
+    mission, the restarted gateway rejoins it from its journal and the plant's truth history, and
+    the record is whole, as if the gateway had never gone."""
+
+    LOSS = (6.0, 10.0)
+    DURATION_S = 20
+
+    @classmethod
+    def setUpClass(cls):
+        cls.scenario = os.path.join(WORK, "gateway_lost.yaml")
+        with open(PAPER) as src, open(cls.scenario, "w") as dst:
+            dst.write(src.read() + f"faults:\n  - {{kind: stop_gateway, start_s: {cls.LOSS[0]}, end_s: {cls.LOSS[1]}}}\n")
+        cls.out = os.path.join(WORK, "gateway-lost")
+        cls.result = subprocess.run(
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(cls.DURATION_S), "--domain", "136",
+             "--no-plots"], capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+        with open(os.path.join(cls.out, "metrics.json")) as f:
+            cls.metrics = json.load(f)
+
+    def test_1_the_gateway_is_killed_restarted_and_the_run_completes(self):
+        self.assertEqual(self.result.returncode, 0, describe(self.result))
+        with open(os.path.join(self.out, "processes.json")) as f:
+            processes = json.load(f)
+        gateways = [p for p in processes if p["role"] == "gateway"]
+        self.assertEqual([(g["status"], g["signal"], g["exit_code"]) for g in gateways],
+                         [("killed by fault", "SIGKILL", None), ("exited", None, 0)], gateways)
+        self.assertIn("--rejoin", gateways[1]["argv"])
+        self.assertEqual([p["exit_code"] for p in processes if p["role"] != "gateway"], [0] * 5, processes)
+        with open(gateways[1]["log"]) as f:
+            self.assertIn("rejoining the mission of epoch 2", f.read())
+        self.assertEqual(self.metrics["gateway_rejoins"], 1)
+        self.assertEqual(self.metrics["info"]["complete"], "true")
+
+    def test_2_the_record_is_whole(self):
+        rate = 100
+        self.assertEqual(self.metrics["truth_samples_missing"], 0)
+        self.assertEqual(self.metrics["truth_ticks_recorded"], self.DURATION_S * rate + 1)
+        with open(os.path.join(self.out, "trajectory.csv")) as f:
+            rows = list(csv.DictReader(f))
+        times = sorted({round(float(r["t_s"]), 3) for r in rows})
+        self.assertEqual(times, [0.5 * k for k in range(2 * self.DURATION_S + 1)])
+        self.assertEqual(len(rows), 4 * len(times))
+        self.assertGreaterEqual(self.metrics["min_pairwise_distance_m"], 3.0)
+        self.assertLessEqual(self.metrics["max_pos_error_after_10s_m"], 0.1)
+        # telemetry.csv: one header, whole rows before the loss and after the rejoin
+        with open(os.path.join(self.out, "telemetry.csv")) as f:
+            lines = f.read().splitlines()
+        self.assertEqual(sum(1 for line in lines if line.startswith("t_s,")), 1)
+        width = len(lines[0].split(","))
+        self.assertTrue(all(len(line.split(",")) == width for line in lines), "a torn telemetry row")
+        stamps = [float(line.split(",")[0]) for line in lines[1:]]
+        self.assertTrue(any(t < self.LOSS[0] for t in stamps) and any(t > self.LOSS[1] + 1 for t in stamps))
+        # the journal has served its purpose once the outputs are written
+        self.assertFalse(os.path.exists(os.path.join(self.out, "checkpoints", "gateway.journal")))
+
+    def test_3_the_fleet_kept_its_mission_while_the_gateway_was_gone(self):
+        with open(os.path.join(self.out, "modes.csv")) as f:
+            rows = list(csv.DictReader(f))
+        no_mission = [r for r in rows if int(r["reason"]) & 1 and float(r["t_s"]) < self.DURATION_S]
+        self.assertEqual(no_mission, [], rows)
+        for vessel in "1234":
+            self.assertEqual([r["to_mode"] for r in rows if r["vessel"] == vessel][0], "nominal", rows)
+
+
 class Campaign(unittest.TestCase):
     """`tools/flotilla faults` on real-time and lockstep campaigns: verdicts that follow the figures."""
+
+    def test_the_default_campaign_is_valid_and_covers_the_issue_cases(self):
+        campaign = os.path.join(support.SOURCE_DIR, "configs", "campaigns", "default.yaml")
+        result = subprocess.run([FLOTILLA, "faults", campaign, "--out", os.path.join(WORK, "check"), "--check"],
+                                capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 0, describe(result))
+        cases = {line.split(":")[0]: line for line in result.stdout.splitlines() if ", faults: " in line}
+        for needle in ("loss", "bursty_loss", "delay", "partition", "kill_vessel", "freeze_plant", "kill_plant",
+                       "stop_gateway", "sensor_dropout"):
+            self.assertTrue(any(needle in line.split("faults: ")[1].split(", ") for line in cases.values()),
+                            f"no case with {needle}: {result.stdout}")
+        self.assertTrue(any("namespaces" in line for line in cases.values()), result.stdout)
+        self.assertFalse(os.path.exists(os.path.join(WORK, "check", "verdicts.json")))
 
     def test_a_campaign_writes_verdicts_that_follow_its_rules(self):
         campaign = os.path.join(WORK, "campaign.yaml")
@@ -192,6 +274,22 @@ cases:
     clock: lockstep
     faults: [{{kind: sensor_bias, vessel: 1, start_s: 8, end_s: 12, params: {{x_m: 0.5}}}}]
     verdict: {{converged_after_s: 5, max_error_after_convergence_m: 0.05}}
+  - name: partition
+    duration_s: 16
+    clock: lockstep
+    faults: [{{kind: partition, start_s: 8, end_s: 11, isolate: vessel_2}}]
+    verdict: {{min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4],
+              min_obstacle_time_s: 2.5}}
+  - name: loss_20
+    duration_s: 16
+    clock: lockstep
+    faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}]
+    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
+  - name: delay_50ms_jitter_20ms
+    duration_s: 16
+    clock: lockstep
+    faults: [{{kind: delay, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{delay_ms: 50, jitter_ms: 20}}}}]
+    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
 """)
         runs = []
         for domain in ("133", "134"):
@@ -211,6 +309,13 @@ cases:
             self.assertGreater(v["max_error_during_fault_m"], 0.05, v)
             self.assertGreater(v["recovery_time_s"], 0.0, v)
             self.assertLessEqual(v["recovery_time_s"], 8.0, v)
+        # network faults at simulated time: the partition is seen after nav_timeout (10 ticks) of
+        # silence, the isolated vessel kept as an obstacle meanwhile; the delayed fleet converges
+        for name in ("partition", "loss_20", "delay_50ms_jitter_20ms"):
+            self.assertTrue(verdicts[name]["pass"], verdicts[name])
+        self.assertGreaterEqual(verdicts["partition"]["detection_latency_s"], 0.09)
+        with open(os.path.join(WORK, "lockstep-campaign-133", "partition", "logs", "vessel-1.log")) as f:
+            self.assertIn("applied at simulated time", f.read())
         broken = verdicts["bias_breaks_tracking"]
         self.assertFalse(broken["pass"], broken)
         self.assertGreater(broken["max_error_after_convergence_m"], 0.05, broken)
@@ -233,7 +338,7 @@ cases:
                                  "--domain", "135"],
                                 capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
         self.assertEqual(result.returncode, 2, describe(result))
-        self.assertIn("case dropout: clock lockstep cannot apply faults of kind sensor_dropout", result.stderr)
+        self.assertIn("case dropout: clock lockstep: faults of kind sensor_dropout run in real time only", result.stderr)
         self.assertFalse(os.path.exists(os.path.join(WORK, "lockstep-bad-out", "dropout", "processes.json")))
 
     def test_b_a_bad_campaign_exits_2_and_starts_nothing(self):

@@ -411,28 +411,38 @@ TEST(ExecutiveFailsafe, HoldLastCommandHoldsTheLastNominalCommandForItsBoundThen
   EXPECT_GT(report.tau_n.norm(), 0.0);
 }
 
-TEST(ExecutiveFailsafe, LockstepDoesNotAgeSamplesByTheWallClock) {
-  // GIVEN samples received at time 0 and a step ten minutes later
-  const std::int64_t late_now_ns = 600'000'000'000;
+TEST(ExecutiveFailsafe, LockstepNeverAgesItsOwnSensorAndAgesNeighboursInMissionTime) {
+  // GIVEN an own sample received at time 0 and a step 1 s later (lockstep's clock is the tick's
+  // mission time; the comms stamp a neighbour's NavState with the mission time it was seen)
+  const std::int64_t now_ns = 1'000'000'000;
   SensorSample sensor = sensor_at(kFirstSeq);
   sensor.received_ns = 0;
-  NeighbourSnapshot neighbours = fresh_neighbours(kFirstSeq);
-  for (NeighbourSample& n : neighbours.entries) n.received_ns = 0;
+  NeighbourSnapshot fresh = fresh_neighbours(kFirstSeq);
+  for (NeighbourSample& n : fresh.entries) n.received_ns = now_ns - 10'000'000;  // one period old
+  NeighbourSnapshot silent = fresh_neighbours(kFirstSeq);
+  for (NeighbourSample& n : silent.entries) n.received_ns = 0;  // last seen 1 s ago (a partition)
   VesselExecutive lockstep(make_config(true));
+  VesselExecutive lockstep_silent(make_config(true));
   VesselExecutive realtime(make_config(false));
 
-  // WHEN a lockstep and a real-time executive step on them
-  const StepReport in_lockstep = lockstep.step(sensor, neighbours, running_mission(), late_now_ns);
-  const StepReport in_realtime = realtime.step(sensor, neighbours, running_mission(), late_now_ns);
+  // WHEN they step
+  const StepReport in_lockstep = lockstep.step(sensor, fresh, running_mission(), now_ns);
+  const StepReport in_lockstep_silent = lockstep_silent.step(sensor, silent, running_mission(), now_ns);
+  const StepReport in_realtime = realtime.step(sensor, fresh, running_mission(), now_ns);
 
-  // THEN lockstep is nominal with every neighbour; real time finds everything stale
+  // THEN lockstep never finds its own sample stale (the tick brings it): nominal with every
+  // neighbour; with neighbours unseen for 1 s of mission time it is degraded and keeps them as
+  // obstacles, as real time would; real time finds its own sample stale
   EXPECT_EQ(in_lockstep.mode, VesselMode::kNominal);
   EXPECT_EQ(in_lockstep.mode_reasons, 0u);
   EXPECT_EQ(in_lockstep.neighbour_count, 3);
   EXPECT_GT(in_lockstep.tau_n.norm(), 0.0);
+  EXPECT_EQ(in_lockstep_silent.mode, VesselMode::kDegraded);
+  EXPECT_EQ(in_lockstep_silent.mode_reasons, kNeighbourLost);
+  EXPECT_EQ(in_lockstep_silent.neighbour_count, 0);
+  EXPECT_EQ(in_lockstep_silent.obstacle_count, 3);
   EXPECT_EQ(in_realtime.mode, VesselMode::kFailsafe);
-  EXPECT_EQ(in_realtime.mode_reasons, kSensorStale | kNeighbourLost);
-  EXPECT_EQ(in_realtime.neighbour_count, 0);
+  EXPECT_EQ(in_realtime.mode_reasons, kSensorStale);
 }
 
 // ---- failsafe: fatal controller fault ----------------------------------------------------------

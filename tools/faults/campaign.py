@@ -34,12 +34,17 @@ Campaign file (YAML):
                                                # (telemetry obstacle_count) this long in the fault
           min_drop_ratio: 0.17                 # namespaces: packets nftables dropped on the faulted
           max_drop_ratio: 0.23                 # links / packets sent on them, over the whole run
+          keeps_mission: true                  # no vessel left its mission (mode reason "no mission")
+                                               # before the end of the run
+          gateway_rejoins: 1                   # the gateway restarted and rejoined this often, and its
+                                               # record is whole (no truth sample missing)
 Figures of a case: min_separation_m, max_error_during_fault_m, max_error_after_fault_m,
 max_error_after_convergence_m, recovery_time_s (last fault end to the error staying under
 max_error_after_fault_m), detection_latency_s and back_to_nominal_s (worst watcher),
 mode_timeline (modes.csv rows); obstacle_time_s (the shortest, over the watchers, span of
 the fault with a silent neighbour kept as an obstacle); in namespaces, network_packets, network_dropped and
-network_drop_ratio (nftables' counters on the faulted links, network.json).
+network_drop_ratio (nftables' counters on the faulted links, network.json); mission_left (transitions
+with the reason "no mission" before the end), gateway_rejoins and truth_samples_missing (metrics.json).
 """
 
 import csv
@@ -57,9 +62,11 @@ CLOCKS = ("realtime", "lockstep")
 VERDICT_KEYS = {"min_separation_m", "converged_after_s", "max_error_after_convergence_m", "max_error_after_fault_m",
                 "recovery_within_s", "detect_within_s", "back_within_s", "watchers", "detect_mode",
                 "watchdog_zeroes_vessel", "resumes_from_checkpoint", "min_drop_ratio", "max_drop_ratio",
-                "min_obstacle_time_s", "plant_resumes_from_checkpoint", "failsafe_thrust"}
+                "min_obstacle_time_s", "plant_resumes_from_checkpoint", "failsafe_thrust", "keeps_mission",
+                "gateway_rejoins"}
 # The mode the watchers must enter, and its reason bit (firmware/README.md).
 DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stale
+NO_MISSION = 1  # the mode reason bit of a vessel without a running mission
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
 # The launcher applies process faults on its estimate of mission time (the gateway's status lines,
 # polled every 50 ms), while modes.csv is stamped with the vessels' sensor time: the two agree
@@ -136,12 +143,15 @@ def load_campaign(path):
             elif key == "failsafe_thrust":
                 if value not in FAILSAFE_THRUSTS:
                     raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: {', '.join(FAILSAFE_THRUSTS)}")
-            elif key == "plant_resumes_from_checkpoint":
+            elif key in ("plant_resumes_from_checkpoint", "keeps_mission"):
                 if value is not True:
                     raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: true")
             elif key in ("watchdog_zeroes_vessel", "resumes_from_checkpoint"):
                 if not isinstance(value, int) or value < 1:
                     raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: a vessel id")
+            elif key == "gateway_rejoins":
+                if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                    raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: a whole number >= 1")
             elif not isinstance(value, (int, float)) or value < 0:
                 raise CampaignError(f"{where}.verdict.{key}: {value!r}; allowed: a number >= 0")
     return {"name": str(doc["name"]), "scenario": scenario, "fault_seed": doc.get("fault_seed"), "cases": cases}
@@ -257,6 +267,11 @@ def case_figures(case, run_dir, vessel_ids):
                                        for v in watchers)
     if "min_obstacle_time_s" in verdict:
         fig["obstacle_time_s"] = _obstacle_time(run_dir, watchers, first_start, last_end)
+    if verdict.get("keeps_mission"):
+        fig["mission_left"] = sum(1 for m in modes if m["reason"] & NO_MISSION and m["t_s"] < case["duration_s"])
+    if "gateway_rejoins" in verdict:
+        fig["gateway_rejoins"] = metrics.get("gateway_rejoins")
+        fig["truth_samples_missing"] = metrics.get("truth_samples_missing")
     if case.get("network") == "namespaces":
         fig.update(_network_drops(run_dir))
     return fig
@@ -373,6 +388,14 @@ def judge(case, fig):
             value = fig.get("network_drop_ratio")
             ok = value is not None and (value >= v[key] if op == ">=" else value <= v[key])
             rule(f"packets dropped by nftables / sent on the faulted links {op}", value, v[key], ok)
+    if v.get("keeps_mission"):
+        value = fig["mission_left"]
+        rule("vessels that left their mission before the end ==", value, 0, value == 0)
+    if "gateway_rejoins" in v:
+        value = fig["gateway_rejoins"]
+        rule("gateway rejoins ==", value, v["gateway_rejoins"], value == v["gateway_rejoins"])
+        value = fig["truth_samples_missing"]
+        rule("truth samples missing from the record ==", value, 0, value == 0)
     return rows
 
 

@@ -7,7 +7,7 @@
 //    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order],
 //    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...],
 //    "network_faults": [{"kind", "start_s", "end_s", "links": [[from, to], ...] (participant ids),
-//                        "probability", "delay_ms", "jitter_ms"}, ...]}
+//                        "probability", "delay_ms", "jitter_ms", "reorder_delay_ms"}, ...]}
 // Exit codes: 0 the scenario is valid, 2 bad usage or a refused scenario (the message on stderr).
 #include <cstdio>
 #include <string>
@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
                         ", \"end_s\": " + json_number(fault.effective_end_s(scenario.duration_s)) +
                         ", \"links\": [" + links + "], \"probability\": " + json_number(fault.link.loss_probability) +
                         ", \"delay_ms\": " + json_number(fault.link.delay_ms) +
-                        ", \"jitter_ms\": " + json_number(fault.link.jitter_ms) + "}";
+                        ", \"jitter_ms\": " + json_number(fault.link.jitter_ms) +
+                        ", \"reorder_delay_ms\": " + json_number(fault.link.reorder_delay_ms) + "}";
     }
     if (flotilla::fault_class(fault.kind) != flotilla::FaultClass::kProcess) continue;
     process_faults += std::string(process_faults.empty() ? "" : ", ") + "{\"kind\": " +
