@@ -16,16 +16,10 @@ add_library(flotilla_checkpoint comms/checkpoint.cpp)
 target_include_directories(flotilla_checkpoint PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_checkpoint PUBLIC flotilla_model PRIVATE flotilla_atomic_file flotilla_warnings)
 
-# Lockstep's network faults on the incoming vessel links, at simulated time (pure).
-add_library(flotilla_lockstep_link_faults comms/lockstep_link_faults.cpp)
-target_include_directories(flotilla_lockstep_link_faults PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flotilla_lockstep_link_faults PUBLIC flotilla_config flotilla_link_faults PRIVATE flotilla_warnings)
-
 add_library(flotilla_vessel_comms comms/vessel_comms.cpp)
 target_include_directories(flotilla_vessel_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_vessel_comms
-  PUBLIC flotilla_executive flotilla_sample_validation flotilla_checkpoint flotilla_lockstep_link_faults flotilla_dds
-         flotilla_config
+  PUBLIC flotilla_executive flotilla_sample_validation flotilla_checkpoint flotilla_dds flotilla_config
   PRIVATE spdlog::spdlog flotilla_warnings)
 
 add_executable(flotilla-vessel app/vessel_main.cpp)

@@ -96,7 +96,6 @@ int main(int argc, char** argv) {
   config.controller = scenario.firmware.controller;
   config.theta_hat_initial = scenario.theta_hat_initial;
   config.control_period_s = flotilla::control_period_s(scenario);
-  config.lockstep = lockstep;
   config.sensor_timeout_ns = std::llround(scenario.fleet.sensor_timeout_ms * 1e6);
   config.nav_timeout_ns = std::llround(scenario.fleet.nav_timeout_ms * 1e6);
   config.neighbour_predict_ns = std::llround(scenario.fleet.neighbour_predict_ms * 1e6);

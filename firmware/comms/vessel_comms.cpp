@@ -13,9 +13,9 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include "common/config/lockstep_link_faults.hpp"
 #include "common/config/network_fault_schedule.hpp"
 #include "firmware/comms/checkpoint.hpp"
-#include "firmware/comms/lockstep_link_faults.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
@@ -139,10 +139,18 @@ struct VesselComms::Impl {
   // Network faults of the scenario on this vessel's outgoing links (null without any).
   std::shared_ptr<dds::faults::FaultTable> faults;
   std::unique_ptr<NetworkFaultSchedule> fault_schedule;
-  // Lockstep: the network faults on the incoming vessel links, at simulated time (null without any).
+  // Lockstep: the network faults (and this vessel's sensor dropouts) on its incoming links, at
+  // simulated time (null without any); the samples' mission times of use follow from them.
   std::unique_ptr<LockstepLinkFaults> lockstep_faults;
   std::int64_t period_ns = 0;
-  std::array<std::optional<NeighbourSample>, kMaxVessels + 1> visible{};  // lockstep: newest seen, by vessel id
+  std::array<std::optional<NeighbourSample>, kMaxVessels + 1> visible{};  // lockstep: newest usable, by vessel id
+  struct OwnSample {
+    SensorSample sample;
+    std::int64_t arrival_ns = 0;  // mission time it reached this vessel (lockstep_arrival_ns)
+  };
+  std::array<OwnSample, NeighbourHistory::kDepth> own_history{};  // lockstep, running: the last own samples
+  int own_count = 0;
+  std::optional<SensorSample> own_visible;  // lockstep: the newest own sample usable so far
 
   // receive thread state
   MissionSnapshot mission;
@@ -158,12 +166,14 @@ struct VesselComms::Impl {
     period_ns = std::llround(limits.control_period_s * 1e9);
   }
 
-  // Lockstep: the mission time (ns) from which this vessel sees a neighbour's NavState of tick
-  // `seq`: one tick after it was sent, later by the link's delay, never if the link lost it.
-  std::int64_t lockstep_seen_ns(std::int32_t neighbour, std::uint64_t seq) {
-    const std::uint64_t tick = lockstep_faults ? lockstep_faults->visible_from_tick(neighbour, seq) : seq + 1;
-    if (tick == LockstepLinkFaults::kLost) return std::numeric_limits<std::int64_t>::max();
-    return static_cast<std::int64_t>(tick - 1) * period_ns;
+  // Lockstep: the mission time (ns) at which a sample of tick `seq` from `source` (an endpoint)
+  // reaches this vessel: sent at seq x period, later by the link's delay; never if the link lost
+  // it. The plant's SensorState is usable from then on, a neighbour's NavState from the next tick
+  // (it is sent after that neighbour's step), as in real time.
+  std::int64_t lockstep_arrival_ns(std::int32_t source, std::uint64_t seq) {
+    const std::uint64_t late = lockstep_faults ? lockstep_faults->late_ticks(source, seq) : 0;
+    if (late == LockstepLinkFaults::kLost) return std::numeric_limits<std::int64_t>::max();
+    return static_cast<std::int64_t>(seq + late) * period_ns;
   }
 
   NeighbourSnapshot latest_snapshot() const {
@@ -176,36 +186,49 @@ struct VesselComms::Impl {
   }
 
   // Lockstep: the tick's inputs are the own SensorState k and each neighbour's NavState
-  // max(k - 1, 0). Released when all are in, or after the timeout with those that are. With
-  // network faults, the control law gets each neighbour's newest NavState it can see at tick k
-  // (received_ns: the mission time it arrived; LockstepLinkFaults) instead, possibly an older
-  // one, or none; the tick still waits for k - 1 to be in, so that the release is deterministic.
+  // max(k - 1, 0). Released when all are in, or after the timeout with those that are. The tick
+  // waits for them to arrive (they are never lost on the wire), then the control law gets the
+  // newest sample of each it may use at tick k (received_ns: the mission time it reached this
+  // vessel, LockstepLinkFaults): without faults exactly those, with faults possibly older ones, or
+  // none.
   void try_release_tick(std::atomic<std::uint64_t>& timeouts) {
     if (!tick_pending) return;
     const bool running = sensor.mission_running && mission.valid && mission.state == msg::kMissionRunning;
     NeighbourSnapshot snapshot;
     bool complete = true;
+    const std::int64_t tick_ns = static_cast<std::int64_t>(sensor.seq) * period_ns;
+    SensorSample own = sensor;  // while waiting: the sample as it came, fresh at its tick
+    own.tick = sensor.seq;
+    own.received_ns = tick_ns;
     if (!running) {
       snapshot = latest_snapshot();
     } else {
+      for (int k = 0; k < std::min(own_count, NeighbourHistory::kDepth); ++k) {
+        const OwnSample& candidate = own_history[static_cast<std::size_t>(k)];
+        if (candidate.arrival_ns <= tick_ns && (!own_visible || candidate.sample.seq > own_visible->seq)) {
+          own_visible = candidate.sample;
+          own_visible->received_ns = candidate.arrival_ns;
+        }
+      }
+      if (own_visible) {
+        own = *own_visible;
+      } else {
+        own.received_ns = tick_ns - 10'000'000'000LL;  // nothing usable yet: stale by construction
+      }
+      own.tick = sensor.seq;
       const std::uint64_t needed = sensor.seq > 0 ? sensor.seq - 1 : 0;
+      const std::int64_t needed_ns = static_cast<std::int64_t>(needed) * period_ns;  // NavStates reached by then
       for (int id = 1; id <= mission.vessel_count; ++id) {
         if (id == vessel_id) continue;
         const NeighbourHistory& history = neighbours[static_cast<std::size_t>(id)];
-        const NeighbourSample* s = history.find(needed);
-        if (s == nullptr) {
+        if (history.find(needed) == nullptr) {
           complete = false;
           continue;
         }
-        if (!lockstep_faults) {
-          snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *s;
-          continue;
-        }
         std::optional<NeighbourSample>& seen = visible[static_cast<std::size_t>(id)];
-        const std::int64_t now_ns = static_cast<std::int64_t>(needed) * period_ns;
         for (int k = 0; k < std::min(history.count, NeighbourHistory::kDepth); ++k) {
           const NeighbourSample& candidate = history.samples[static_cast<std::size_t>(k)];
-          if (candidate.received_ns <= now_ns && (!seen || candidate.seq > seen->seq)) seen = candidate;
+          if (candidate.received_ns <= needed_ns && (!seen || candidate.seq > seen->seq)) seen = candidate;
         }
         if (seen) snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *seen;
       }
@@ -218,7 +241,7 @@ struct VesselComms::Impl {
                    mission.vessel_count - 1);
     }
     mailboxes.neighbours.write(snapshot);
-    mailboxes.sensor.write(sensor);
+    mailboxes.sensor.write(own);
     tick_pending = false;
     mailboxes.tick_ready.post();
   }
@@ -243,10 +266,11 @@ bool VesselComms::start(std::string& error) {
   p.name = "flotilla-vessel-" + std::to_string(d.vessel_id);
   p.network_namespaces = s.fleet.network == "namespaces";
   p.namespace_peers = dds::fleet_participant_ids(s.vessels.size());
-  if (has_network_faults(s.faults) && d.lockstep) {  // at simulated time, on what this vessel takes in
-    d.lockstep_faults = std::make_unique<LockstepLinkFaults>(s.faults, d.vessel_id, s.duration_s,
+  if (d.lockstep && !s.faults.empty()) {  // at simulated time, on what this vessel takes in
+    d.lockstep_faults = std::make_unique<LockstepLinkFaults>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s,
                                                              s.firmware.control_rate_hz, s.fleet.fault_seed);
-    spdlog::info("network faults in the scenario: applied at simulated time to the neighbours' NavStates (lockstep)");
+    if (has_network_faults(s.faults))
+      spdlog::info("network faults in the scenario: applied at simulated time to the samples this vessel takes in (lockstep)");
   } else if (has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
     d.faults = std::make_shared<dds::faults::FaultTable>(s.fleet.fault_seed);
     d.fault_schedule = std::make_unique<NetworkFaultSchedule>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s);
@@ -322,7 +346,12 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
       if (d.lockstep) {
         if (new_tick || !d.tick_pending) d.tick_pending_since_ns = d.sensor.received_ns;  // a repeat keeps the timer
         d.tick_pending = true;
+        if (new_tick && d.sensor.mission_running) {
+          d.own_history[static_cast<std::size_t>(d.own_count++ % NeighbourHistory::kDepth)] =
+              Impl::OwnSample{d.sensor, d.lockstep_arrival_ns(kFaultEndpointPlant, d.sensor.seq)};
+        }
       } else {
+        d.sensor.tick = d.sensor.seq;
         d.mailboxes.sensor.write(d.sensor);
         d.mailboxes.sensor_ready.post();
       }
@@ -341,7 +370,8 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
       rejects_.count(verdict);
       if (verdict != RejectReason::kAccepted) continue;
       // Lockstep ages samples in mission time (the executive's now is the tick's), real time in wall time.
-      const std::int64_t received_ns = d.lockstep ? d.lockstep_seen_ns(nav.vessel_id(), nav.seq()) : rt::monotonic_now_ns();
+      const std::int64_t received_ns = d.lockstep ? d.lockstep_arrival_ns(fault_endpoint_of_vessel(nav.vessel_id()), nav.seq())
+                                                  : rt::monotonic_now_ns();
       d.neighbours[slot].add(NeighbourSample{nav.vessel_id(), nav.seq(), nav.stamp_s(), received_ns,
                                              to_pose(nav.eta()), to_pose(nav.nu())});
       neighbours_changed = true;

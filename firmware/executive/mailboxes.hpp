@@ -33,6 +33,9 @@ struct SensorSample {
   std::int64_t received_ns = 0;
   Pose eta = Pose::Zero();
   BodyVelocity nu = BodyVelocity::Zero();
+  // Lockstep: the tick this step answers (its command and NavState carry it), later than seq when
+  // the tick runs on an older sample (the newer one lost or late on its link). Real time: seq.
+  std::uint64_t tick = 0;
 };
 
 struct NeighbourSample {

@@ -60,18 +60,23 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
                                  const MissionSnapshot& mission, std::int64_t now_ns) noexcept {
   StepReport report;
   report.step = ++steps_;
-  report.sensor_seq = sensor.seq;
+  // The tick answered, and its mission time: the sample's, or in a lockstep tick that runs on an
+  // older sample the tick's (later by the ticks in between). The control law works at the
+  // sample's own time t_s.
+  const std::uint64_t tick = std::max(sensor.tick, sensor.seq);
+  const double t_s = sensor.stamp_s;
+  const double step_t_s = t_s + static_cast<double>(tick - sensor.seq) * config_.control_period_s;
+  report.sensor_seq = tick;
   report.sensor_plant_send_ns = sensor.plant_send_ns;
-  report.stamp_s = sensor.stamp_s;
+  report.stamp_s = step_t_s;
   report.eta = sensor.eta;
   report.nu = sensor.nu;
-  const double t_s = sensor.stamp_s;
 
   fill_neighbour_table(neighbours, mission, t_s, now_ns, report);
 
   const bool running = sensor.valid && sensor.mission_running && mission.valid && mission.state == 1;
   if (!running) {
-    enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), t_s);
+    enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), step_t_s);
     report.mode = mode_;
     report.mode_reasons = reasons_;
     report.theta_hat = controller_.theta_hat();
@@ -79,7 +84,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   }
 
   std::uint32_t reasons = 0;
-  const bool sensor_stale = !config_.lockstep && now_ns - sensor.received_ns > config_.sensor_timeout_ns;
+  const bool sensor_stale = now_ns - sensor.received_ns > config_.sensor_timeout_ns;  // lockstep: in mission time
   if (sensor_stale) reasons |= reason_bit(ModeReason::kSensorStale);
   if (report.neighbour_count < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
 
@@ -121,7 +126,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
                       now_ns - sensor.received_ns - config_.sensor_timeout_ns <= config_.hold_last_command_ns;
     tau = hold ? last_nominal_tau_n_ : Vector3::Zero();
   }
-  enter(mode, reasons, t_s);
+  enter(mode, reasons, step_t_s);
   report.publish_command = true;
   report.tau_n = tau;
   report.mode = mode_;

@@ -12,7 +12,6 @@ struct ExecutiveConfig {
   ControllerConfig controller;
   ParameterVector theta_hat_initial = ParameterVector::Zero();
   double control_period_s = 0.01;
-  bool lockstep = false;                // own sensor data is never stale (the tick brings it); neighbours age in mission time
   std::int64_t sensor_timeout_ns = 50'000'000;
   std::int64_t nav_timeout_ns = 100'000'000;
   // A neighbour silent for longer than nav_timeout is still physically there: it stays in the

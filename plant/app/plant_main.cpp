@@ -5,6 +5,7 @@
 // or lockstep (a tick advances when every vessel's command for it has arrived).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -16,6 +17,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <vector>
 
+#include "common/config/lockstep_link_faults.hpp"
 #include "common/config/process_options.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
@@ -64,7 +66,14 @@ class PlantProcess {
       }
     }
     const bool lockstep = options_.clock == flotilla::ClockMode::kLockstep;
-    // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
+    // Network faults: nftables in namespaces; in lockstep each receiver at simulated time (below, and
+    // the vessels on theirs); otherwise the fault-injecting transport.
+    if (flotilla::has_network_faults(s.faults) && lockstep) {  // on the vessels' commands, at simulated time
+      lockstep_faults_ = std::make_unique<flotilla::LockstepLinkFaults>(s.faults, flotilla::kFaultEndpointPlant,
+                                                                        s.duration_s, s.firmware.control_rate_hz,
+                                                                        s.fleet.fault_seed);
+      late_commands_.resize(plant_.vessel_count());
+    }
     if (flotilla::has_network_faults(s.faults) && !p.network_namespaces && !lockstep) {
       faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
       fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
@@ -98,6 +107,7 @@ class PlantProcess {
     truth_publisher_ = std::make_unique<flotilla::plant::TruthPublisher>(truth_writer_, !lockstep);
     waitset_.add(formation_reader_);
     last_command_seq_.assign(plant_.vessel_count(), -1);
+    last_applied_seq_.assign(plant_.vessel_count(), -1);
     latency_.resize(plant_.vessel_count());
     return true;
   }
@@ -200,6 +210,7 @@ class PlantProcess {
     spdlog::info("mission running, lockstep, {} ticks", plant_.final_tick());
     while (!g_stop && mission_state_ != msg::kMissionStopped) {
       const long long tick = plant_.tick();
+      apply_late_commands(tick);
       publish_sensors(true);
       if (tick >= plant_.final_tick()) {
         publish_truth();
@@ -280,7 +291,8 @@ class PlantProcess {
     for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
       flotilla::VesselState measured = plant_.measure(i);
       if (sensor_faults_ && running) {
-        if (sensor_faults_->dropped(plant_.vessel(i).id, plant_.time_s())) continue;
+        // Lockstep sends it anyway (the tick would wait for it); the vessel drops it (LockstepLinkFaults).
+        if (options_.clock != flotilla::ClockMode::kLockstep && sensor_faults_->dropped(plant_.vessel(i).id, plant_.time_s())) continue;
         measured = sensor_faults_->corrupt(plant_.vessel(i).id, plant_.time_s(), measured);
       }
       msg::SensorState sample;
@@ -332,13 +344,45 @@ class PlantProcess {
         if (tick == -1 && seq < last_command_seq_[i]) continue;  // real time: out of order
         latency_[i].on_command(command.sensor_seq(), info.reception_timestamp.to_ns());
         last_command_seq_[i] = seq;
-        flotilla::Vector3 tau(command.tau()[0], command.tau()[1], command.tau()[2]);
-        if (sensor_faults_) tau = sensor_faults_->deliver(plant_.vessel(i).id, plant_.time_s(), tau);
-        plant_.apply_command(i, tau, now_s);
-        if (tick >= 0) ++answered;
+        const flotilla::Vector3 tau(command.tau()[0], command.tau()[1], command.tau()[2]);
+        if (tick >= 0) {
+          ++answered;  // it arrived: the tick may go on, whatever its link does to it
+          if (lockstep_faults_) {
+            const std::uint64_t late =
+                lockstep_faults_->late_ticks(flotilla::fault_endpoint_of_vessel(plant_.vessel(i).id), static_cast<std::uint64_t>(seq));
+            if (late == flotilla::LockstepLinkFaults::kLost) continue;  // lost: the held command stays
+            if (late > 0) {
+              late_commands_[i].push_back(LateCommand{tick + static_cast<long long>(late), seq, tau});
+              continue;
+            }
+          }
+        }
+        apply_command(i, seq, tau, now_s);
       }
     }
     return answered;
+  }
+
+  // The thrust a vessel's command asks for, through the actuator faults, held from now on.
+  void apply_command(std::size_t i, long long seq, flotilla::Vector3 tau, double now_s) {
+    if (sensor_faults_) tau = sensor_faults_->deliver(plant_.vessel(i).id, plant_.time_s(), tau);
+    plant_.apply_command(i, tau, now_s);
+    last_applied_seq_[i] = std::max(last_applied_seq_[i], seq);
+  }
+
+  // Lockstep with network faults: the commands whose link delays them to this tick; the newest
+  // of each vessel, unless a newer one is already applied (a late command does not overtake).
+  void apply_late_commands(long long tick) {
+    for (std::size_t i = 0; i < late_commands_.size(); ++i) {
+      std::vector<LateCommand>& queue = late_commands_[i];
+      const LateCommand* newest = nullptr;
+      for (const LateCommand& c : queue) {
+        if (c.apply_tick <= tick && (newest == nullptr || c.seq > newest->seq)) newest = &c;
+      }
+      if (newest != nullptr && newest->seq > last_applied_seq_[i]) apply_command(i, newest->seq, newest->tau, plant_.time_s());
+      queue.erase(std::remove_if(queue.begin(), queue.end(), [tick](const LateCommand& c) { return c.apply_tick <= tick; }),
+                  queue.end());
+    }
   }
 
   void drain_formation() {
@@ -370,6 +414,15 @@ class PlantProcess {
   DataReader* formation_reader_ = nullptr;
   flotilla::dds::ReaderWaitSet waitset_;
   std::vector<long long> last_command_seq_;
+  std::vector<long long> last_applied_seq_;
+  // Lockstep with network faults: the vessels' links to the plant, and the commands they delay.
+  struct LateCommand {
+    long long apply_tick = 0;
+    long long seq = 0;
+    flotilla::Vector3 tau = flotilla::Vector3::Zero();
+  };
+  std::unique_ptr<flotilla::LockstepLinkFaults> lockstep_faults_;
+  std::vector<std::vector<LateCommand>> late_commands_;  // per vessel
   std::uint32_t last_epoch_ = 0;
   std::uint8_t mission_state_ = msg::kMissionWaiting;
   std::uint64_t rejected_ = 0;

@@ -13,7 +13,8 @@ and restarted (every vessel in failsafe and back, the plant resumed from its che
 pass, and a case whose rule cannot hold, which must fail. Then a lockstep campaign (faults at
 simulated time): a lost surge thruster and a position bias, each detected in the tracking error and
 recovered from, a rule that cannot hold during a bias failing, a partition of vessel 2 (detected,
-kept as an obstacle, recovered), 20 % loss and a 50 +- 20 ms delay between vessels (converges), and the same figures from a second run (lockstep is deterministic). And the gateway lost for 4 s and
+kept as an obstacle, recovered), 20 % loss and a 50 +- 20 ms delay between vessels and 20 % loss
+on every plant link from 5 s (converge), a 1 s sensor dropout of vessel 1 (failsafe with zero thrust, back), and the same figures from a second run (lockstep is deterministic). And the gateway lost for 4 s and
 restarted: the fleet keeps its mission and the record is whole. DDS domains 130..136.
 """
 import csv
@@ -91,8 +92,8 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
     def test_4_real_time_faults_in_lockstep_are_refused_before_anything_starts(self):
         for name, fault, needle in (
                 ("kill", "{kind: kill_vessel, vessel: 2, start_s: 5, end_s: 6}", "kill_vessel run in real time only"),
-                ("plant-link", "{kind: loss, start_s: 0, links: [{from: plant, to: vessels}], params: {probability: 0.1}}",
-                 "touches the plant or the gateway")):
+                ("gateway-link", "{kind: loss, start_s: 0, links: [{from: gateway, to: vessels}], params: {probability: 0.1}}",
+                 "touches the gateway")):
             scenario = os.path.join(WORK, f"lockstep-{name}.yaml")
             with open(PAPER) as src, open(scenario, "w") as dst:
                 dst.write(src.read() + f"faults:\n  - {fault}\n")
@@ -285,6 +286,19 @@ cases:
     clock: lockstep
     faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}]
     verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
+  - name: sensor_dropout
+    duration_s: 16
+    clock: lockstep
+    faults: [{{kind: sensor_dropout, vessel: 1, start_s: 8, end_s: 9}}]
+    verdict: {{min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.1, back_within_s: 0.1, watchers: [1],
+              failsafe_thrust: zero}}
+  - name: plant_links_loss_20
+    duration_s: 16
+    clock: lockstep
+    faults:
+      # from 5 s: during the start-up transient (thrusts of 200-370 N) it makes the paper's law diverge
+      - {{kind: loss, start_s: 5, links: [{{from: plant, to: vessels}}, {{from: vessels, to: plant}}], params: {{probability: 0.2}}}}
+    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
   - name: delay_50ms_jitter_20ms
     duration_s: 16
     clock: lockstep
@@ -311,9 +325,11 @@ cases:
             self.assertLessEqual(v["recovery_time_s"], 8.0, v)
         # network faults at simulated time: the partition is seen after nav_timeout (10 ticks) of
         # silence, the isolated vessel kept as an obstacle meanwhile; the delayed fleet converges
-        for name in ("partition", "loss_20", "delay_50ms_jitter_20ms"):
+        for name in ("partition", "loss_20", "delay_50ms_jitter_20ms", "sensor_dropout", "plant_links_loss_20"):
             self.assertTrue(verdicts[name]["pass"], verdicts[name])
         self.assertGreaterEqual(verdicts["partition"]["detection_latency_s"], 0.09)
+        # the dropout is seen after fleet.sensor_timeout_ms (50 ms, 5 ticks) of mission time
+        self.assertGreaterEqual(verdicts["sensor_dropout"]["detection_latency_s"], 0.04)
         with open(os.path.join(WORK, "lockstep-campaign-133", "partition", "logs", "vessel-1.log")) as f:
             self.assertIn("applied at simulated time", f.read())
         broken = verdicts["bias_breaks_tracking"]
@@ -331,15 +347,15 @@ cases:
     def test_d_lockstep_refuses_faults_it_cannot_apply(self):
         campaign = os.path.join(WORK, "lockstep-bad.yaml")
         with open(campaign, "w") as f:
-            f.write(f"name: bad\nscenario: {PAPER}\ncases:\n  - {{name: dropout, duration_s: 5, clock: lockstep, "
-                    f"faults: [{{kind: sensor_dropout, vessel: 1, start_s: 1, end_s: 2}}], "
+            f.write(f"name: bad\nscenario: {PAPER}\ncases:\n  - {{name: freeze, duration_s: 5, clock: lockstep, "
+                    f"faults: [{{kind: freeze_vessel, vessel: 1, start_s: 1, end_s: 2}}], "
                     f"verdict: {{min_separation_m: 3}}}}\n")
         result = subprocess.run([FLOTILLA, "faults", campaign, "--out", os.path.join(WORK, "lockstep-bad-out"),
                                  "--domain", "135"],
                                 capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
         self.assertEqual(result.returncode, 2, describe(result))
-        self.assertIn("case dropout: clock lockstep: faults of kind sensor_dropout run in real time only", result.stderr)
-        self.assertFalse(os.path.exists(os.path.join(WORK, "lockstep-bad-out", "dropout", "processes.json")))
+        self.assertIn("case freeze: clock lockstep: faults of kind freeze_vessel run in real time only", result.stderr)
+        self.assertFalse(os.path.exists(os.path.join(WORK, "lockstep-bad-out", "freeze", "processes.json")))
 
     def test_b_a_bad_campaign_exits_2_and_starts_nothing(self):
         campaign = os.path.join(WORK, "bad-campaign.yaml")

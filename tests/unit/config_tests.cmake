@@ -11,3 +11,8 @@ gtest_discover_tests(fault_timeline_test DISCOVERY_TIMEOUT 60)
 add_executable(network_fault_schedule_test ${CMAKE_CURRENT_LIST_DIR}/network_fault_schedule_test.cpp)
 target_link_libraries(network_fault_schedule_test PRIVATE flotilla_config GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(network_fault_schedule_test DISCOVERY_TIMEOUT 60)
+# Lockstep's network faults (and sensor dropout) on a process's incoming links, at simulated time.
+add_executable(lockstep_link_faults_test ${CMAKE_CURRENT_LIST_DIR}/lockstep_link_faults_test.cpp)
+target_link_libraries(lockstep_link_faults_test PRIVATE flotilla_config GTest::gtest_main flotilla_warnings)
+target_compile_definitions(lockstep_link_faults_test PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(lockstep_link_faults_test DISCOVERY_TIMEOUT 60)

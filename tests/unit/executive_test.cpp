@@ -40,12 +40,11 @@ constexpr std::uint32_t kControllerFault = reason_bit(ModeReason::kControllerFau
 
 std::int64_t now_at(std::uint64_t seq) { return kEpochNs + static_cast<std::int64_t>(seq) * kPeriodNs; }
 
-ExecutiveConfig make_config(bool lockstep) {
+ExecutiveConfig make_config() {
   ExecutiveConfig config;
   config.vessel_id = kOwnId;
   config.controller.virtual_control = VirtualControl::kBounded;
   config.control_period_s = kPeriodS;
-  config.lockstep = lockstep;
   config.sensor_timeout_ns = kSensorTimeoutNs;
   config.nav_timeout_ns = kNavTimeoutNs;
   return config;
@@ -153,7 +152,7 @@ TEST(ExecutiveWaiting, WithoutARunningMissionOrBeforeThePlantRunsNothingIsComman
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     // GIVEN a fresh executive and inputs that lack one precondition of a running mission
-    ExecutiveConfig config = make_config(false);
+    ExecutiveConfig config = make_config();
     config.theta_hat_initial = ParameterVector::Constant(0.25);
     VesselExecutive executive(config);
     SensorSample sensor = sensor_at(kFirstSeq);
@@ -184,7 +183,7 @@ TEST(ExecutiveWaiting, WithoutARunningMissionOrBeforeThePlantRunsNothingIsComman
 
 TEST(ExecutiveNominal, AllNeighboursFreshGivesNominalControl) {
   // GIVEN a running mission, a fresh own sensor and three fresh neighbours
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   const MissionSnapshot mission = running_mission();
 
   // WHEN the executive steps
@@ -210,7 +209,7 @@ TEST(ExecutiveNominal, AllNeighboursFreshGivesNominalControl) {
 
 TEST(ExecutiveDegraded, AStaleNeighbourDegradesAndItsReturnRestoresNominal) {
   // GIVEN a real-time executive in nominal mode
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   const MissionSnapshot mission = running_mission();
   std::uint64_t seq = kFirstSeq;
   ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
@@ -252,7 +251,7 @@ TEST(ExecutiveDegraded, AStaleNeighbourDegradesAndItsReturnRestoresNominal) {
 
 TEST(ExecutiveDegraded, ASilentNeighbourIsPredictedThenHeldAsAnObstacleThenForgotten) {
   // GIVEN a real-time executive (nav_timeout 100 ms, prediction 1 s, forget after 30 s)
-  const ExecutiveConfig config = make_config(false);
+  const ExecutiveConfig config = make_config();
   ASSERT_EQ(config.neighbour_predict_ns, 1'000'000'000);
   ASSERT_EQ(config.neighbour_forget_ns, 30'000'000'000);
   VesselExecutive executive(config);
@@ -305,9 +304,9 @@ TEST(ExecutiveDegraded, ASilentNeighbourIsPredictedThenHeldAsAnObstacleThenForgo
   EXPECT_EQ(report.mode, VesselMode::kDegraded);
 }
 
-TEST(ExecutiveDegraded, ANeighbourMissingFromTheSnapshotDegradesInLockstepToo) {
-  // GIVEN a lockstep executive whose snapshot holds only vessels 2 and 3
-  VesselExecutive executive(make_config(true));
+TEST(ExecutiveDegraded, ANeighbourMissingFromTheSnapshotDegrades) {
+  // GIVEN an executive whose snapshot holds only vessels 2 and 3 (lockstep: a timed-out tick)
+  VesselExecutive executive(make_config());
   NeighbourSnapshot two = fresh_neighbours(kFirstSeq);
   two.count = 2;
 
@@ -321,7 +320,7 @@ TEST(ExecutiveDegraded, ANeighbourMissingFromTheSnapshotDegradesInLockstepToo) {
 
 TEST(ExecutiveNominal, OwnIdAndIdsOutsideTheMissionAreNotNeighbours) {
   // GIVEN a snapshot with vessels 2..4 plus our own id 1 and id 7 of a four-vessel mission
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   NeighbourSnapshot snapshot = fresh_neighbours(kFirstSeq);
   snapshot.entries[3] = snapshot.entries[0];
   snapshot.entries[3].vessel_id = kOwnId;
@@ -344,7 +343,7 @@ TEST(ExecutiveNominal, OwnIdAndIdsOutsideTheMissionAreNotNeighbours) {
 
 TEST(ExecutiveFailsafe, AStaleOwnSensorZeroesThrustAndAFreshOneRestoresNominal) {
   // GIVEN a real-time executive in nominal mode
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   const MissionSnapshot mission = running_mission();
   std::uint64_t seq = kFirstSeq;
   ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
@@ -377,7 +376,7 @@ TEST(ExecutiveFailsafe, AStaleOwnSensorZeroesThrustAndAFreshOneRestoresNominal) 
 
 TEST(ExecutiveFailsafe, HoldLastCommandHoldsTheLastNominalCommandForItsBoundThenZeroes) {
   // GIVEN a real-time executive configured to hold the last command for 100 ms of staleness
-  ExecutiveConfig config = make_config(false);
+  ExecutiveConfig config = make_config();
   config.hold_last_command = true;
   config.hold_last_command_ns = 100'000'000;
   VesselExecutive executive(config);
@@ -411,38 +410,52 @@ TEST(ExecutiveFailsafe, HoldLastCommandHoldsTheLastNominalCommandForItsBoundThen
   EXPECT_GT(report.tau_n.norm(), 0.0);
 }
 
-TEST(ExecutiveFailsafe, LockstepNeverAgesItsOwnSensorAndAgesNeighboursInMissionTime) {
-  // GIVEN an own sample received at time 0 and a step 1 s later (lockstep's clock is the tick's
-  // mission time; the comms stamp a neighbour's NavState with the mission time it was seen)
+TEST(ExecutiveFailsafe, LockstepAgesSamplesInMissionTime) {
+  // GIVEN a lockstep step at mission time 1 s (lockstep's clock is the tick's mission time; the
+  // comms stamp each sample with the mission time it reached the vessel)
   const std::int64_t now_ns = 1'000'000'000;
-  SensorSample sensor = sensor_at(kFirstSeq);
-  sensor.received_ns = 0;
+  SensorSample fresh_sensor = sensor_at(kFirstSeq);
+  fresh_sensor.received_ns = now_ns;
+  SensorSample old_sensor = fresh_sensor;
+  old_sensor.received_ns = 0;  // the plant's samples lost for 1 s (a dropout)
   NeighbourSnapshot fresh = fresh_neighbours(kFirstSeq);
   for (NeighbourSample& n : fresh.entries) n.received_ns = now_ns - 10'000'000;  // one period old
   NeighbourSnapshot silent = fresh_neighbours(kFirstSeq);
-  for (NeighbourSample& n : silent.entries) n.received_ns = 0;  // last seen 1 s ago (a partition)
-  VesselExecutive lockstep(make_config(true));
-  VesselExecutive lockstep_silent(make_config(true));
-  VesselExecutive realtime(make_config(false));
+  for (NeighbourSample& n : silent.entries) n.received_ns = 0;  // last heard 1 s ago (a partition)
+  VesselExecutive nominal(make_config());
+  VesselExecutive partitioned(make_config());
+  VesselExecutive blind(make_config());
 
   // WHEN they step
-  const StepReport in_lockstep = lockstep.step(sensor, fresh, running_mission(), now_ns);
-  const StepReport in_lockstep_silent = lockstep_silent.step(sensor, silent, running_mission(), now_ns);
-  const StepReport in_realtime = realtime.step(sensor, fresh, running_mission(), now_ns);
+  const StepReport a = nominal.step(fresh_sensor, fresh, running_mission(), now_ns);
+  const StepReport b = partitioned.step(fresh_sensor, silent, running_mission(), now_ns);
+  const StepReport c = blind.step(old_sensor, fresh, running_mission(), now_ns);
 
-  // THEN lockstep never finds its own sample stale (the tick brings it): nominal with every
-  // neighbour; with neighbours unseen for 1 s of mission time it is degraded and keeps them as
-  // obstacles, as real time would; real time finds its own sample stale
-  EXPECT_EQ(in_lockstep.mode, VesselMode::kNominal);
-  EXPECT_EQ(in_lockstep.mode_reasons, 0u);
-  EXPECT_EQ(in_lockstep.neighbour_count, 3);
-  EXPECT_GT(in_lockstep.tau_n.norm(), 0.0);
-  EXPECT_EQ(in_lockstep_silent.mode, VesselMode::kDegraded);
-  EXPECT_EQ(in_lockstep_silent.mode_reasons, kNeighbourLost);
-  EXPECT_EQ(in_lockstep_silent.neighbour_count, 0);
-  EXPECT_EQ(in_lockstep_silent.obstacle_count, 3);
-  EXPECT_EQ(in_realtime.mode, VesselMode::kFailsafe);
-  EXPECT_EQ(in_realtime.mode_reasons, kSensorStale);
+  // THEN fresh samples are nominal; neighbours unheard for 1 s of mission time degrade it and stay
+  // as obstacles; its own sample 1 s old puts it in failsafe with zero thrust, as in real time
+  EXPECT_EQ(a.mode, VesselMode::kNominal);
+  EXPECT_EQ(a.neighbour_count, 3);
+  EXPECT_GT(a.tau_n.norm(), 0.0);
+  EXPECT_EQ(b.mode, VesselMode::kDegraded);
+  EXPECT_EQ(b.mode_reasons, kNeighbourLost);
+  EXPECT_EQ(b.neighbour_count, 0);
+  EXPECT_EQ(b.obstacle_count, 3);
+  EXPECT_EQ(c.mode, VesselMode::kFailsafe);
+  EXPECT_EQ(c.mode_reasons, kSensorStale);
+  EXPECT_EQ(c.tau_n.norm(), 0.0);
+}
+
+TEST(ExecutiveFailsafe, ALockstepTickOnAnOlderSampleAnswersTheTick) {
+  // GIVEN tick 12 run on the sample of tick 10 (the two since lost on the plant's link)
+  SensorSample sensor = sensor_at(10);
+  sensor.tick = 12;
+  sensor.received_ns = 100'000'000;
+  VesselExecutive executive(make_config());
+  const StepReport report = executive.step(sensor, fresh_neighbours(10), running_mission(), 120'000'000);
+  // THEN the report answers tick 12, stamped with its mission time, from the state of tick 10
+  EXPECT_EQ(report.sensor_seq, 12u);
+  EXPECT_NEAR(report.stamp_s, sensor.stamp_s + 0.02, 1e-12);
+  EXPECT_EQ(report.eta, sensor.eta);
 }
 
 // ---- failsafe: fatal controller fault ----------------------------------------------------------
@@ -464,7 +477,7 @@ TEST(ExecutiveFailsafe, AFatalControllerFaultZeroesThrustWithoutNaN) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     // GIVEN a nominal executive
-    VesselExecutive executive(make_config(false));
+    VesselExecutive executive(make_config());
     const MissionSnapshot mission = running_mission();
     std::uint64_t seq = kFirstSeq;
     ASSERT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
@@ -504,7 +517,7 @@ TEST(ExecutiveFailsafe, AFatalControllerFaultZeroesThrustWithoutNaN) {
 
 TEST(ExecutiveSampling, TheSameSensorSampleTwiceHoldsTauAndDoesNotIntegrateAgain) {
   // GIVEN an executive that has stepped on sample kFirstSeq
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   const MissionSnapshot mission = running_mission();
   const StepReport first = executive.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
   const ParameterVector theta_after_first = executive.controller().theta_hat();
@@ -539,7 +552,7 @@ class ExecutiveDt : public ::testing::TestWithParam<DtCase> {};
 TEST_P(ExecutiveDt, DtIsTheSeqDifferenceClampedToOneToFivePeriods) {
   const DtCase c = GetParam();
   // GIVEN an executive and a directly stepped SampledFormationController with the same config
-  const ExecutiveConfig config = make_config(false);
+  const ExecutiveConfig config = make_config();
   VesselExecutive executive(config);
   SampledFormationController reference(config.controller, config.theta_hat_initial);
   const MissionSnapshot mission = running_mission();
@@ -578,7 +591,7 @@ INSTANTIATE_TEST_SUITE_P(Gaps, ExecutiveDt,
 
 TEST(ExecutiveTransitions, EveryModeChangeIsRecordedInOrderWithItsReasons) {
   // GIVEN a real-time executive
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   MissionSnapshot mission = running_mission();
   const std::array<std::int64_t, 3> vessel4_lost{kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1};
 
@@ -639,7 +652,7 @@ TEST(ExecutiveNoHeap, TheCounterCatchesADeliberateAllocationInThisBinary) {
 
 TEST(ExecutiveNoHeap, TenThousandStepsWithThreeNeighboursAllocateNothing) {
   // GIVEN an executive and its inputs, set up before counting starts
-  VesselExecutive executive(make_config(false));
+  VesselExecutive executive(make_config());
   const MissionSnapshot mission = running_mission();
   SensorSample sensor = sensor_at(kFirstSeq);
   NeighbourSnapshot neighbours = fresh_neighbours(kFirstSeq);

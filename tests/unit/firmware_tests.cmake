@@ -20,5 +20,3 @@ flotilla_firmware_test(timing_test flotilla_executive flotilla_results flotilla_
 # The vessel's checkpoint on disk: round trip, refused corruptions, a writer killed mid-write.
 flotilla_firmware_test(checkpoint_test flotilla_checkpoint)
 flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_simulation)
-# Lockstep's network faults on the incoming vessel links, at simulated time.
-flotilla_firmware_test(lockstep_link_faults_test flotilla_lockstep_link_faults flotilla_config)

@@ -92,7 +92,6 @@ TEST(ControlLoopReport, LockstepTicksAreCountedAfterTheWarmUpWithComputeWindowsA
   ExecutiveConfig config;
   config.vessel_id = 1;
   config.control_period_s = 0.01;
-  config.lockstep = true;
   auto executive = std::make_unique<VesselExecutive>(config);
   auto mailboxes = std::make_unique<VesselMailboxes>();
   rt::RealtimeRequest no_realtime{false, 0, -1, 0};

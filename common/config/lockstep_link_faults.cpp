@@ -1,35 +1,47 @@
-#include "firmware/comms/lockstep_link_faults.hpp"
+#include "common/config/lockstep_link_faults.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 namespace flotilla {
 
-LockstepLinkFaults::LockstepLinkFaults(const FaultTimeline& timeline, std::int32_t own_vessel_id, double duration_s,
+LockstepLinkFaults::LockstepLinkFaults(const FaultTimeline& timeline, std::int32_t own_endpoint, double duration_s,
                                        double control_rate_hz, std::uint64_t seed)
     : timeline_(timeline),
-      own_endpoint_(fault_endpoint_of_vessel(own_vessel_id)),
+      own_endpoint_(own_endpoint),
       duration_s_(duration_s),
       control_rate_hz_(control_rate_hz),
       period_ns_(std::llround(1e9 / control_rate_hz)) {
-  links_.reserve(static_cast<std::size_t>(kMaxFaultVessels) + 1);
-  for (std::int32_t id = 0; id <= kMaxFaultVessels; ++id) {
-    const std::int32_t source = fault_endpoint_of_vessel(id);
+  links_.reserve(static_cast<std::size_t>(kFaultEndpointCount));
+  for (std::int32_t source = 0; source < kFaultEndpointCount; ++source) {
     links_.push_back(IncomingLink{NetworkFaultSchedule(timeline, source, duration_s),
                                   dds::faults::LinkFaultModel(dds::faults::link_seed(seed, source, own_endpoint_)), 0,
                                   false, 0});
   }
 }
 
-std::uint64_t LockstepLinkFaults::visible_from_tick(std::int32_t neighbour, std::uint64_t seq) {
-  if (neighbour < 1 || neighbour > kMaxFaultVessels) return seq + 1;
-  IncomingLink& link = links_[static_cast<std::size_t>(neighbour)];
-  if (link.decided_any && seq <= link.last_seq) return seq + 1;  // already decided: not drawn again
+bool LockstepLinkFaults::sensor_dropped(double t_s) const {
+  for (const FaultSpec& f : timeline_) {
+    if (f.kind == FaultKind::kSensorDropout && fault_endpoint_of_vessel(f.vessel) == own_endpoint_ && f.start_s <= t_s &&
+        t_s < f.effective_end_s(duration_s_)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::uint64_t LockstepLinkFaults::late_ticks(std::int32_t source, std::uint64_t seq) {
+  if (source < 0 || source >= kFaultEndpointCount || source == own_endpoint_) return 0;
+  IncomingLink& link = links_[static_cast<std::size_t>(source)];
+  if (link.decided_any && seq <= link.last_seq) return 0;  // already decided: not drawn again
   link.decided_any = true;
   link.last_seq = seq;
 
   const double t_s = static_cast<double>(seq) / control_rate_hz_;
-  const std::int32_t source = fault_endpoint_of_vessel(neighbour);
+  if (source == kFaultEndpointPlant && sensor_dropped(t_s)) {
+    ++lost_;
+    return kLost;
+  }
   std::uint64_t mask = 0;
   for (std::size_t k = 0; k < timeline_.count; ++k) {
     const FaultSpec& f = timeline_[k];
@@ -42,7 +54,7 @@ std::uint64_t LockstepLinkFaults::visible_from_tick(std::int32_t neighbour, std:
     link.model.configure(link.schedule.spec_at(own_endpoint_, t_s));
     link.active_mask = mask;
   }
-  if (mask == 0) return seq + 1;
+  if (mask == 0) return 0;
 
   const std::int64_t sent_ns = static_cast<std::int64_t>(seq) * period_ns_;
   const dds::faults::LinkDecision decision = link.model.decide(sent_ns);
@@ -52,9 +64,9 @@ std::uint64_t LockstepLinkFaults::visible_from_tick(std::int32_t neighbour, std:
   }
   std::int64_t arrival_ns = decision.release_ns[0];
   if (decision.copies > 1) arrival_ns = std::min(arrival_ns, decision.release_ns[1]);
-  const std::uint64_t late_ticks = static_cast<std::uint64_t>(std::max<std::int64_t>(arrival_ns - sent_ns, 0) / period_ns_);
-  if (late_ticks > 0) ++delayed_;
-  return seq + 1 + late_ticks;
+  const auto late = static_cast<std::uint64_t>(std::max<std::int64_t>(arrival_ns - sent_ns, 0) / period_ns_);
+  if (late > 0) ++delayed_;
+  return late;
 }
 
 }  // namespace flotilla
