@@ -141,6 +141,8 @@ struct FaultSpec {
 
   // The end of the active interval in a run of `duration_s`.
   double effective_end_s(double duration_s) const { return end_s ? *end_s : duration_s; }
+  // Active at mission time t_s: in [start_s, end_s).
+  bool active_at(double t_s, double duration_s) const { return t_s >= start_s && t_s < effective_end_s(duration_s); }
 };
 
 // The faults of one run, in file order (any order of start times).

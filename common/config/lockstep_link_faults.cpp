@@ -22,8 +22,8 @@ LockstepLinkFaults::LockstepLinkFaults(const FaultTimeline& timeline, std::int32
 
 bool LockstepLinkFaults::sensor_dropped(double t_s) const {
   for (const FaultSpec& f : timeline_) {
-    if (f.kind == FaultKind::kSensorDropout && fault_endpoint_of_vessel(f.vessel) == own_endpoint_ && f.start_s <= t_s &&
-        t_s < f.effective_end_s(duration_s_)) {
+    if (f.kind == FaultKind::kSensorDropout && fault_endpoint_of_vessel(f.vessel) == own_endpoint_ &&
+        f.active_at(t_s, duration_s_)) {
       return true;
     }
   }
@@ -42,14 +42,7 @@ std::uint64_t LockstepLinkFaults::late_ticks(std::int32_t source, std::uint64_t 
     ++lost_;
     return kLost;
   }
-  std::uint64_t mask = 0;
-  for (std::size_t k = 0; k < timeline_.count; ++k) {
-    const FaultSpec& f = timeline_[k];
-    if (fault_class(f.kind) == FaultClass::kNetwork && f.links.contains(source, own_endpoint_) && f.start_s <= t_s &&
-        t_s < f.effective_end_s(duration_s_)) {
-      mask |= std::uint64_t{1} << k;
-    }
-  }
+  const std::uint64_t mask = link.schedule.active_mask(t_s, own_endpoint_);
   if (mask != link.active_mask) {  // a fault began or ended on this link: the merged spec in force
     link.model.configure(link.schedule.spec_at(own_endpoint_, t_s));
     link.active_mask = mask;

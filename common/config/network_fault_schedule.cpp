@@ -5,10 +5,6 @@ namespace {
 
 bool is_network(const FaultSpec& f) { return fault_class(f.kind) == FaultClass::kNetwork; }
 
-bool active_at(const FaultSpec& f, double t_s, double duration_s) {
-  return t_s >= f.start_s && t_s < f.effective_end_s(duration_s);
-}
-
 // Copies the fields that the fault's kind sets (fault_timeline.hpp) into `out`.
 void merge_into(const FaultSpec& f, dds::faults::LinkFaultSpec& out) {
   const dds::faults::LinkFaultSpec& in = f.link;
@@ -49,18 +45,24 @@ NetworkFaultSchedule::NetworkFaultSchedule(const FaultTimeline& timeline, std::i
 dds::faults::LinkFaultSpec NetworkFaultSchedule::spec_at(std::int32_t destination, double t_s) const {
   dds::faults::LinkFaultSpec spec;
   for (const FaultSpec& f : timeline_) {
-    if (is_network(f) && active_at(f, t_s, duration_s_) && f.links.contains(source_, destination)) merge_into(f, spec);
+    if (is_network(f) && f.active_at(t_s, duration_s_) && f.links.contains(source_, destination)) merge_into(f, spec);
   }
   return spec;
 }
 
-int NetworkFaultSchedule::apply(double t_s, dds::faults::FaultTable& table) {
+std::uint64_t NetworkFaultSchedule::active_mask(double t_s, std::int32_t destination) const {
   static_assert(kMaxFaults <= 64, "the active set is one 64-bit mask");
   std::uint64_t mask = 0;
   for (std::size_t k = 0; k < timeline_.count; ++k) {
     const FaultSpec& f = timeline_[k];
-    if (is_network(f) && active_at(f, t_s, duration_s_)) mask |= std::uint64_t{1} << k;
+    if (is_network(f) && f.active_at(t_s, duration_s_) && (destination < 0 || f.links.contains(source_, destination)))
+      mask |= std::uint64_t{1} << k;
   }
+  return mask;
+}
+
+int NetworkFaultSchedule::apply(double t_s, dds::faults::FaultTable& table) {
+  const std::uint64_t mask = active_mask(t_s);
   if (mask == active_mask_) return 0;
   active_mask_ = mask;
   int changed = 0;

@@ -25,6 +25,9 @@ class NetworkFaultSchedule {
 
   // The merged spec of source -> destination at mission time t_s.
   dds::faults::LinkFaultSpec spec_at(std::int32_t destination, double t_s) const;
+  // Which network faults of the timeline are active at t_s (bit k: entry k), on any outgoing link
+  // (destination < 0) or on the link to `destination`.
+  std::uint64_t active_mask(double t_s, std::int32_t destination = -1) const;
 
   // Writes into `table` every outgoing link whose merged spec changed since the last call (all of
   // them at the first call); returns how many changed. Cheap when nothing changes: call it as

@@ -13,6 +13,8 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 
+#include "common/config/fault_timeline.hpp"
+
 namespace flotilla::dds {
 
 std::string sensor_topic_name(std::int32_t vessel_id);    // plant -> vessel i
@@ -44,11 +46,12 @@ eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
 // rejoins after a loss gets the ticks it missed from the plant's history.
 eprosima::fastdds::dds::DataWriterQos truth_writer_qos(std::int32_t depth);
 eprosima::fastdds::dds::DataReaderQos truth_reader_qos(std::int32_t depth);
-// The truth history per vessel: 256 ticks, or the longest gateway outage of the scenario's
-// timeline plus kTruthHistoryMarginS (the restarted gateway's start and discovery) at the
-// control rate, whichever is more.
+// The truth history per vessel: 256 ticks, or the timeline's longest gateway outage
+// (longest_gateway_outage_s) plus kTruthHistoryMarginS (the restarted gateway's start and
+// discovery) at the control rate, whichever is more. The plant's writer and the gateway's reader
+// both take it.
 inline constexpr double kTruthHistoryMarginS = 10.0;
-std::int32_t truth_history_depth(double longest_gateway_outage_s, double control_rate_hz);
+std::int32_t truth_history_depth(const FaultTimeline& timeline, double control_rate_hz);
 
 // Registers the type (once per participant) and creates or finds the topic; nullptr on failure.
 template <typename PubSubType>

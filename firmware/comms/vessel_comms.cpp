@@ -195,7 +195,9 @@ struct VesselComms::Impl {
     if (!tick_pending) return;
     const bool running = sensor.mission_running && mission.valid && mission.state == msg::kMissionRunning;
     NeighbourSnapshot snapshot;
-    bool complete = true;
+    // The plant's first running sample can come before the gateway's running command (two paths):
+    // wait for the command, or the tick would be stepped as waiting and never answered.
+    bool complete = !(sensor.mission_running && (!mission.valid || mission.state == msg::kMissionWaiting));
     const std::int64_t tick_ns = static_cast<std::int64_t>(sensor.seq) * period_ns;
     SensorSample own = sensor;  // while waiting: the sample as it came, fresh at its tick
     own.tick = sensor.seq;
@@ -237,8 +239,8 @@ struct VesselComms::Impl {
     if (!complete && waited_ns < std::llround(options.scenario.fleet.lockstep_timeout_ms * 1e6)) return;
     if (!complete) {
       timeouts.fetch_add(1);
-      spdlog::warn("tick {}: {} of {} neighbour states after the lockstep timeout", sensor.seq, snapshot.count,
-                   mission.vessel_count - 1);
+      spdlog::warn("tick {}: {} of {} neighbour states{} after the lockstep timeout", sensor.seq, snapshot.count,
+                   mission.vessel_count - 1, running ? "" : ", no running mission");
     }
     mailboxes.neighbours.write(snapshot);
     mailboxes.sensor.write(own);
@@ -381,6 +383,10 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
     } else if (neighbours_changed) {
       d.mailboxes.neighbours.write(d.latest_snapshot());
     }
+  }
+  if (d.lockstep_faults) {
+    spdlog::info("faults on the links into this vessel (lockstep): {} samples lost, {} late",
+                 d.lockstep_faults->lost(), d.lockstep_faults->delayed());
   }
 }
 

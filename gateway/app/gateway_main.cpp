@@ -190,8 +190,7 @@ int main(int argc, char** argv) {
       flotilla::gateway::CommsOptions{
           scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults, scenario.fleet.fault_seed,
           scenario.duration_s, scenario.fleet.network == "namespaces", scenario.vessels.size(),
-          flotilla::dds::truth_history_depth(flotilla::longest_gateway_outage_s(scenario.faults),
-                                             scenario.firmware.control_rate_hz)},
+          flotilla::dds::truth_history_depth(scenario.faults, scenario.firmware.control_rate_hz)},
       error);
   if (!comms) {
     spdlog::error("{}", error);

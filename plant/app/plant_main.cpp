@@ -99,9 +99,8 @@ class PlantProcess {
     Topic* truth = flotilla::dds::make_topic<msg::PlantTruthPubSubType>(participant_, flotilla::dds::kTruthTopic);
     Topic* formation = flotilla::dds::make_topic<msg::FormationCommandPubSubType>(participant_, flotilla::dds::kFormationTopic);
     if (truth == nullptr || formation == nullptr) return fail(error, "cannot create the truth and formation topics");
-    const std::int32_t truth_depth =
-        flotilla::dds::truth_history_depth(flotilla::longest_gateway_outage_s(s.faults), s.firmware.control_rate_hz);
-    truth_writer_ = publisher_->create_datawriter(truth, flotilla::dds::truth_writer_qos(truth_depth));
+    truth_writer_ = publisher_->create_datawriter(
+        truth, flotilla::dds::truth_writer_qos(flotilla::dds::truth_history_depth(s.faults, s.firmware.control_rate_hz)));
     formation_reader_ = gateway_subscriber_->create_datareader(formation, flotilla::dds::formation_reader_qos());
     if (truth_writer_ == nullptr || formation_reader_ == nullptr) return fail(error, "cannot create the truth/formation endpoints");
     truth_publisher_ = std::make_unique<flotilla::plant::TruthPublisher>(truth_writer_, !lockstep);
@@ -236,6 +235,9 @@ class PlantProcess {
       plant_.advance_tick();
     }
     spdlog::info("mission done at t = {:.3f} s; {} lockstep timeouts", plant_.time_s(), timeouts);
+    if (lockstep_faults_)
+      spdlog::info("network faults on the vessels' links to the plant: {} commands lost, {} late",
+                   lockstep_faults_->lost(), lockstep_faults_->delayed());
   }
 
   // After the last tick: idle until the gateway stops the mission or a signal arrives.

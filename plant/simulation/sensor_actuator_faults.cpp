@@ -8,8 +8,7 @@ SensorActuatorFaults::SensorActuatorFaults(const FaultTimeline& timeline, double
     : timeline_(timeline), duration_s_(duration_s), rng_(seed ^ 0x5eed5eedULL) {}
 
 bool SensorActuatorFaults::active(const FaultSpec& f, std::int32_t vessel_id, double t_s) const {
-  return fault_class(f.kind) == FaultClass::kSensorActuator && f.vessel == vessel_id && t_s >= f.start_s &&
-         t_s < f.effective_end_s(duration_s_);
+  return fault_class(f.kind) == FaultClass::kSensorActuator && f.vessel == vessel_id && f.active_at(t_s, duration_s_);
 }
 
 bool SensorActuatorFaults::dropped(std::int32_t vessel_id, double t_s) const {
