@@ -104,6 +104,20 @@ firmware:
     comms_cpu: -1                   # pin Fast DDS's and the comms threads to this CPU; -1: no pinning
     prefault_stack_kib: 256
     warmup_cycles: 100              # timing, allocations and page faults are counted after these
+  # Real actuators (control-law.md section 6, firmware/README.md): the law saturates its tau to
+  # plant.actuators; its adaptation does not wind up; every (re-)entry ramps in from where it is.
+  adaptation:
+    theta_hat_max_norm: 120.0       # projection onto |Theta_hat| <= 120 (about 2 x |Theta| of the model, 57.2; the formed run stays below 8.1); 0: off
+    freeze_when_saturated: true     # no adaptation on a step whose tau was saturated
+  reentry:                          # start, restart, leaving failsafe: a reference shaped from where the vessel is
+    enabled: true
+    max_speed_mps: 0.5              # the ramp's own speed and acceleration at most
+    max_accel_mps2: 0.1
+    max_yaw_rate_radps: 0.5
+    max_yaw_accel_radps2: 0.5
+    min_duration_s: 1.0
+    max_duration_s: 20.0
+  checkpoint_max_age_s: 30.0        # a restarted vessel's Theta_hat checkpoint older than this is not used
   timing_budget:                    # what tools/flotilla timing judges a real-time run against
     wakeup_p99_vs_cyclictest: 1.5   # each vessel's wake-up p99 <= 1.5 x cyclictest's p99 (same run)
     sensor_to_actuator_p99_periods: 1.0   # p99 <= one control period
@@ -117,6 +131,17 @@ plant:
   step_hz: 1000.0
   actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust
   realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads
+  # CyberShip II's thrusters: about twice the largest |tau| of the formed run (7.8 N surge, 9.6 N
+  # sway, 2.4 N m yaw for t >= 10 s), 10-15 N above the 4-5.5 N disturbance. enabled: false gives
+  # unbounded actuators (the paper's assumption; the continuous reproduction always has them).
+  actuators:
+    enabled: true
+    max_abs: [20.0, 20.0, 5.0]      # surge N, sway N, yaw N m
+    max_rate_per_s: [0.0, 0.0, 0.0] # N/s, N/s, N m/s; 0: no rate limit
+  state_bounds:                     # a vessel that would leave these (or go non-finite) is lost, held, reported
+    max_speed_mps: 10.0
+    max_yaw_rate_radps: 10.0
+    max_abs_position_m: 1.0e5
   # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}
 
 # The fleet of processes (tools/flotilla run): DDS and the firmware's timeouts.
@@ -126,6 +151,8 @@ fleet:
   telemetry_rate_hz: 5.0
   nav_timeout_ms: 100.0             # a neighbour unheard this long is lost: degraded
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
+  sensor_recovery_ms: 200.0         # and back only once it has been fresh this long (hysteresis)
+  nav_recovery_ms: 500.0            # a lost neighbour counts again once heard this long
   lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
   startup_timeout_s: 30.0           # launch to mission start, at most
   phase_lock: true                  # real time: each vessel's deadlines follow the plant's sensor stream

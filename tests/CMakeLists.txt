@@ -12,6 +12,7 @@ endfunction()
 flotilla_unit_test(vessel_model_test unit/vessel_model_test.cpp)
 flotilla_unit_test(reference_test unit/reference_test.cpp)
 flotilla_unit_test(formation_controller_test unit/formation_controller_test.cpp)
+flotilla_unit_test(actuators_test unit/actuators_test.cpp)
 flotilla_unit_test(no_heap_test unit/no_heap_test.cpp)
 target_link_libraries(no_heap_test PRIVATE flotilla_allocation_counter)
 

@@ -9,6 +9,7 @@
 #include "common/config/fault_timeline.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
+#include "plant/model/actuators.hpp"
 #include "plant/model/disturbance.hpp"
 #include "plant/model/vessel_dynamics.hpp"
 
@@ -48,7 +49,11 @@ struct FirmwareSpec {
   RealtimeSpec realtime;
   TimingBudget timing_budget;
   double control_rate_hz = 100.0;
-  ControllerConfig controller;  // the scenario's controller with the firmware's virtual control
+  // The scenario's controller with the firmware's virtual control, its output limits (those of
+  // plant.actuators), its adaptation's anti-windup and its re-entry (firmware.adaptation,
+  // firmware.reentry; control-law.md section 6).
+  ControllerConfig controller;
+  double checkpoint_max_age_s = 30.0;  // a restarted vessel's Theta_hat checkpoint older than this is not used
 };
 
 struct SensorNoiseSpec {
@@ -65,6 +70,8 @@ struct PlantSpec {
   double step_hz = 1000.0;  // fixed integration step of the plant (RK4)
   double actuator_watchdog_ms = 200.0;  // a vessel's thrust is zeroed when its commands stop this long
   SensorNoiseSpec sensor_noise;
+  ActuatorLimits actuators;  // plant.actuators; the firmware saturates its output to the same limits
+  StateBounds state_bounds;  // plant.state_bounds: beyond them a vessel is lost
 };
 
 // The fleet of processes: DDS, timeouts, telemetry. Optional in the file; these are the defaults.
@@ -79,6 +86,10 @@ struct FleetSpec {
   double telemetry_rate_hz = 5.0;
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
   double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe
+  // Hysteresis: a vessel leaves failsafe (degraded) only once its own sensor (that neighbour) has
+  // been fresh again for this long.
+  double sensor_recovery_ms = 200.0;
+  double nav_recovery_ms = 500.0;
   // In failsafe for stale sensor data: "zero_thrust" at once, or "hold_last_command" (the last
   // command before the failsafe, for hold_last_command_ms of staleness, then zero thrust).
   std::string sensor_stale_action = "zero_thrust";

@@ -165,6 +165,14 @@ constexpr double kWholeMultipleTol = 1e-9;  // step_hz / control_rate_hz must be
 constexpr double kMaxExponent = 700.0;      // e^700 is still a finite double
 constexpr std::size_t kVesselCapacity = static_cast<std::size_t>(kMaxNeighbours) + 1;
 
+// Defaults of the sections a scenario may leave out (control-law.md section 6, plant/README.md):
+// CyberShip II's thrusters at about twice the largest |tau| of the formed paper run (7.8 N surge,
+// 9.5 N sway, 2.4 N m yaw), the adaptation projected onto a ball of twice the largest |Theta_hat|
+// of that run and frozen while saturated, a re-entry ramp at 0.5 m/s.
+const ActuatorLimits kDefaultActuators{true, Vector3(20.0, 20.0, 5.0), Vector3::Zero()};
+const AdaptationSpec kFirmwareAdaptation{120.0, true};
+const ReentrySpec kFirmwareReentry{true, 0.5, 0.1, 0.5, 0.5, 1.0, 20.0};
+
 // ---------------------------------------------------------------------------------------------
 // A node of the document with its dotted key; possibly absent (a key the file lacks). The
 // typed readers refuse with the key, what was found and what is allowed.
@@ -659,8 +667,60 @@ TimingBudget read_timing_budget(const Field& field) {
   return spec;
 }
 
+// The firmware's anti-windup (firmware.adaptation); every key optional.
+AdaptationSpec read_adaptation(const Field& field) {
+  const Section section(field, {"theta_hat_max_norm", "freeze_when_saturated"});
+  AdaptationSpec spec = kFirmwareAdaptation;
+  spec.theta_hat_max_norm = optional_number(section, "theta_hat_max_norm", closed(0.0, 1e6), spec.theta_hat_max_norm);
+  if (section.has("freeze_when_saturated")) spec.freeze_when_saturated = section["freeze_when_saturated"].boolean();
+  return spec;
+}
+
+// The firmware's re-entry ramp (firmware.reentry); every key optional.
+ReentrySpec read_reentry(const Field& field) {
+  const Section section(field, {"enabled", "max_speed_mps", "max_accel_mps2", "max_yaw_rate_radps", "max_yaw_accel_radps2",
+                                "min_duration_s", "max_duration_s"});
+  ReentrySpec spec = kFirmwareReentry;
+  if (section.has("enabled")) spec.enabled = section["enabled"].boolean();
+  spec.max_speed_mps = optional_number(section, "max_speed_mps", positive(100.0), spec.max_speed_mps);
+  spec.max_accel_mps2 = optional_number(section, "max_accel_mps2", positive(100.0), spec.max_accel_mps2);
+  spec.max_yaw_rate_radps = optional_number(section, "max_yaw_rate_radps", positive(100.0), spec.max_yaw_rate_radps);
+  spec.max_yaw_accel_radps2 = optional_number(section, "max_yaw_accel_radps2", positive(100.0), spec.max_yaw_accel_radps2);
+  spec.min_duration_s = optional_number(section, "min_duration_s", closed(0.0, 600.0), spec.min_duration_s);
+  spec.max_duration_s = optional_number(section, "max_duration_s", closed(0.0, 600.0), spec.max_duration_s);
+  if (spec.max_duration_s < spec.min_duration_s)
+    fail(section.child_path("max_duration_s"),
+         format_number(spec.max_duration_s) + " s is shorter than min_duration_s " + format_number(spec.min_duration_s),
+         "[min_duration_s, 600]");
+  return spec;
+}
+
+// plant.actuators: the thrusters' limits (N, N, N m) and optional rate limits (per second).
+ActuatorLimits read_actuators(const Field& field) {
+  const Section section(field, {"enabled", "max_abs", "max_rate_per_s"});
+  ActuatorLimits spec = kDefaultActuators;
+  spec.enabled = section["enabled"].boolean();
+  if (!spec.enabled) {
+    section.restrict_to({"enabled"}, "with enabled false (unbounded actuators)");
+    return spec;
+  }
+  spec.max_abs = section["max_abs"].numbers<3>(positive(1e6));
+  if (section.has("max_rate_per_s")) spec.max_rate_per_s = section["max_rate_per_s"].numbers<3>(closed(0.0, 1e9));
+  return spec;
+}
+
+StateBounds read_state_bounds(const Field& field) {
+  const Section section(field, {"max_speed_mps", "max_yaw_rate_radps", "max_abs_position_m"});
+  StateBounds spec;
+  spec.max_speed_mps = optional_number(section, "max_speed_mps", positive(1e4), spec.max_speed_mps);
+  spec.max_yaw_rate_radps = optional_number(section, "max_yaw_rate_radps", positive(1e4), spec.max_yaw_rate_radps);
+  spec.max_abs_position_m = optional_number(section, "max_abs_position_m", positive(1e9), spec.max_abs_position_m);
+  return spec;
+}
+
 FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controller) {
-  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit", "realtime", "timing_budget"});
+  const Section section(field, {"control_rate_hz", "virtual_control", "virtual_speed_limit", "realtime", "timing_budget",
+                                "adaptation", "reentry", "checkpoint_max_age_s"});
   FirmwareSpec spec;
   if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"], true);
   if (section.has("timing_budget")) spec.timing_budget = read_timing_budget(section["timing_budget"]);
@@ -673,6 +733,9 @@ FirmwareSpec read_firmware(const Field& field, const ControllerConfig& controlle
   const double y_mps = limit["y_mps"].number(positive(100.0));
   const double heading_radps = limit["heading_radps"].number(positive(100.0));
   spec.controller.virtual_speed_limit = Vector3(x_mps, y_mps, heading_radps);
+  spec.controller.adaptation = section.has("adaptation") ? read_adaptation(section["adaptation"]) : kFirmwareAdaptation;
+  spec.controller.reentry = section.has("reentry") ? read_reentry(section["reentry"]) : kFirmwareReentry;
+  spec.checkpoint_max_age_s = optional_number(section, "checkpoint_max_age_s", closed(0.0, 86400.0), spec.checkpoint_max_age_s);
   return spec;
 }
 
@@ -688,13 +751,15 @@ SensorNoiseSpec read_sensor_noise(const Field& field) {
 }
 
 PlantSpec read_plant(const Field& field, double control_rate_hz) {
-  const Section section(field, {"step_hz", "actuator_watchdog_ms", "sensor_noise", "realtime"});
+  const Section section(field, {"step_hz", "actuator_watchdog_ms", "sensor_noise", "realtime", "actuators", "state_bounds"});
   const Field step = section["step_hz"];
   PlantSpec spec;
   spec.step_hz = step.number(closed(100.0, 1e5));
   spec.actuator_watchdog_ms = optional_number(section, "actuator_watchdog_ms", closed(1.0, 60000.0), spec.actuator_watchdog_ms);
   if (section.has("sensor_noise")) spec.sensor_noise = read_sensor_noise(section["sensor_noise"]);
   if (section.has("realtime")) spec.realtime = read_realtime(section["realtime"], false);
+  spec.actuators = section.has("actuators") ? read_actuators(section["actuators"]) : kDefaultActuators;
+  if (section.has("state_bounds")) spec.state_bounds = read_state_bounds(section["state_bounds"]);
   const double ratio = spec.step_hz / control_rate_hz;
   if (ratio < 1.0 - kWholeMultipleTol || std::abs(ratio - std::round(ratio)) > kWholeMultipleTol) {
     fail(step.path(),
@@ -708,6 +773,7 @@ PlantSpec read_plant(const Field& field, double control_rate_hz) {
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
   const Section section(field, {"domain_id", "transport", "network", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
+                                "sensor_recovery_ms", "nav_recovery_ms",
                                 "obstacle_radius_m",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
@@ -742,6 +808,8 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
          format_number(spec.neighbour_forget_s) + " s is shorter than fleet.nav_timeout_ms " + format_number(spec.nav_timeout_ms),
          "[nav_timeout_ms / 1000, 3600]");
   }
+  spec.sensor_recovery_ms = optional_number(section, "sensor_recovery_ms", closed(0.0, 10000.0), spec.sensor_recovery_ms);
+  spec.nav_recovery_ms = optional_number(section, "nav_recovery_ms", closed(0.0, 10000.0), spec.nav_recovery_ms);
   spec.lockstep_timeout_ms = optional_number(section, "lockstep_timeout_ms", closed(10.0, 600000.0), spec.lockstep_timeout_ms);
   spec.startup_timeout_s = optional_number(section, "startup_timeout_s", closed(1.0, 3600.0), spec.startup_timeout_s);
   if (section.has("phase_lock")) spec.phase_lock = section["phase_lock"].boolean();
@@ -1238,6 +1306,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   scenario.firmware = read_firmware(top["firmware"], scenario.controller);
   scenario.controller.virtual_speed_limit = scenario.firmware.controller.virtual_speed_limit;
   scenario.plant = read_plant(top["plant"], scenario.firmware.control_rate_hz);
+  scenario.firmware.controller.output_limits = scenario.plant.actuators;  // the firmware knows its thrusters
   scenario.formation = read_formation(top, scenario.vessels, scenario.duration_s);
   if (top.has("fleet")) scenario.fleet = read_fleet(top["fleet"], scenario.firmware.control_rate_hz, scenario.vessels.size());
   if (top.has("faults")) scenario.faults = read_faults(top["faults"], scenario.duration_s, scenario.vessels.size());

@@ -205,7 +205,7 @@ std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
 bool write_metrics_json(const std::string& path, const std::string& scenario_name,
                         const std::vector<std::pair<std::string, std::string>>& info,
                         const std::vector<Metric>& metrics, const std::vector<CheckResult>& checks,
-                        std::string& error) {
+                        std::string& error, const std::vector<std::pair<std::string, std::string>>& json_values) {
   std::ofstream file(path);
   if (!file) {
     error = path + ": cannot open for writing";
@@ -219,6 +219,7 @@ bool write_metrics_json(const std::string& path, const std::string& scenario_nam
   }
   file << "},\n";
   for (const Metric& m : metrics) file << "  " << json_string(m.name) << ": " << format_metric_value(m) << ",\n";
+  for (const auto& [name, json] : json_values) file << "  " << json_string(name) << ": " << json << ",\n";
   file << "  \"checks\": [";
   for (std::size_t k = 0; k < checks.size(); ++k) {
     const CheckResult& c = checks[k];

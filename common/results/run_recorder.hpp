@@ -76,6 +76,7 @@ std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
 bool write_metrics_json(const std::string& path, const std::string& scenario_name,
                         const std::vector<std::pair<std::string, std::string>>& info,
                         const std::vector<Metric>& metrics, const std::vector<CheckResult>& checks,
-                        std::string& error);
+                        std::string& error,
+                        const std::vector<std::pair<std::string, std::string>>& json_values = {});
 
 }  // namespace flotilla

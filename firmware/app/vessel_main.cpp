@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
   config.controller.obstacle_radius_m = scenario.fleet.obstacle_radius_m;
   config.hold_last_command = scenario.fleet.sensor_stale_action == "hold_last_command";
   config.hold_last_command_ns = std::llround(scenario.fleet.hold_last_command_ms * 1e6);
+  config.sensor_recovery_ns = std::llround(scenario.fleet.sensor_recovery_ms * 1e6);
+  config.nav_recovery_ns = std::llround(scenario.fleet.nav_recovery_ms * 1e6);
+  config.checkpoint_max_age_s = scenario.firmware.checkpoint_max_age_s;
 
   // A restarted vessel resumes with the Theta_hat of its checkpoint; a missing one starts from
   // the scenario's, a corrupt one too, with a warning.
@@ -112,8 +115,11 @@ int main(int argc, char** argv) {
     std::string why;
     switch (flotilla::read_checkpoint(checkpoint->second, vessel_id, saved, why)) {
       case flotilla::CheckpointRead::kOk:
-        config.theta_hat_initial = saved.theta_hat;
-        spdlog::info("resuming from checkpoint {} (Theta_hat of t = {:.2f} s)", checkpoint->second, saved.stamp_s);
+        config.checkpoint_valid = true;
+        config.checkpoint_stamp_s = saved.stamp_s;
+        config.checkpoint_theta_hat = saved.theta_hat;
+        spdlog::info("resuming from checkpoint {} (Theta_hat of t = {:.2f} s, used if at most {:g} s old at the first step)",
+                     checkpoint->second, saved.stamp_s, config.checkpoint_max_age_s);
         break;
       case flotilla::CheckpointRead::kMissing:
         spdlog::info("no checkpoint at {}: Theta_hat from the scenario", checkpoint->second);
@@ -180,6 +186,18 @@ int main(int argc, char** argv) {
                            flotilla::rt::process_thread_count())) {
     spdlog::error("cannot write {}", timing_out->second);
   }
+  switch (executive->checkpoint_use()) {
+    case flotilla::CheckpointUse::kUsed:
+      spdlog::info("checkpoint used: {:.2f} s old at the first step", executive->checkpoint_age_s());
+      break;
+    case flotilla::CheckpointUse::kTooOld:
+      spdlog::warn("checkpoint not used: {:.2f} s old at the first step (firmware.checkpoint_max_age_s {:g}); "
+                   "Theta_hat from the scenario", executive->checkpoint_age_s(), config.checkpoint_max_age_s);
+      break;
+    default: break;
+  }
+  spdlog::info("law: {} steps saturated to the actuator limits, {} re-entries",
+               executive->saturated_steps(), executive->controller().reentries());
   const auto& r = comms.rejects();
   spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, "
                "out of order {}; lockstep timeouts {}",

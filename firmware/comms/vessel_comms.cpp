@@ -510,6 +510,10 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
     telemetry.robust_gain(diag.robust_gain);
     telemetry.controller_faults(diag.faults);
     for (int k = 0; k < kParameterCount; ++k) telemetry.theta_hat()[static_cast<std::size_t>(k)] = report.theta_hat(k);
+    telemetry.saturated_steps(report.saturated_steps);
+    telemetry.reentries(static_cast<std::uint32_t>(report.reentries));
+    telemetry.reentry_left_s(diag.reentry_left_s);
+    telemetry.adaptation_frozen(diag.adaptation_frozen);
     d.telemetry_writer->write(&telemetry);
     recent_count = 0;
   }

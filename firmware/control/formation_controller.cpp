@@ -144,9 +144,95 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
   return out;
 }
 
+double ReentryRamp::end_s() const noexcept {
+  return active ? start_s + std::max(position_duration_s.maxCoeff(), velocity_duration_s.maxCoeff()) : start_s;
+}
+
+ReferenceState ReentryRamp::shape(const ReferenceState& reference, double t_s) const noexcept {
+  const double s = t_s - start_s;
+  if (!active || s >= end_s() - start_s) return reference;
+  ReferenceState out = reference;
+  for (int a = 0; a < 3; ++a) {
+    const double t0 = position_duration_s(a);
+    if (s < t0) {  // h and its derivatives
+      const double x = std::max(0.0, s) / t0, x2 = x * x, x3 = x2 * x;
+      out.eta_d(a) += c0(a) * (1.0 - x3 * (10.0 - 15.0 * x + 6.0 * x2));
+      out.eta_d_dot(a) += c0(a) * (-30.0 * x2 * (1.0 - x) * (1.0 - x)) / t0;
+      out.eta_d_ddot(a) += c0(a) * (-60.0 * x * (1.0 - x) * (1.0 - 2.0 * x)) / (t0 * t0);
+    }
+    const double t1 = velocity_duration_s(a);
+    if (s < t1) {  // p = x (1 - x)^3 (1 + 3 x) = x - 6 x^3 + 8 x^4 - 3 x^5 and its derivatives
+      const double x = std::max(0.0, s) / t1, x2 = x * x, x3 = x2 * x;
+      out.eta_d(a) += c1(a) * t1 * x * (1.0 - 6.0 * x2 + 8.0 * x3 - 3.0 * x2 * x2);
+      out.eta_d_dot(a) += c1(a) * (1.0 - 18.0 * x2 + 32.0 * x3 - 15.0 * x2 * x2);
+      out.eta_d_ddot(a) += c1(a) * (-36.0 * x + 96.0 * x2 - 60.0 * x3) / t1;
+    }
+  }
+  return out;
+}
+
+ReentryRamp make_reentry_ramp(const ReentrySpec& spec, double start_s, const Vector3& c0, const Vector3& c1) noexcept {
+  constexpr double kMaxSlopeH = 1.875, kMaxCurvatureH = 5.774, kMaxCurvatureP = 3.95;
+  ReentryRamp ramp;
+  ramp.active = true;
+  ramp.start_s = start_s;
+  ramp.c0 = c0;
+  ramp.c1 = c1;
+  for (int a = 0; a < 3; ++a) {
+    const double speed = a < 2 ? spec.max_speed_mps : spec.max_yaw_rate_radps;
+    const double accel = a < 2 ? spec.max_accel_mps2 : spec.max_yaw_accel_radps2;
+    const double t0 = std::max(kMaxSlopeH * std::abs(c0(a)) / speed, std::sqrt(kMaxCurvatureH * std::abs(c0(a)) / accel));
+    const double t1 = kMaxCurvatureP * std::abs(c1(a)) / accel;
+    ramp.position_duration_s(a) = std::clamp(t0, spec.min_duration_s, spec.max_duration_s);
+    ramp.velocity_duration_s(a) = std::clamp(t1, spec.min_duration_s, spec.max_duration_s);
+  }
+  return ramp;
+}
+
+SampledFormationController::SampledFormationController(const ControllerConfig& config,
+                                                       const ParameterVector& theta_hat_initial) noexcept
+    : law_(config), theta_hat_(theta_hat_initial) {
+  project_theta_hat();
+}
+
+void SampledFormationController::set_theta_hat(const ParameterVector& theta_hat) noexcept {
+  theta_hat_ = theta_hat;
+  project_theta_hat();
+}
+
+bool SampledFormationController::project_theta_hat() noexcept {
+  const double max_norm = law_.config().adaptation.theta_hat_max_norm;
+  if (max_norm <= 0.0) return false;
+  const double norm = theta_hat_.norm();
+  if (!(norm > max_norm)) return false;
+  theta_hat_ *= max_norm / norm;
+  return true;
+}
+
 ControllerOutput SampledFormationController::step(const ControllerInput& input, double dt_s) noexcept {
-  const ControllerOutput out = law_.compute(input, theta_hat_);
-  if ((out.diagnostics.faults & kFatalControllerFaults) == 0) theta_hat_ += dt_s * out.theta_hat_dot;
+  const ControllerConfig& cfg = law_.config();
+  if (reentry_requested_ && cfg.reentry.enabled) {
+    // Where the vessel is, against the true reference: the offsets that the shaped one starts with.
+    const ControllerOutput start = law_.compute(input, theta_hat_);
+    if ((start.diagnostics.faults & kFatalControllerFaults) == 0) {
+      ramp_ = make_reentry_ramp(cfg.reentry, input.t_s, start.diagnostics.psi, start.diagnostics.psi_dot);
+      reentry_requested_ = false;
+      ++reentries_;
+    }
+  } else if (reentry_requested_) {
+    reentry_requested_ = false;
+  }
+  ControllerInput in = input;
+  in.reference = ramp_.shape(input.reference, input.t_s);
+  ControllerOutput out = law_.compute(in, theta_hat_);
+  ControllerDiagnostics& diag = out.diagnostics;
+  diag.reentry_left_s = std::max(0.0, ramp_.end_s() - input.t_s);
+  if (diag.faults & kFatalControllerFaults) return out;
+  diag.tau_unsaturated_n = out.tau_n;
+  out.tau_n = saturate(cfg.output_limits, out.tau_n, diag.saturated_axes);
+  diag.adaptation_frozen = cfg.adaptation.freeze_when_saturated && diag.saturated_axes != 0;
+  if (!diag.adaptation_frozen) theta_hat_ += dt_s * out.theta_hat_dot;
+  diag.theta_hat_projected = project_theta_hat();
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "firmware/control/formation_potential.hpp"
 #include "firmware/control/neighbour_table.hpp"
 #include "firmware/control/reference.hpp"
+#include "plant/model/actuators.hpp"
 #include "plant/model/cybership_model.hpp"
 
 namespace flotilla {
@@ -53,6 +54,52 @@ struct InputLimits {
   double min_separation_m = 1e-3;  // below: contact; the potential is evaluated at this distance
 };
 
+// How the sampled-data law keeps its adaptation from winding up (control-law.md section 6).
+//  - Projection onto the ball |Theta_hat| <= theta_hat_max_norm (Ioannou and Sun, Robust Adaptive
+//    Control, 1996, section 8.5.2; here the discrete form: after each Euler step the estimate is
+//    scaled back onto the ball), so that no fault, however long, can drive it without bound.
+//  - Conditional integration: no adaptation on a step whose tau the firmware had to saturate
+//    (the error it sees is then partly the thrusters' shortfall, not a model error).
+struct AdaptationSpec {
+  double theta_hat_max_norm = 0.0;  // 0: no projection
+  bool freeze_when_saturated = false;
+};
+
+// Re-entry (start, restart, leaving failsafe): the law is handed a reference shaped from where
+// the vessel is, so that Psi and Psi_dot start at zero and reach the true reference smoothly.
+// Per axis a (x, y, heading):
+//   eta_r,a(t) = eta_d,a(t) + c0_a h(s / T0_a) + c1_a T1_a p(s / T1_a),  s = t - t0
+//   h(x) = 1 - (10 x^3 - 15 x^4 + 6 x^5),  p(x) = x (1 - x)^3 (1 + 3 x)   (0 for x >= 1)
+// with c0 = Psi(t0), c1 = Psi_dot(t0): h(0) = 1, p'(0) = 1 and h'(0) = h''(0) = p(0) = p''(0) = 0
+// cancel Psi and Psi_dot at t0; both vanish with their first two derivatives at x = 1. The
+// durations keep the ramp's own speed and acceleration within bounds (max |h'| = 1.875,
+// max |h''| = 5.774, max |p''| = 3.95): T0 >= 1.875 |c0| / v, T0 >= sqrt(5.774 |c0| / a),
+// T1 >= 3.95 |c1| / a, each clamped to [min_duration_s, max_duration_s]. The thrust this asks
+// stays a few newtons, inside the actuator limits, however far the vessel is from its slot.
+struct ReentrySpec {
+  bool enabled = false;
+  double max_speed_mps = 0.5;
+  double max_accel_mps2 = 0.2;
+  double max_yaw_rate_radps = 0.5;
+  double max_yaw_accel_radps2 = 0.5;
+  double min_duration_s = 1.0;
+  double max_duration_s = 20.0;
+};
+
+// The two durations of each axis of a re-entry ramp (ReentrySpec).
+struct ReentryRamp {
+  double start_s = 0.0;
+  Vector3 c0 = Vector3::Zero();
+  Vector3 c1 = Vector3::Zero();
+  Vector3 position_duration_s = Vector3::Zero();  // T0 per axis
+  Vector3 velocity_duration_s = Vector3::Zero();  // T1 per axis
+  bool active = false;
+  double end_s() const noexcept;
+  // The reference shaped at t_s (unchanged once every axis's ramp is over).
+  ReferenceState shape(const ReferenceState& reference, double t_s) const noexcept;
+};
+ReentryRamp make_reentry_ramp(const ReentrySpec& spec, double start_s, const Vector3& c0, const Vector3& c1) noexcept;
+
 struct ControllerConfig {
   ControllerGains gains;
   SigmaForm sigma_form = SigmaForm::kBody;
@@ -64,6 +111,10 @@ struct ControllerConfig {
   // A neighbour kept as an obstacle only (NeighbourEntry::obstacle_only) acts through the local
   // potential of this radius: repulsive within it, zero beyond, whatever the formation spacing.
   double obstacle_radius_m = 2.0;
+  // The sampled-data law only (SampledFormationController); the continuous-time law ignores them.
+  ActuatorLimits output_limits;  // the firmware saturates its tau to these (plant.actuators)
+  AdaptationSpec adaptation;
+  ReentrySpec reentry;
 };
 
 // Fault bits of one controller evaluation.
@@ -107,6 +158,12 @@ struct ControllerDiagnostics {
   double robust_gain = 0.0;         // g(t)
   int neighbours_used = 0;
   std::uint32_t faults = 0;         // ControllerFault bits
+  // The sampled-data law's own (zero from the continuous-time law):
+  Vector3 tau_unsaturated_n = Vector3::Zero();  // what the law asked for before saturation
+  SaturatedAxes saturated_axes = 0;             // bits of the axes the output saturation clamped
+  bool adaptation_frozen = false;               // no adaptation this step (saturated)
+  bool theta_hat_projected = false;             // the estimate was scaled back onto its ball
+  double reentry_left_s = 0.0;                  // > 0: the reference is still being shaped
 };
 
 struct ControllerOutput {
@@ -128,22 +185,32 @@ class FormationController {
   ControllerConfig config_;
 };
 
-// The firmware's sampled-data law: tau computed once per tick and held; Theta_hat integrated by
-// forward Euler over the tick. Holds only its own estimate.
+// The firmware's sampled-data law: tau computed once per tick, saturated to the actuator limits
+// and held; Theta_hat integrated by forward Euler over the tick, frozen while saturated and
+// projected onto its ball; the first step and every step after request_reentry() start a shaped
+// reference (ReentrySpec). Holds only its own estimate and its re-entry ramp.
 class SampledFormationController {
  public:
-  SampledFormationController(const ControllerConfig& config, const ParameterVector& theta_hat_initial) noexcept
-      : law_(config), theta_hat_(theta_hat_initial) {}
+  SampledFormationController(const ControllerConfig& config, const ParameterVector& theta_hat_initial) noexcept;
 
   ControllerOutput step(const ControllerInput& input, double dt_s) noexcept;
 
+  // The next step re-enters (the vessel did not fly the law since its last step: failsafe, hold).
+  void request_reentry() noexcept { reentry_requested_ = true; }
+
   const ParameterVector& theta_hat() const noexcept { return theta_hat_; }
-  void set_theta_hat(const ParameterVector& theta_hat) noexcept { theta_hat_ = theta_hat; }
+  void set_theta_hat(const ParameterVector& theta_hat) noexcept;
   const FormationController& law() const noexcept { return law_; }
+  std::uint64_t reentries() const noexcept { return reentries_; }
 
  private:
+  bool project_theta_hat() noexcept;
+
   FormationController law_;
   ParameterVector theta_hat_;
+  bool reentry_requested_ = true;  // the first step re-enters
+  ReentryRamp ramp_;
+  std::uint64_t reentries_ = 0;
 };
 
 // The robust term's gain g(t).

@@ -20,6 +20,7 @@ enum class ModeReason : std::uint32_t {
   kSensorStale = 1u << 1,      // own SensorState older than fleet.sensor_timeout_ms
   kNeighbourLost = 1u << 2,    // fewer neighbours than the mission has vessels - 1
   kControllerFault = 1u << 3,  // the controller refused its input (fault bits in Telemetry)
+  kRecovering = 1u << 4,       // own sensor fresh again, not yet for fleet.sensor_recovery_ms: still failsafe
 };
 constexpr std::uint32_t reason_bit(ModeReason reason) noexcept { return static_cast<std::uint32_t>(reason); }
 
@@ -83,6 +84,8 @@ struct StepReport {
   int obstacle_count = 0;   // silent, kept as obstacles (ExecutiveConfig); their ids follow the fresh ones
   std::array<std::int32_t, kMaxNeighbours> neighbour_ids{};
   std::array<double, kMaxNeighbours> neighbour_age_s{};
+  std::uint64_t saturated_steps = 0;  // steps whose tau the firmware saturated, since start
+  std::uint64_t reentries = 0;        // shaped re-entries of the law, since start
 };
 
 struct ModeTransitionEvent {

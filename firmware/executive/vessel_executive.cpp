@@ -15,7 +15,33 @@ const char* vessel_mode_name(VesselMode mode) noexcept {
 }
 
 VesselExecutive::VesselExecutive(const ExecutiveConfig& config) noexcept
-    : config_(config), controller_(config.controller, config.theta_hat_initial) {}
+    : config_(config),
+      controller_(config.controller, config.checkpoint_valid ? config.checkpoint_theta_hat : config.theta_hat_initial) {
+  neighbour_healthy_since_ns_.fill(kNeverLost);
+  if (config.checkpoint_valid) checkpoint_use_ = CheckpointUse::kPending;
+}
+
+// A checkpoint is the estimate of its own mission time: one older than checkpoint_max_age_s (a
+// vessel down for long, the water and the formation moved on) is not trusted as fresh.
+void VesselExecutive::decide_checkpoint(double t_s) noexcept {
+  if (checkpoint_use_ != CheckpointUse::kPending) return;
+  checkpoint_age_s_ = t_s - config_.checkpoint_stamp_s;
+  const bool fresh = checkpoint_age_s_ >= 0.0 && checkpoint_age_s_ <= config_.checkpoint_max_age_s;
+  checkpoint_use_ = fresh ? CheckpointUse::kUsed : CheckpointUse::kTooOld;
+  if (!fresh) controller_.set_theta_hat(config_.theta_hat_initial);
+}
+
+bool VesselExecutive::sensor_recovered(bool stale, std::int64_t now_ns) noexcept {
+  if (stale) {
+    sensor_healthy_since_ns_ = kLost;
+    return false;
+  }
+  if (sensor_healthy_since_ns_ == kNeverLost) return true;
+  if (sensor_healthy_since_ns_ == kLost) sensor_healthy_since_ns_ = now_ns;
+  if (now_ns - sensor_healthy_since_ns_ < config_.sensor_recovery_ns) return false;
+  sensor_healthy_since_ns_ = kNeverLost;
+  return true;
+}
 
 void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept {
   if (mode != mode_) transitions_.push(ModeTransitionEvent{stamp_s, mode_, mode, reasons});
@@ -27,7 +53,8 @@ void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double stamp
 // the mission starts): first those heard within nav_timeout, then the silent ones kept as
 // obstacles, predicted and then held (ExecutiveConfig), in the report's ids after the fresh ones.
 void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission,
-                                           double t_s, std::int64_t now_ns, StepReport& report) noexcept {
+                                           double t_s, std::int64_t now_ns, bool running,
+                                           StepReport& report) noexcept {
   const int max_id = mission.valid ? mission.vessel_count : kMaxVessels;
   table_.clear();
   for (const bool obstacles : {false, true}) {
@@ -35,11 +62,24 @@ void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, 
       const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
       if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
       const std::int64_t age_ns = now_ns - n.received_ns;
-      const bool silent = age_ns > config_.nav_timeout_ns;  // lockstep: in mission time
+      const bool timed_out = age_ns > config_.nav_timeout_ns;  // lockstep: in mission time
+      // Hysteresis (running only; before the mission every neighbour counts as never lost): a
+      // neighbour heard again stays an obstacle until it has been fresh for nav_recovery_ns.
+      std::int64_t& since = neighbour_healthy_since_ns_[static_cast<std::size_t>(n.vessel_id)];
+      if (running && !obstacles) {
+        if (timed_out) {
+          since = kLost;
+        } else {
+          if (since == kLost) since = now_ns;
+          if (since != kNeverLost && now_ns - since >= config_.nav_recovery_ns) since = kNeverLost;
+        }
+      }
+      const bool recovering = !timed_out && since != kNeverLost;
+      const bool silent = timed_out || recovering;
       if (silent != obstacles || (silent && age_ns > config_.neighbour_forget_ns)) continue;
       const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
       NeighbourEntry entry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s, silent};
-      if (silent) {
+      if (timed_out) {
         const std::int64_t predicted_ns = std::min(age_ns, config_.nav_timeout_ns + config_.neighbour_predict_ns);
         const double dt_s = static_cast<double>(predicted_ns) * 1e-9;
         const Vector3 eta_dot = rotation_body_to_earth(n.eta(2)) * n.nu;
@@ -72,10 +112,10 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   report.eta = sensor.eta;
   report.nu = sensor.nu;
 
-  fill_neighbour_table(neighbours, mission, t_s, now_ns, report);
-
   const bool running = sensor.valid && sensor.mission_running && mission.valid && mission.state == 1;
+  fill_neighbour_table(neighbours, mission, t_s, now_ns, running, report);
   if (!running) {
+    flying_ = false;
     enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), step_t_s);
     report.mode = mode_;
     report.mode_reasons = reasons_;
@@ -83,19 +123,26 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
     return report;
   }
 
+  decide_checkpoint(t_s);
   std::uint32_t reasons = 0;
   const bool sensor_stale = now_ns - sensor.received_ns > config_.sensor_timeout_ns;  // lockstep: in mission time
+  const bool sensor_ok = sensor_recovered(sensor_stale, now_ns);
   if (sensor_stale) reasons |= reason_bit(ModeReason::kSensorStale);
+  if (!sensor_stale && !sensor_ok) reasons |= reason_bit(ModeReason::kRecovering);
   if (report.neighbour_count < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
 
   Vector3 tau = Vector3::Zero();
-  if (!sensor_stale) {
-    if (stepped_ && sensor.seq == last_stepped_seq_) {
+  if (sensor_ok) {
+    if (stepped_ && flying_ && sensor.seq == last_stepped_seq_) {
       tau = last_tau_n_;  // no new measurement since the last step: hold, do not integrate again
       report.diagnostics = last_diagnostics_;
     } else {
-      // A sequence that went backwards (a restarted plant) starts a new stream: one period.
-      const double ticks = stepped_ && sensor.seq > last_stepped_seq_ ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
+      // A gap (failsafe, a hold, the mission's start) is a new start for the law: a shaped
+      // reference from where the vessel is, and one period. So is a sequence that went backwards
+      // (a restarted plant). Otherwise the ticks since the last step, at most 5.
+      if (!flying_) controller_.request_reentry();
+      const double ticks = flying_ && stepped_ && sensor.seq > last_stepped_seq_
+                               ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
       const double dt_s = std::clamp(ticks, 1.0, 5.0) * config_.control_period_s;
       ControllerInput input;
       input.t_s = t_s;
@@ -107,6 +154,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
       input.neighbours = &table_;
       const ControllerOutput out = controller_.step(input, dt_s);
       tau = out.tau_n;
+      if (out.diagnostics.saturated_axes != 0) ++saturated_steps_;
       report.diagnostics = out.diagnostics;
       last_diagnostics_ = out.diagnostics;
       stepped_ = true;
@@ -114,16 +162,27 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
     }
     if (report.diagnostics.faults & kFatalControllerFaults) reasons |= reason_bit(ModeReason::kControllerFault);
   }
+  if (!tau.allFinite()) {  // never reached (the law zeroes a non-finite output); never published either
+    tau.setZero();
+    reasons |= reason_bit(ModeReason::kControllerFault);
+  }
   last_tau_n_ = tau;
 
-  const VesselMode mode = (reasons & (reason_bit(ModeReason::kSensorStale) | reason_bit(ModeReason::kControllerFault)))
-                              ? VesselMode::kFailsafe
-                              : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
+  constexpr std::uint32_t kFailsafeReasons = reason_bit(ModeReason::kSensorStale) |
+                                             reason_bit(ModeReason::kControllerFault) |
+                                             reason_bit(ModeReason::kRecovering);
+  const VesselMode mode = (reasons & kFailsafeReasons) ? VesselMode::kFailsafe
+                                                       : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
+  flying_ = mode != VesselMode::kFailsafe;
   if (mode != VesselMode::kFailsafe) {
     last_nominal_tau_n_ = tau;
+    hold_expired_ = false;
   } else {
-    const bool hold = config_.hold_last_command && sensor_stale && !(reasons & reason_bit(ModeReason::kControllerFault)) &&
-                      now_ns - sensor.received_ns - config_.sensor_timeout_ns <= config_.hold_last_command_ns;
+    // The hold lasts hold_last_command_ns of staleness, and through the recovery after it if
+    // it had not expired by then.
+    if (sensor_stale && now_ns - sensor.received_ns - config_.sensor_timeout_ns > config_.hold_last_command_ns)
+      hold_expired_ = true;
+    const bool hold = config_.hold_last_command && !hold_expired_ && !(reasons & reason_bit(ModeReason::kControllerFault));
     tau = hold ? last_nominal_tau_n_ : Vector3::Zero();
   }
   enter(mode, reasons, step_t_s);
@@ -132,6 +191,8 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   report.mode = mode_;
   report.mode_reasons = reasons_;
   report.theta_hat = controller_.theta_hat();
+  report.saturated_steps = saturated_steps_;
+  report.reentries = controller_.reentries();
   return report;
 }
 

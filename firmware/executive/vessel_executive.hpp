@@ -3,6 +3,9 @@
 // produce the command. No DDS, no logging, no heap, noexcept.
 #pragma once
 
+#include <array>
+#include <climits>
+
 #include "firmware/executive/mailboxes.hpp"
 
 namespace flotilla {
@@ -24,7 +27,21 @@ struct ExecutiveConfig {
   // failsafe is held for hold_last_command_ns of staleness, then zero thrust.
   bool hold_last_command = false;
   std::int64_t hold_last_command_ns = 0;
+  // Hysteresis: a mode entered on a timeout is left only once the link has been healthy (fresh
+  // within its timeout on every step) this long. Own sensor: failsafe, zero thrust, until then.
+  // A neighbour lost and heard again stays an obstacle only (and the vessel degraded) until then.
+  std::int64_t sensor_recovery_ns = 0;
+  std::int64_t nav_recovery_ns = 0;
+  // A restarted vessel's checkpoint (Theta_hat and its mission time): used only if, at the first
+  // step of the mission, it is at most checkpoint_max_age_s old; else theta_hat_initial.
+  bool checkpoint_valid = false;
+  double checkpoint_stamp_s = 0.0;
+  ParameterVector checkpoint_theta_hat = ParameterVector::Zero();
+  double checkpoint_max_age_s = 30.0;
 };
+
+// What became of a restarted vessel's checkpoint at its first running step.
+enum class CheckpointUse : std::uint8_t { kNone, kPending, kUsed, kTooOld };
 
 class VesselExecutive {
  public:
@@ -37,11 +54,17 @@ class VesselExecutive {
   TransitionRing& transitions() noexcept { return transitions_; }
   const SampledFormationController& controller() const noexcept { return controller_; }
   const NeighbourTable& neighbour_table() const noexcept { return table_; }  // as the last step used it
+  CheckpointUse checkpoint_use() const noexcept { return checkpoint_use_; }
+  double checkpoint_age_s() const noexcept { return checkpoint_age_s_; }
+  std::uint64_t saturated_steps() const noexcept { return saturated_steps_; }
 
  private:
   void enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept;
   void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, double t_s,
-                            std::int64_t now_ns, StepReport& report) noexcept;
+                            std::int64_t now_ns, bool running, StepReport& report) noexcept;
+  void decide_checkpoint(double t_s) noexcept;
+  // True when the own sensor link has been healthy for sensor_recovery_ns (or was never lost).
+  bool sensor_recovered(bool stale, std::int64_t now_ns) noexcept;
 
   ExecutiveConfig config_;
   SampledFormationController controller_;
@@ -53,6 +76,16 @@ class VesselExecutive {
   Vector3 last_nominal_tau_n_ = Vector3::Zero();  // the last command outside failsafe
   ControllerDiagnostics last_diagnostics_;
   std::uint64_t steps_ = 0;
+  std::uint64_t saturated_steps_ = 0;
+  bool flying_ = false;  // the last step flew the law (nominal or degraded)
+  bool hold_expired_ = false;  // failsafe with hold_last_command: the hold ran out
+  // Hysteresis: since when a lost link has been healthy again; kNeverLost, or kLost while unhealthy.
+  static constexpr std::int64_t kNeverLost = INT64_MIN;
+  static constexpr std::int64_t kLost = INT64_MAX;
+  std::int64_t sensor_healthy_since_ns_ = kNeverLost;
+  std::array<std::int64_t, kMaxVessels + 1> neighbour_healthy_since_ns_{};  // by vessel id
+  CheckpointUse checkpoint_use_ = CheckpointUse::kNone;
+  double checkpoint_age_s_ = 0.0;
   NeighbourTable table_;
   TransitionRing transitions_;
 };

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 
+#include "common/results/json_text.hpp"
 #include "common/results/run_recorder.hpp"
 #include "gateway/comms/formation_command.hpp"
 
@@ -220,6 +222,10 @@ void MissionRunner::print_status() const {
                   "[gateway] t %5.1f/%.1f s | min dist %.2f m | max pos err %.3f m | modes %s | rejected %llu", now.t_s,
                   scenario_.duration_s, now.min_distance_m, now.max_pos_error_m, modes.c_str(),
                   static_cast<unsigned long long>(telemetry_.rejected_total()));
+    if (now.lost > 0) {
+      const std::size_t used = std::strlen(line);
+      std::snprintf(line + used, sizeof(line) - used, " | LOST %d", now.lost);
+    }
   } else {
     std::snprintf(line, sizeof(line),
                   "[gateway] t   -.-/%.1f s | min dist - m | max pos err - m | modes %s | rejected %llu",
@@ -360,6 +366,18 @@ bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
   set_metric(metrics, "mode_transitions_missed", static_cast<double>(telemetry_.transitions_missed()));
   set_metric(metrics, "vessel_restarts_seen", static_cast<double>(telemetry_.restarts()));
   set_metric(metrics, "gateway_rejoins", static_cast<double>(rejoins_));
+  // Actuators and losses (plant/README.md): commands beyond the thrusters' limits, vessels lost.
+  const std::vector<LostVessel>& lost = recorder_.lost_vessels();
+  set_metric(metrics, "vessels_lost", static_cast<double>(lost.size()));
+  metrics.push_back(Metric{"commands_saturated", recorder_.commands_saturated(), true});
+  std::string lost_json = "[";
+  for (std::size_t k = 0; k < lost.size(); ++k) {
+    lost_json += (k ? ", " : "") + std::string("{\"vessel\": ") + std::to_string(lost[k].vessel_id) +
+                 ", \"t_s\": " + json_number(lost[k].t_s) + ", \"cause\": " +
+                 json_string(lost_cause_name(lost[k].cause)) + "}";
+    spdlog::error("vessel {} lost at t = {:.3f} s: {}", lost[k].vessel_id, lost[k].t_s, lost_cause_name(lost[k].cause));
+  }
+  lost_json += "]";
   const std::vector<CheckResult> checks = evaluate_checks(metrics, scenario_.fleet_checks);
   checks_pass = std::all_of(checks.begin(), checks.end(), [](const CheckResult& c) { return c.pass; });
 
@@ -384,7 +402,8 @@ bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
   const std::string dir = settings_.out_dir + "/";
   if (!recorder_.run().write_trajectory_csv(dir + "trajectory.csv", error) ||
       !telemetry_.write_modes_csv(dir + "modes.csv", error) ||
-      !write_metrics_json(dir + "metrics.json", scenario_.name, info, metrics, checks, error)) {
+      !write_metrics_json(dir + "metrics.json", scenario_.name, info, metrics, checks, error,
+                          {{"lost_vessels", lost_json}})) {
     spdlog::error("{}", error);
     ok = false;
   }

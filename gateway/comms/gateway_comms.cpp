@@ -55,6 +55,9 @@ VesselTruth to_vessel_truth(const msg::PlantTruth& s) {
   t.nu = to_vector3(s.nu());
   t.tau_applied_n = to_vector3(s.tau_applied());
   t.watchdog_tripped = s.watchdog_tripped();
+  t.commands_saturated = s.commands_saturated();
+  t.lost_cause = s.lost_cause();
+  t.lost_stamp_s = s.lost_stamp_s();
   return t;
 }
 
@@ -87,6 +90,12 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   r.rejected_out_of_order = s.rejected_out_of_order();
   r.accepted_samples = s.accepted_samples();
   r.controller_faults = s.controller_faults();
+  r.saturated_steps = s.saturated_steps();
+  r.reentries = s.reentries();
+  r.reentry_left_s = s.reentry_left_s();
+  double theta_squared = 0.0;
+  for (const double v : s.theta_hat()) theta_squared += v * v;
+  r.theta_hat_norm = std::sqrt(theta_squared);
   return r;
 }
 

@@ -24,7 +24,7 @@ constexpr std::uint8_t kTelemetry = 'L';
 constexpr std::uint8_t kStart = 'S';
 constexpr std::uint8_t kRejoin = 'R';
 
-constexpr std::size_t kTruthBytes = 4 + 8 + 8 + 9 * 8 + 1;
+constexpr std::size_t kTruthBytes = 4 + 8 + 8 + 9 * 8 + 1 + 8 + 1 + 8;
 constexpr std::size_t kStartBytes = 4 + 8 + 8;
 // Telemetry records are copied whole: the journal is read back on the machine that wrote it.
 static_assert(std::is_trivially_copyable_v<TelemetryRecord>);
@@ -99,6 +99,9 @@ JournalRead read_journal(const std::string& path, const JournalMission& expected
       t.nu = get_vector3(payload, q);
       t.tau_applied_n = get_vector3(payload, q);
       t.watchdog_tripped = get_field<std::uint8_t>(payload, q) != 0;
+      t.commands_saturated = get_field<std::uint64_t>(payload, q);
+      t.lost_cause = get_field<std::uint8_t>(payload, q);
+      t.lost_stamp_s = get_field<double>(payload, q);
       out.truth.push_back(t);
     } else if (kind == kTelemetry && n == sizeof(TelemetryRecord)) {
       out.telemetry.push_back(get_field<TelemetryRecord>(payload, q));
@@ -177,6 +180,9 @@ void JournalWriter::add(const VesselTruth& t) {
   put_vector3(payload, at, t.nu);
   put_vector3(payload, at, t.tau_applied_n);
   put_field(payload, at, static_cast<std::uint8_t>(t.watchdog_tripped ? 1 : 0));
+  put_field(payload, at, t.commands_saturated);
+  put_field(payload, at, t.lost_cause);
+  put_field(payload, at, t.lost_stamp_s);
   add_record(kTruth, payload, at);
 }
 

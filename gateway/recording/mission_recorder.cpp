@@ -12,6 +12,17 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a diverged vessel shows, not hides
 }  // namespace
 
+const char* lost_cause_name(std::uint8_t cause) {
+  switch (cause) {
+    case 0: return "none";
+    case 1: return "non-finite state";
+    case 2: return "speed beyond bounds";
+    case 3: return "yaw rate beyond bounds";
+    case 4: return "position beyond bounds";
+  }
+  return "unknown";
+}
+
 MissionRecorder::MissionRecorder(const Scenario& scenario)
     : reference_(scenario.reference),
       formation_(scenario.formation),
@@ -19,6 +30,7 @@ MissionRecorder::MissionRecorder(const Scenario& scenario)
       assembler_(static_cast<int>(scenario.vessels.size()), schedule_.final_seq),
       run_(scenario.formation) {
   positions_m_.reserve(scenario.vessels.size());
+  commands_saturated_.assign(scenario.vessels.size(), 0.0);
 }
 
 std::size_t MissionRecorder::process() {
@@ -39,6 +51,11 @@ std::size_t MissionRecorder::process() {
       const double error_m = (v.eta.head<2>() - eta_d.head<2>()).norm();
       max_error_m = std::isnan(error_m) || std::isnan(max_error_m) ? kNaN : std::max(max_error_m, error_m);
       if (v.watchdog_tripped) ++tripped;
+      const std::size_t index = static_cast<std::size_t>(v.vessel_id - 1);
+      if (index < commands_saturated_.size()) commands_saturated_[index] = static_cast<double>(v.commands_saturated);
+      if (v.lost_cause != 0 && std::none_of(lost_.begin(), lost_.end(),
+                                            [&](const LostVessel& l) { return l.vessel_id == v.vessel_id; }))
+        lost_.push_back(LostVessel{v.vessel_id, v.lost_stamp_s, v.lost_cause});
       if (schedule_.records(tick.seq)) {
         run_.add_row(TrajectoryRow{t_s, v.vessel_id, v.eta, v.nu, eta_d, v.tau_applied_n});
       }
@@ -53,7 +70,7 @@ std::size_t MissionRecorder::process() {
         min_distance_m = std::isnan(d_m) || std::isnan(min_distance_m) ? kNaN : std::min(min_distance_m, d_m);
       }
     }
-    latest_ = FleetSnapshot{true, tick.seq, t_s, min_distance_m, max_error_m, tripped};
+    latest_ = FleetSnapshot{true, tick.seq, t_s, min_distance_m, max_error_m, tripped, static_cast<int>(lost_.size())};
     if (tick.seq == schedule_.final_seq) final_recorded_ = true;
   }
   return moved;

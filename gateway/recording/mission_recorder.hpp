@@ -23,7 +23,16 @@ struct FleetSnapshot {
   double min_distance_m = 0.0;   // smallest pairwise distance now (NaN if a position is NaN)
   double max_pos_error_m = 0.0;  // largest |p_i - p_di| now (NaN if one is NaN)
   int watchdog_tripped = 0;      // vessels whose thrust the plant zeroed
+  int lost = 0;                  // vessels the plant lost (PlantTruth.lost_cause)
 };
+
+// A vessel the plant lost: its state would have become non-finite or left plant.state_bounds.
+struct LostVessel {
+  std::int32_t vessel_id = 0;
+  double t_s = 0.0;
+  std::uint8_t cause = 0;  // PlantTruth.lost_cause
+};
+const char* lost_cause_name(std::uint8_t cause);
 
 class MissionRecorder {
  public:
@@ -43,6 +52,10 @@ class MissionRecorder {
   const FleetSnapshot& latest() const { return latest_; }
   std::uint64_t ticks_recorded() const { return ticks_recorded_; }
   std::uint64_t sample_times_recorded() const { return sample_times_; }
+  // In the order the plant lost them.
+  const std::vector<LostVessel>& lost_vessels() const { return lost_; }
+  // Per vessel (index i: vessel i + 1), at the newest complete tick.
+  const std::vector<double>& commands_saturated() const { return commands_saturated_; }
 
  private:
   ReferenceSpec reference_;
@@ -52,6 +65,8 @@ class MissionRecorder {
   RunRecorder run_;
   FleetSnapshot latest_;
   std::vector<Vector2> positions_m_;
+  std::vector<LostVessel> lost_;
+  std::vector<double> commands_saturated_;
   std::uint64_t ticks_recorded_ = 0;
   std::uint64_t sample_times_ = 0;
   bool final_recorded_ = false;

@@ -50,6 +50,10 @@ struct TelemetryRecord {
   std::uint32_t controller_faults = 0;
   std::uint8_t rt_granted = 0;        // the control thread's real-time grant bits (idl Telemetry)
   std::int16_t rt_fifo_priority = 0;  // 0: normal scheduling
+  std::uint64_t saturated_steps = 0;  // steps whose tau the firmware saturated, since the vessel started
+  std::uint32_t reentries = 0;        // shaped re-entries since the vessel started
+  double reentry_left_s = 0.0;        // > 0: re-entering
+  double theta_hat_norm = 0.0;        // |Theta_hat|: wind-up shows here
 
   std::uint64_t rejected_total() const {
     return rejected_non_finite + rejected_bad_id + rejected_bad_stamp + rejected_impossible + rejected_out_of_order;
@@ -70,7 +74,8 @@ char mode_letter(std::uint8_t mode);
 inline constexpr const char* kTelemetryHeader =
     "t_s,vessel,mode,cycles,overruns,wakeup_latency_max_us,compute_mean_us,compute_max_us,neighbour_count,"
     "rejected_non_finite,rejected_bad_id,rejected_bad_stamp,rejected_impossible,rejected_out_of_order,"
-    "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked,obstacle_count";
+    "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked,obstacle_count,saturated_steps,reentries,"
+    "reentry_left_s,theta_hat_norm";
 inline constexpr const char* kModesHeader = "t_s,vessel,from_mode,to_mode,reason";
 
 // A telemetry.csv line (with the newline) for one sample.

@@ -29,6 +29,9 @@ struct VesselTruth {
   BodyVelocity nu = BodyVelocity::Zero();
   Vector3 tau_applied_n = Vector3::Zero();
   bool watchdog_tripped = false;
+  std::uint64_t commands_saturated = 0;  // since the plant started
+  std::uint8_t lost_cause = 0;           // 0: in the water (PlantTruth.lost_cause)
+  double lost_stamp_s = 0.0;
 };
 
 // Every vessel's truth at one tick, index i holding vessel i + 1.

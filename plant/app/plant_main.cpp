@@ -322,6 +322,10 @@ class PlantProcess {
       truth.tau_applied({v.applied_tau_n(0), v.applied_tau_n(1), v.applied_tau_n(2)});
       truth.watchdog_tripped(v.watchdog_tripped);
       truth.commands_received(v.commands_received);
+      truth.commands_saturated(v.commands_saturated);
+      truth.saturated_axes(v.saturated_axes);
+      truth.lost_cause(static_cast<std::uint8_t>(v.lost));
+      truth.lost_stamp_s(v.lost_s);
       truth_publisher_->publish(truth);
     }
   }

@@ -1,5 +1,6 @@
 # Pure: Eigen and the standard library only (checked by flotilla_forbid_links at top level).
 add_library(flotilla_model
+  actuators.cpp
   cybership_model.cpp
   disturbance.cpp
   vessel_dynamics.cpp)

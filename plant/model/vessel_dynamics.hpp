@@ -13,6 +13,14 @@ struct VesselState {
   BodyVelocity nu = BodyVelocity::Zero();
 };
 
+// Physical bounds of a vessel's state: the plant records a vessel that would leave them as lost
+// (plant.state_bounds). Far beyond what CyberShip II reaches under its actuator limits.
+struct StateBounds {
+  double max_speed_mps = 10.0;
+  double max_yaw_rate_radps = 10.0;
+  double max_abs_position_m = 1e5;
+};
+
 struct VesselStateRate {
   Vector3 eta_dot = Vector3::Zero();
   Vector3 nu_dot = Vector3::Zero();

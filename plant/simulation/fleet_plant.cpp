@@ -4,8 +4,29 @@
 
 namespace flotilla {
 
+const char* vessel_loss_name(VesselLoss cause) noexcept {
+  switch (cause) {
+    case VesselLoss::kNone: return "none";
+    case VesselLoss::kNonFinite: return "non-finite state";
+    case VesselLoss::kSpeed: return "speed beyond bounds";
+    case VesselLoss::kYawRate: return "yaw rate beyond bounds";
+    case VesselLoss::kPosition: return "position beyond bounds";
+  }
+  return "?";
+}
+
+VesselLoss check_state_bounds(const VesselState& s, const StateBounds& bounds) noexcept {
+  if (!s.eta.allFinite() || !s.nu.allFinite()) return VesselLoss::kNonFinite;
+  if (std::hypot(s.nu(0), s.nu(1)) > bounds.max_speed_mps) return VesselLoss::kSpeed;
+  if (std::abs(s.nu(2)) > bounds.max_yaw_rate_radps) return VesselLoss::kYawRate;
+  if (std::abs(s.eta(0)) > bounds.max_abs_position_m || std::abs(s.eta(1)) > bounds.max_abs_position_m)
+    return VesselLoss::kPosition;
+  return VesselLoss::kNone;
+}
+
 FleetPlant::FleetPlant(const Scenario& scenario)
     : dynamics_(scenario.vessel_model, scenario.disturbance),
+      bounds_(scenario.plant.state_bounds),
       step_hz_(scenario.plant.step_hz),
       substeps_(std::llround(scenario.plant.step_hz / scenario.firmware.control_rate_hz)),
       final_tick_(std::llround(scenario.duration_s * scenario.firmware.control_rate_hz)),
@@ -15,6 +36,7 @@ FleetPlant::FleetPlant(const Scenario& scenario)
     PlantVessel v;
     v.id = spec.id;
     v.state = VesselState{spec.initial_pose, spec.initial_velocity};
+    v.actuators = ActuatorState(scenario.plant.actuators);
     vessels_.push_back(v);
   }
 }
@@ -28,8 +50,10 @@ int FleetPlant::index_of(std::int32_t vessel_id) const {
 
 void FleetPlant::apply_command(std::size_t index, const Vector3& tau_n, double now_s) {
   PlantVessel& v = vessels_[index];
+  v.saturated_axes = v.actuators.command(tau_n);
+  if (v.saturated_axes != 0) ++v.commands_saturated;
   v.commanded_tau_n = tau_n;
-  v.applied_tau_n = tau_n;
+  v.applied_tau_n = v.actuators.delivered();
   v.last_command_s = now_s;
   v.watchdog_tripped = false;
   ++v.commands_received;
@@ -39,6 +63,7 @@ void FleetPlant::update_watchdog(double now_s, double timeout_s) {
   for (PlantVessel& v : vessels_) {
     if (!v.watchdog_tripped && now_s - v.last_command_s > timeout_s) {
       v.watchdog_tripped = true;
+      v.actuators.cut();
       v.applied_tau_n = Vector3::Zero();
     }
   }
@@ -48,9 +73,30 @@ void FleetPlant::reset_watchdog_clock(double now_s) {
   for (PlantVessel& v : vessels_) v.last_command_s = now_s;
 }
 
+int FleetPlant::lost_count() const {
+  int lost = 0;
+  for (const PlantVessel& v : vessels_) lost += v.lost != VesselLoss::kNone ? 1 : 0;
+  return lost;
+}
+
 void FleetPlant::step() {
   const double t_s = time_s();
-  for (PlantVessel& v : vessels_) v.state = dynamics_.rk4_step(t_s, 1.0 / step_hz_, v.state, v.applied_tau_n);
+  const double dt_s = 1.0 / step_hz_;
+  for (PlantVessel& v : vessels_) {
+    if (v.lost != VesselLoss::kNone) continue;  // held where it was lost
+    v.applied_tau_n = v.actuators.step(dt_s);
+    const VesselState next = dynamics_.rk4_step(t_s, dt_s, v.state, v.applied_tau_n);
+    const VesselLoss loss = check_state_bounds(next, bounds_);
+    if (loss == VesselLoss::kNone) {
+      v.state = next;
+      continue;
+    }
+    v.lost = loss;
+    v.lost_s = t_s + dt_s;
+    v.state.nu.setZero();  // the last state within bounds, at rest
+    v.actuators.cut();
+    v.applied_tau_n.setZero();
+  }
   ++step_index_;
 }
 
@@ -88,6 +134,7 @@ void FleetPlant::restore(const PlantCheckpoint& c) {
     vessels_[i].state.nu = c.nu[i];
     vessels_[i].commanded_tau_n.setZero();
     vessels_[i].applied_tau_n.setZero();
+    vessels_[i].actuators.cut();
   }
 }
 

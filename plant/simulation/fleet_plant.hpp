@@ -1,6 +1,10 @@
 // The water of the whole fleet: every vessel's dynamics integrated with a fixed RK4 step,
-// each vessel's last command held (zero-order hold), an actuator watchdog that zeroes a silent
-// vessel's thrust, and seeded sensor noise. No DDS, no config parsing: the plant process drives it.
+// each vessel's last command held (zero-order hold) through its actuators (per-axis limits, an
+// optional rate limit, saturation counted), an actuator watchdog that zeroes a silent vessel's
+// thrust, and seeded sensor noise. A vessel whose state would become non-finite or leave the
+// physical bounds (plant.state_bounds) is lost: recorded with time and cause, and held where it
+// was, at rest; its state never becomes non-finite. No DDS, no config parsing: the plant process
+// drives it.
 #pragma once
 
 #include <cstdint>
@@ -12,14 +16,26 @@
 
 namespace flotilla {
 
+// Why the plant lost a vessel (PlantTruth.lost_cause).
+enum class VesselLoss : std::uint8_t { kNone = 0, kNonFinite = 1, kSpeed = 2, kYawRate = 3, kPosition = 4 };
+const char* vessel_loss_name(VesselLoss cause) noexcept;
+
+// The state the plant checks after every step: beyond these a vessel is lost.
+VesselLoss check_state_bounds(const VesselState& state, const StateBounds& bounds) noexcept;
+
 struct PlantVessel {
   std::int32_t id = 0;
   VesselState state;
-  Vector3 commanded_tau_n = Vector3::Zero();  // the last command received
-  Vector3 applied_tau_n = Vector3::Zero();    // what the thrusters give (zero when the watchdog tripped)
+  Vector3 commanded_tau_n = Vector3::Zero();  // the last command received, as asked
+  Vector3 applied_tau_n = Vector3::Zero();    // what the thrusters give (saturated, rate limited; zero when the watchdog tripped)
+  ActuatorState actuators;
   double last_command_s = 0.0;                // on the watchdog's clock
   bool watchdog_tripped = false;
   std::uint64_t commands_received = 0;
+  std::uint64_t commands_saturated = 0;       // commands that asked for more than an axis's limit
+  SaturatedAxes saturated_axes = 0;           // of the last command
+  VesselLoss lost = VesselLoss::kNone;        // kNone: in the water
+  double lost_s = 0.0;                        // mission time of the loss
 };
 
 class FleetPlant {
@@ -40,6 +56,9 @@ class FleetPlant {
 
   // A command from vessel `index`, received at `now_s` on the watchdog's clock.
   void apply_command(std::size_t index, const Vector3& tau_n, double now_s);
+  // Vessels lost so far.
+  int lost_count() const;
+
   // Zeroes the applied thrust of every vessel whose last command is older than timeout_s.
   void update_watchdog(double now_s, double timeout_s);
   // Starts every vessel's watchdog clock (no command yet) at now_s.
@@ -60,6 +79,7 @@ class FleetPlant {
 
  private:
   VesselDynamics dynamics_;
+  StateBounds bounds_;
   std::vector<PlantVessel> vessels_;
   double step_hz_;
   long long substeps_;

@@ -92,9 +92,25 @@ TEST(Reproduction, SampledLawAt50HzWithK1Of5) {
 }
 
 TEST(Reproduction, SampledLawAt50HzWithPaperGainsDivergesAndTheMetricsSaySo) {
-  // control-law.md section 5: at 50 Hz, K1 = 25 diverges. The metrics must not hide it.
-  const std::vector<Metric> m = run(load({"firmware.control_rate_hz=50"}), false);
+  // control-law.md section 5: at 50 Hz, K1 = 25 diverges, with every tau delivered and the law
+  // started at once (no re-entry ramp). The metrics must not hide it.
+  const std::vector<Metric> m = run(load({"firmware.control_rate_hz=50", "plant.actuators={enabled: false}",
+                                          "firmware.reentry={enabled: false}"}),
+                                    false);
   EXPECT_FALSE(scalar(m, "max_pos_error_after_30s_m") <= 0.05);  // NaN or large
+}
+
+TEST(Reproduction, SampledLawAt50HzWithPaperGainsHoldsWithTheFirmwaresSaturationOrItsReentryRamp) {
+  // The divergence above is the start-up's: the law saturated to the actuator limits (without a
+  // ramp), or started on a shaped reference (with unbounded actuators), holds at 50 Hz.
+  for (const std::vector<std::string>& overrides :
+       {std::vector<std::string>{"firmware.control_rate_hz=50", "firmware.reentry={enabled: false}"},
+        std::vector<std::string>{"firmware.control_rate_hz=50", "plant.actuators={enabled: false}"}}) {
+    SCOPED_TRACE(overrides.back());
+    const std::vector<Metric> m = run(load(overrides), false);
+    EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
+    EXPECT_LE(scalar(m, "max_pos_error_after_30s_m"), 0.01);
+  }
 }
 
 }  // namespace

@@ -55,6 +55,15 @@ set_tests_properties(flotilla_fault_test PROPERTIES
   TIMEOUT 600
   RUN_SERIAL TRUE)
 
+# tools/flotilla faults without a fleet: sweeps ($x substitution, vessels/count expansion, empty
+# faults left out), the survival envelope, the transition-rate and lost-vessel figures on
+# synthetic run folders, bad sweeps refused, --check on configs/campaigns/envelope.yaml.
+add_test(NAME flotilla_campaign_sweep_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/campaign_sweep_test.py)
+set_tests_properties(flotilla_campaign_sweep_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300)
+
 # The fleet on separate network hosts (fleet.network: namespaces): one network namespace per
 # process, veth pairs to a bridge, loss and a partition by nftables on the real packets; no
 # namespace left after a run, an interrupted run or a refused one. Skipped without root.

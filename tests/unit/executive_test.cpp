@@ -692,5 +692,140 @@ TEST(ExecutiveNoHeap, TenThousandStepsWithThreeNeighboursAllocateNothing) {
   EXPECT_GT(executive.transitions().dropped() + drain(executive.transitions()).size(), 0u);
 }
 
+// ---- hysteresis, re-entry, checkpoint age ------------------------------------------------------
+
+constexpr std::uint32_t kRecovering = reason_bit(ModeReason::kRecovering);
+
+ExecutiveConfig surviving_config() {
+  ExecutiveConfig config = make_config();
+  config.sensor_recovery_ns = 200'000'000;  // 20 ticks
+  config.nav_recovery_ns = 500'000'000;     // 50 ticks
+  config.controller.reentry = ReentrySpec{true, 0.5, 0.1, 0.5, 0.5, 1.0, 20.0};
+  return config;
+}
+
+TEST(ExecutiveHysteresis, FailsafeIsLeftOnlyOnceTheSensorHasBeenFreshForTheRecoveryTime) {
+  VesselExecutive executive(surviving_config());
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  EXPECT_EQ(executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq)).mode, VesselMode::kNominal);
+  // WHEN one own sample is stale (entered at once: detection as before)
+  ++seq;
+  StepReport report = executive.step(sensor_at(seq, kSensorTimeoutNs + 1), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kFailsafe);
+  EXPECT_EQ(report.mode_reasons, kSensorStale);
+  // THEN fresh samples keep it in failsafe, zero thrust, for 200 ms, reason "recovering"
+  for (int k = 0; k < 19; ++k) {
+    ++seq;
+    report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+    ASSERT_EQ(report.mode, VesselMode::kFailsafe) << k;
+    EXPECT_EQ(report.mode_reasons, kRecovering);
+    EXPECT_TRUE(report.tau_n.isZero(0.0));
+  }
+  // AND a stale sample within the recovery starts it again
+  ++seq;
+  report = executive.step(sensor_at(seq, kSensorTimeoutNs + 1), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode_reasons, kSensorStale);
+  int steps_to_nominal = 0;
+  do {
+    ++seq;
+    ++steps_to_nominal;
+    report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  } while (report.mode == VesselMode::kFailsafe && steps_to_nominal < 100);
+  EXPECT_EQ(steps_to_nominal, 21);  // 200 ms of fresh samples after the first fresh one
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  // AND the law re-entered from where the vessel was: one ramp for the start, one for each return
+  EXPECT_EQ(report.reentries, 2u);
+  EXPECT_LT(report.diagnostics.psi.norm(), 1e-12);
+  // AND the transitions were four: waiting->nominal->failsafe->nominal (the relapse inside is none)
+  EXPECT_EQ(drain(executive.transitions()).size(), 3u);
+}
+
+TEST(ExecutiveHysteresis, ALostNeighbourHeardAgainStaysAnObstacleUntilItHasBeenFreshForTheRecoveryTime) {
+  VesselExecutive executive(surviving_config());
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  ++seq;
+  StepReport report =
+      executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1}), mission,
+                     now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
+  // WHEN vessel 4 is heard again THEN it stays an obstacle and the vessel degraded for 500 ms
+  for (int k = 0; k < 50; ++k) {
+    ++seq;
+    report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+    ASSERT_EQ(report.mode, VesselMode::kDegraded) << k;
+    EXPECT_EQ(report.neighbour_count, 2);
+    EXPECT_EQ(report.obstacle_count, 1);
+    EXPECT_EQ(report.neighbour_ids[2], 4);
+    // heard again: its fresh state is used as is, not predicted
+    EXPECT_EQ(executive.neighbour_table()[2].eta, fresh_neighbours(seq).entries[2].eta);
+  }
+  ++seq;
+  report = executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.neighbour_count, 3);
+}
+
+TEST(ExecutiveReentry, TheCommandIsNeverNonFiniteAndAGapRestartsTheLawFromWhereTheVesselIs) {
+  // GIVEN two executives, with and without the re-entry ramp, through the same 3 s sensor loss
+  // after which the vessel is 2 m further off
+  ExecutiveConfig plain_config = surviving_config();
+  plain_config.controller.reentry.enabled = false;
+  VesselExecutive executive(surviving_config());
+  VesselExecutive plain(plain_config);
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  for (int k = 0; k < 5; ++k, ++seq) {
+    executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+    plain.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  }
+  for (int k = 0; k < 300; ++k, ++seq) {
+    executive.step(sensor_at(seq, kSensorTimeoutNs + 1), fresh_neighbours(seq), mission, now_at(seq));
+    plain.step(sensor_at(seq, kSensorTimeoutNs + 1), fresh_neighbours(seq), mission, now_at(seq));
+  }
+  const ParameterVector before = executive.controller().theta_hat();
+  StepReport report, plain_report;
+  do {
+    SensorSample back = sensor_at(seq);
+    back.eta(0) += 2.0;
+    report = executive.step(back, fresh_neighbours(seq), mission, now_at(seq));
+    plain_report = plain.step(back, fresh_neighbours(seq), mission, now_at(seq));
+    EXPECT_TRUE(report.tau_n.allFinite());
+    ++seq;
+  } while (report.mode == VesselMode::kFailsafe && seq < 1000);
+  // THEN at its first step back it flies from zero error on a shaped reference: a command far
+  // below the plain restart's, and the estimate moved by one period's small adaptation, not the gap's
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.reentries, 2u);
+  EXPECT_GT(report.diagnostics.reentry_left_s, 1.0);
+  EXPECT_LT(report.diagnostics.psi.norm(), 1e-12);
+  EXPECT_LT(report.tau_n.norm() * 10.0, plain_report.tau_n.norm());
+  EXPECT_LT((executive.controller().theta_hat() - before).norm(), 1e-3);
+}
+
+TEST(ExecutiveCheckpoint, AStaleCheckpointIsNotTrustedAndAFreshOneIs) {
+  for (const double age_s : {5.0, 45.0}) {
+    SCOPED_TRACE(age_s);
+    ExecutiveConfig config = surviving_config();
+    config.checkpoint_valid = true;
+    config.checkpoint_theta_hat = ParameterVector::Constant(0.5);
+    const double first_step_s = static_cast<double>(kFirstSeq) * kPeriodS;
+    config.checkpoint_stamp_s = first_step_s - age_s;
+    VesselExecutive executive(config);
+    EXPECT_EQ(executive.checkpoint_use(), CheckpointUse::kPending);
+    executive.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), running_mission(), now_at(kFirstSeq));
+    EXPECT_NEAR(executive.checkpoint_age_s(), age_s, 1e-9);
+    if (age_s <= config.checkpoint_max_age_s) {
+      EXPECT_EQ(executive.checkpoint_use(), CheckpointUse::kUsed);
+      EXPECT_NEAR(executive.controller().theta_hat()(0), 0.5, 0.05);  // one step of adaptation from it
+    } else {
+      EXPECT_EQ(executive.checkpoint_use(), CheckpointUse::kTooOld);
+      EXPECT_LT(executive.controller().theta_hat().cwiseAbs().maxCoeff(), 0.05);  // from the scenario's zero
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flotilla

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <variant>
 
@@ -338,6 +339,68 @@ TEST_F(FleetPlantTest, AMissingOrDamagedCheckpointIsRefused) {
   // AND the intact file reads back
   EXPECT_EQ(read_plant_checkpoint(path, ids, out, why), PlantCheckpointRead::kOk) << why;
   std::remove(path.c_str());
+}
+
+TEST_F(FleetPlantTest, CommandsBeyondTheActuatorLimitsAreSaturatedAndCounted) {
+  // GIVEN the paper's thrusters (plant.actuators: 20 N, 20 N, 5 N m)
+  ASSERT_TRUE(scenario_.plant.actuators.enabled);
+  FleetPlant plant(scenario_);
+  // WHEN vessel 1 asks 8.6 kN of sway, then a command within the limits
+  plant.apply_command(0, Vector3(3.0, 8600.0, -7.0), 0.0);
+  // THEN the plant applies the limits, counts the command and names the axes
+  EXPECT_EQ(plant.vessel(0).applied_tau_n, Vector3(3.0, 20.0, -5.0));
+  EXPECT_EQ(plant.vessel(0).commanded_tau_n, Vector3(3.0, 8600.0, -7.0));
+  EXPECT_EQ(plant.vessel(0).saturated_axes, 0x02 | 0x04);
+  EXPECT_EQ(plant.vessel(0).commands_saturated, 1u);
+  plant.apply_command(0, kTauA, 0.01);
+  EXPECT_EQ(plant.vessel(0).applied_tau_n, kTauA);
+  EXPECT_EQ(plant.vessel(0).saturated_axes, 0);
+  EXPECT_EQ(plant.vessel(0).commands_saturated, 1u);
+  // AND the water integrates the saturated thrust (the same state as 20 N integrated directly)
+  plant.apply_command(0, Vector3(0.0, 1e6, 0.0), 0.02);
+  const VesselState start = plant.vessel(0).state;
+  plant.advance_tick();
+  expect_same_state(plant.vessel(0).state, integrate(start, 0, plant.substeps_per_tick(), Vector3(0.0, 20.0, 0.0)));
+}
+
+TEST_F(FleetPlantTest, AVesselWhoseStateWouldLeaveItsBoundsIsLostHeldAndNeverNonFinite) {
+  // GIVEN unbounded actuators and a thrust no vessel survives (the paper's start-up asks 5e5 N)
+  Scenario s = scenario_;
+  s.plant.actuators.enabled = false;
+  FleetPlant plant(s);
+  plant.apply_command(1, Vector3(5e5, 0.0, 0.0), 0.0);
+  plant.apply_command(0, kTauA, 0.0);
+  // WHEN the water runs a second
+  for (int k = 0; k < 100; ++k) plant.advance_tick();
+  // THEN vessel 2 is lost (speed beyond 10 m/s), with its time, held at rest where it was lost
+  const PlantVessel& lost = plant.vessel(1);
+  EXPECT_EQ(lost.lost, VesselLoss::kSpeed);
+  EXPECT_GT(lost.lost_s, 0.0);
+  EXPECT_LT(lost.lost_s, 0.1);
+  EXPECT_TRUE(lost.state.eta.allFinite());
+  EXPECT_TRUE(lost.state.nu.isZero(0.0));
+  EXPECT_TRUE(lost.applied_tau_n.isZero(0.0));
+  const Pose held = lost.state.eta;
+  plant.apply_command(1, Vector3(1.0, 1.0, 0.0), 1.0);  // commands to a lost vessel change nothing
+  plant.advance_tick();
+  EXPECT_EQ(plant.vessel(1).state.eta, held);
+  EXPECT_EQ(plant.lost_count(), 1);
+  // AND the others are still in the water
+  EXPECT_EQ(plant.vessel(0).lost, VesselLoss::kNone);
+  EXPECT_STREQ(vessel_loss_name(VesselLoss::kSpeed), "speed beyond bounds");
+}
+
+TEST_F(FleetPlantTest, TheStateBoundsNameEachCause) {
+  const StateBounds bounds;
+  VesselState s;
+  EXPECT_EQ(check_state_bounds(s, bounds), VesselLoss::kNone);
+  s.nu(2) = 11.0;
+  EXPECT_EQ(check_state_bounds(s, bounds), VesselLoss::kYawRate);
+  s.nu(2) = 0.0;
+  s.eta(1) = -2e5;
+  EXPECT_EQ(check_state_bounds(s, bounds), VesselLoss::kPosition);
+  s.eta(1) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(check_state_bounds(s, bounds), VesselLoss::kNonFinite);
 }
 
 }  // namespace

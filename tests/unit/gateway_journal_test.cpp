@@ -36,6 +36,9 @@ VesselTruth truth(std::int32_t vessel, std::uint64_t seq) {
   t.nu = BodyVelocity(0.5, -1e-9, 2.0);
   t.tau_applied_n = Vector3(3.0, 4.0, std::nextafter(1.0, 2.0));
   t.watchdog_tripped = vessel == 3;
+  t.commands_saturated = 1000 * seq + 7;
+  t.lost_cause = vessel == 2 ? 1 : 0;
+  t.lost_stamp_s = vessel == 2 ? 12.34 : 0.0;
   return t;
 }
 
@@ -63,6 +66,9 @@ void expect_same(const VesselTruth& a, const VesselTruth& b) {
   EXPECT_EQ(a.nu, b.nu);
   EXPECT_EQ(a.tau_applied_n, b.tau_applied_n);
   EXPECT_EQ(a.watchdog_tripped, b.watchdog_tripped);
+  EXPECT_EQ(a.commands_saturated, b.commands_saturated);
+  EXPECT_EQ(a.lost_cause, b.lost_cause);
+  EXPECT_EQ(a.lost_stamp_s, b.lost_stamp_s);
 }
 
 // A journal with the start, 3 truth samples, 1 telemetry sample and 1 rejoin; returns its size.
@@ -140,16 +146,16 @@ TEST(GatewayJournal, ATornTailIsDroppedAndAppendedAfter) {
 }
 
 TEST(GatewayJournal, ReadingStopsAtADamagedRecord) {
-  // GIVEN one flipped bit in the second truth record (header 32 bytes, a truth record 100)
+  // GIVEN one flipped bit in the second truth record (header 32 bytes, a truth record 117)
   const std::string path = temp_path("flip");
   write_sample_journal(path);
   {
     std::fstream file(path, std::ios::binary | std::ios::in | std::ios::out);
-    file.seekp(32 + 100 + 27 + 50);  // after the first truth and the start record, inside the second truth
+    file.seekp(32 + 117 + 27 + 50);  // after the first truth and the start record, inside the second truth
     char byte = 0;
     file.seekg(file.tellp());
     file.get(byte);
-    file.seekp(32 + 100 + 27 + 50);
+    file.seekp(32 + 117 + 27 + 50);
     file.put(static_cast<char>(byte ^ 0x10));
   }
   JournalContent content;
@@ -160,7 +166,7 @@ TEST(GatewayJournal, ReadingStopsAtADamagedRecord) {
   expect_same(content.truth[0], truth(1, 0));
   EXPECT_TRUE(content.start.has_value());
   EXPECT_TRUE(content.telemetry.empty());
-  EXPECT_EQ(content.valid_bytes, 32u + 100u + 27u);
+  EXPECT_EQ(content.valid_bytes, 32u + 117u + 27u);
   std::filesystem::remove(path);
 }
 

@@ -327,8 +327,12 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   r.neighbour_count = 1;
   r.obstacle_count = 2;
   r.rejected_non_finite = 3;
+  r.saturated_steps = 12;
+  r.reentries = 2;
+  r.reentry_left_s = 4.25;
+  r.theta_hat_norm = 7.5;
   EXPECT_TRUE(log.add(r));
-  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2\n");
+  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2,12,2,4.250,7.5\n");
   EXPECT_EQ(std::string(kTelemetryHeader).find("t_s,vessel,mode,cycles,overruns,"), 0u);
   EXPECT_EQ(mode_name(0), "waiting");
   EXPECT_EQ(mode_name(3), "failsafe");

@@ -300,10 +300,24 @@ const BadEdit kBadEdits[] = {
      "",
      {"controller.delta_per_s: missing required key", "allowed: a number in (0, 10000]"}},
     {"MissingSection",
-     "plant:\n  step_hz: 1000.0\n  actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust\n"
-     "  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads\n",
+     "plant:\n"
+     "  step_hz: 1000.0\n"
+     "  actuator_watchdog_ms: 200.0       # a vessel silent this long gets zero thrust\n"
+     "  realtime: {lock_memory: true, fifo_priority: 70, comms_fifo_priority: 60, cpu: -1, prefault_stack_kib: 256}  # loop; DDS threads\n"
+     "  # CyberShip II's thrusters: about twice the largest |tau| of the formed run (7.8 N surge, 9.6 N\n"
+     "  # sway, 2.4 N m yaw for t >= 10 s), 10-15 N above the 4-5.5 N disturbance. enabled: false gives\n"
+     "  # unbounded actuators (the paper's assumption; the continuous reproduction always has them).\n"
+     "  actuators:\n"
+     "    enabled: true\n"
+     "    max_abs: [20.0, 20.0, 5.0]      # surge N, sway N, yaw N m\n"
+     "    max_rate_per_s: [0.0, 0.0, 0.0] # N/s, N/s, N m/s; 0: no rate limit\n"
+     "  state_bounds:                     # a vessel that would leave these (or go non-finite) is lost, held, reported\n"
+     "    max_speed_mps: 10.0\n"
+     "    max_yaw_rate_radps: 10.0\n"
+     "    max_abs_position_m: 1.0e5\n"
+     "  # sensor_noise: {seed: 1, position_std_m: 0.0, heading_std_rad: 0.0, velocity_std_mps: 0.0, yaw_rate_std_radps: 0.0}\n",
      "",
-     {": plant: missing required key", "allowed: a map with keys step_hz, actuator_watchdog_ms, sensor_noise, realtime"}},
+     {": plant: missing required key", "allowed: a map with keys step_hz, actuator_watchdog_ms, sensor_noise, realtime, actuators, state_bounds"}},
     {"StringForNumber",
      "duration_s: 120.0",
      "duration_s: soon",
@@ -359,8 +373,8 @@ const BadEdit kBadEdits[] = {
      "sigma_form: bodyframe",
      {"controller.sigma_form: found 'bodyframe'", "allowed: one of body, faithful"}},
     {"NotABoolean",
-     "    enabled: true\n",
-     "    enabled: yes\n",
+     "    enabled: true\n    epsilon_w",
+     "    enabled: yes\n    epsilon_w",
      {"controller.robust_term.enabled: found 'yes'", "allowed: true or false"}},
     {"DuplicateOffset",
      "{offset_m: [1.0, -2.0]",

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """The timeline plot of one fault-campaign case (module use: plot_case(run_dir, case, figures)):
   timeline.png   min pairwise distance, max tracking error and each vessel's mode over time,
-                 with the fault windows shaded
+                 with the fault windows shaded (a fault a sweep point left out: grey, hatched)
+                 and a dashed red line where a vessel was lost
 numpy and matplotlib (Agg, no pyplot) only.
 """
 
@@ -21,14 +22,24 @@ def plot_case(run_dir, case_name, errors, figures, vessel_ids, duration_s):
     ts = sorted(errors)
     fig = Figure(figsize=(9, 8))
     axes = [fig.add_subplot(3, 1, k + 1) for k in range(3)]
+    lost = [e for e in figures.get("lost_vessels") or [] if isinstance(e.get("t_s"), (int, float))]
     for ax in axes:
         for w in figures["fault_windows"]:
-            ax.axvspan(w["start_s"], w["end_s"], color="tab:red", alpha=0.12)
+            if w.get("left_out"):
+                ax.axvspan(w["start_s"], w["end_s"], color="0.6", alpha=0.12, hatch="//", fill=False)
+            else:
+                ax.axvspan(w["start_s"], w["end_s"], color="tab:red", alpha=0.12)
+        for e in lost:
+            ax.axvline(e["t_s"], color="tab:red", ls="--", lw=1.0)
         ax.grid(True, alpha=0.3)
         ax.set_xlim(0, duration_s)
     axes[0].plot(ts, [errors[t][1] for t in ts], color="tab:blue")
     axes[0].set_ylabel("min pairwise\ndistance (m)")
-    axes[0].set_title(f"{case_name}: faults shaded ({', '.join(w['kind'] for w in figures['fault_windows'])})")
+    kinds = ", ".join(w["kind"] + (" left out" if w.get("left_out") else "") for w in figures["fault_windows"])
+    title = f"{case_name}: faults shaded ({kinds or 'none'})"
+    if lost:
+        title += "; lost: " + ", ".join(f"vessel {e['vessel']} at {e['t_s']:.2f} s" for e in lost)
+    axes[0].set_title(title, fontsize=10)
     axes[1].semilogy(ts, [max(errors[t][0], 1e-4) for t in ts], color="tab:green")
     axes[1].set_ylabel("max |p_i - p_di| (m)")
     for v in vessel_ids:

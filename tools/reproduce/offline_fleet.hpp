@@ -23,6 +23,8 @@ struct OfflineRunStats {
   long long steps = 0;       // integrator steps (continuous) or control ticks (sampled)
   long long rhs_calls = 0;   // right-hand-side evaluations (continuous) or plant RK4 steps (sampled)
   int controller_fault_ticks = 0;  // evaluations with any controller fault bit
+  long long saturated_steps = 0;   // sampled: vessel steps whose tau the firmware saturated
+  double theta_hat_max_norm = 0.0; // sampled: the largest |Theta_hat| of any vessel at any tick
 };
 
 // The paper's continuous-time closed loop (plant + law + adaptation as one ODE), integrated by

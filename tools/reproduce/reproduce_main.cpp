@@ -103,11 +103,22 @@ int main(int argc, char** argv) {
   metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false});
   metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false});
   metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false});
+  if (!continuous) {
+    metrics.push_back({"saturated_steps", {static_cast<double>(stats.saturated_steps)}, false});
+    metrics.push_back({"theta_hat_max_norm", {stats.theta_hat_max_norm}, false});
+  }
   const auto& checks = continuous ? scenario.continuous_checks : scenario.sampled_checks;
   const std::vector<flotilla::CheckResult> results = flotilla::evaluate_checks(metrics, checks);
 
+  // The continuous reproduction is the paper's: every commanded tau delivered (plant.actuators and
+  // the firmware's saturation, anti-windup and re-entry are the sampled run's and the fleet's).
+  const flotilla::ActuatorLimits& limits = scenario.plant.actuators;
+  char actuators[160];
+  std::snprintf(actuators, sizeof(actuators), "limits %g N, %g N, %g N m", limits.max_abs(0), limits.max_abs(1),
+                limits.max_abs(2));
   std::vector<std::pair<std::string, std::string>> info = {
-      {"mode", args.mode}, {"scenario_file", scenario.source_path}};
+      {"mode", args.mode}, {"scenario_file", scenario.source_path},
+      {"actuators", continuous || !limits.enabled ? "unbounded (the paper's)" : actuators}};
   if (!continuous) {
     info.emplace_back("control_rate_hz", std::to_string(scenario.firmware.control_rate_hz));
     info.emplace_back("plant_step_hz", std::to_string(scenario.plant.step_hz));

@@ -25,6 +25,9 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
   std::vector<SampledFormationController> controllers;
   std::vector<NeighbourEntry> published(count);  // each vessel's NavState of the previous tick
   std::vector<Vector3> tau(count, Vector3::Zero());
+  // The plant's thrusters (plant.actuators), stepped as FleetPlant steps them: the lockstep fleet
+  // equals this run to the bit.
+  std::vector<ActuatorState> actuators(count, ActuatorState(scenario.plant.actuators));
   std::vector<Vector2> positions(count);
   std::vector<VesselLyapunovInput> lyapunov_inputs(count);
   NeighbourTable table;
@@ -65,6 +68,9 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
         const ParameterVector theta_before = controllers[i].theta_hat();
         const ControllerOutput out = controllers[i].step(input, control_dt_s);
         tau[i] = out.tau_n;
+        actuators[i].command(tau[i]);
+        stats.theta_hat_max_norm = std::max(stats.theta_hat_max_norm, controllers[i].theta_hat().norm());
+        if (out.diagnostics.saturated_axes != 0) ++stats.saturated_steps;
         if (out.diagnostics.faults != 0) ++stats.controller_fault_ticks;
         if (record_lyapunov) lyapunov_inputs[i] = VesselLyapunovInput{out.diagnostics, theta_before};
       }
@@ -84,13 +90,15 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
       for (std::size_t i = 0; i < count; ++i) {
         const VesselSpec& spec = scenario.vessels[i];
         recorder.add_row(TrajectoryRow{t_s, spec.id, states[i].eta, states[i].nu,
-                                       reference_for_offset(origin, scenario.formation.offset(spec.id, t_s)).eta_d, tau[i]});
+                                       reference_for_offset(origin, scenario.formation.offset(spec.id, t_s)).eta_d,
+                                       actuators[i].delivered()});
       }
     }
     if (progress && n % progress_every == 0) progress(t_s);
     if (n == total_steps) break;
 
-    for (std::size_t i = 0; i < count; ++i) states[i] = dynamics.rk4_step(t_s, 1.0 / step_hz, states[i], tau[i]);
+    for (std::size_t i = 0; i < count; ++i)
+      states[i] = dynamics.rk4_step(t_s, 1.0 / step_hz, states[i], actuators[i].step(1.0 / step_hz));
     ++stats.rhs_calls;
   }
   return stats;
