@@ -22,7 +22,9 @@ cases:
         end_s: 60
         links: [{from: vessels, to: vessels}]
         params: {p_good_to_bad: 0.1, p_bad_to_good: 0.1, loss_in_good: 0.0, loss_in_bad: 1.0}
-    verdict: {min_separation_m: 2.0, max_error_after_fault_m: 0.05, recovery_within_s: 20}
+    # hysteresis (fleet.nav_recovery_ms): 942 nominal/degraded transitions in these 30 s without it
+    verdict: {min_separation_m: 2.0, max_error_after_fault_m: 0.05, recovery_within_s: 20,
+              max_transitions_per_vessel_per_s: 1.0}
 
   - name: delay_50ms_jitter_20ms
     duration_s: 60
@@ -85,14 +87,14 @@ cases:
     faults:
       # the shore side cut off both ways: no formation command, telemetry or NavState gets through
       - {kind: partition, start_s: 20, end_s: 30, links: [{from: gateway, to: vessels}, {from: vessels, to: gateway}]}
-    verdict: {min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}
+    verdict: {min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}  # after the start-up ramp (20 s)
 
   - name: gateway_lost_10s
     duration_s: 50
     faults:
       # the shore side SIGKILLed at 20 s, restarted at 30 s: it rejoins from its journal
       - {kind: stop_gateway, start_s: 20, end_s: 30}
-    verdict: {min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1, keeps_mission: true,
+    verdict: {min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1, keeps_mission: true,
               gateway_rejoins: 1}
 
   - name: random_loss_20_namespaces

@@ -212,9 +212,16 @@ bool SampledFormationController::project_theta_hat() noexcept {
 ControllerOutput SampledFormationController::step(const ControllerInput& input, double dt_s) noexcept {
   const ControllerConfig& cfg = law_.config();
   if (reentry_requested_ && cfg.reentry.enabled) {
-    // Where the vessel is, against the true reference: the offsets that the shaped one starts with.
-    const ControllerOutput start = law_.compute(input, theta_hat_);
+    // Where the vessel is, as Psi and Psi_dot against its reference: the offsets the shaped one
+    // starts with. A re-entry during a ramp (a short failsafe while re-entering) shapes on top of
+    // it, from the reference the vessel was following; a third one at once starts afresh from the
+    // true one.
+    const bool stack = ramp_.active && input.t_s < ramp_.end_s() && !(base_.active && input.t_s < base_.end_s());
+    ControllerInput from = input;
+    if (stack) from.reference = ramp_.shape(input.reference, input.t_s);
+    const ControllerOutput start = law_.compute(from, theta_hat_);
     if ((start.diagnostics.faults & kFatalControllerFaults) == 0) {
+      base_ = stack ? ramp_ : ReentryRamp{};
       ramp_ = make_reentry_ramp(cfg.reentry, input.t_s, start.diagnostics.psi, start.diagnostics.psi_dot);
       reentry_requested_ = false;
       ++reentries_;
@@ -223,10 +230,10 @@ ControllerOutput SampledFormationController::step(const ControllerInput& input, 
     reentry_requested_ = false;
   }
   ControllerInput in = input;
-  in.reference = ramp_.shape(input.reference, input.t_s);
+  in.reference = shaped_reference(input.reference, input.t_s);
   ControllerOutput out = law_.compute(in, theta_hat_);
   ControllerDiagnostics& diag = out.diagnostics;
-  diag.reentry_left_s = std::max(0.0, ramp_.end_s() - input.t_s);
+  diag.reentry_left_s = std::max(0.0, std::max(ramp_.end_s(), base_.end_s()) - input.t_s);
   if (diag.faults & kFatalControllerFaults) return out;
   diag.tau_unsaturated_n = out.tau_n;
   out.tau_n = saturate(cfg.output_limits, out.tau_n, diag.saturated_axes);

@@ -202,6 +202,10 @@ class SampledFormationController {
   void set_theta_hat(const ParameterVector& theta_hat) noexcept;
   const FormationController& law() const noexcept { return law_; }
   std::uint64_t reentries() const noexcept { return reentries_; }
+  // The reference the law is handed at t_s: `reference` shaped by the re-entry ramps in force.
+  ReferenceState shaped_reference(const ReferenceState& reference, double t_s) const noexcept {
+    return ramp_.shape(base_.shape(reference, t_s), t_s);
+  }
 
  private:
   bool project_theta_hat() noexcept;
@@ -210,6 +214,7 @@ class SampledFormationController {
   ParameterVector theta_hat_;
   bool reentry_requested_ = true;  // the first step re-enters
   ReentryRamp ramp_;
+  ReentryRamp base_;  // the ramp a re-entry during it was shaped on top of
   std::uint64_t reentries_ = 0;
 };
 

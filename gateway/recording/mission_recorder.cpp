@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "firmware/control/reference.hpp"
+#include "plant/model/vessel_dynamics.hpp"
 
 namespace flotilla::gateway {
 
@@ -12,16 +13,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a diverged vessel shows, not hides
 }  // namespace
 
-const char* lost_cause_name(std::uint8_t cause) {
-  switch (cause) {
-    case 0: return "none";
-    case 1: return "non-finite state";
-    case 2: return "speed beyond bounds";
-    case 3: return "yaw rate beyond bounds";
-    case 4: return "position beyond bounds";
-  }
-  return "unknown";
-}
+const char* lost_cause_name(std::uint8_t cause) { return vessel_loss_name(static_cast<VesselLoss>(cause)); }
 
 MissionRecorder::MissionRecorder(const Scenario& scenario)
     : reference_(scenario.reference),

@@ -32,7 +32,7 @@ struct LostVessel {
   double t_s = 0.0;
   std::uint8_t cause = 0;  // PlantTruth.lost_cause
 };
-const char* lost_cause_name(std::uint8_t cause);
+const char* lost_cause_name(std::uint8_t cause);  // vessel_loss_name of the PlantTruth code
 
 class MissionRecorder {
  public:

@@ -52,4 +52,24 @@ VesselState VesselDynamics::rk4_step(double t_s, double dt_s, const VesselState&
   return next;
 }
 
+const char* vessel_loss_name(VesselLoss cause) noexcept {
+  switch (cause) {
+    case VesselLoss::kNone: return "none";
+    case VesselLoss::kNonFinite: return "non-finite state";
+    case VesselLoss::kSpeed: return "speed beyond bounds";
+    case VesselLoss::kYawRate: return "yaw rate beyond bounds";
+    case VesselLoss::kPosition: return "position beyond bounds";
+  }
+  return "unknown";
+}
+
+VesselLoss check_state_bounds(const VesselState& s, const StateBounds& bounds) noexcept {
+  if (!s.eta.allFinite() || !s.nu.allFinite()) return VesselLoss::kNonFinite;
+  if (std::hypot(s.nu(0), s.nu(1)) > bounds.max_speed_mps) return VesselLoss::kSpeed;
+  if (std::abs(s.nu(2)) > bounds.max_yaw_rate_radps) return VesselLoss::kYawRate;
+  if (std::abs(s.eta(0)) > bounds.max_abs_position_m || std::abs(s.eta(1)) > bounds.max_abs_position_m)
+    return VesselLoss::kPosition;
+  return VesselLoss::kNone;
+}
+
 }  // namespace flotilla

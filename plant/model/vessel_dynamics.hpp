@@ -21,6 +21,13 @@ struct StateBounds {
   double max_abs_position_m = 1e5;
 };
 
+// Why the plant lost a vessel (PlantTruth.lost_cause).
+enum class VesselLoss : std::uint8_t { kNone = 0, kNonFinite = 1, kSpeed = 2, kYawRate = 3, kPosition = 4 };
+const char* vessel_loss_name(VesselLoss cause) noexcept;  // "unknown" for a value beyond kPosition
+
+// The check after every plant step: beyond the bounds (or non-finite) a vessel is lost.
+VesselLoss check_state_bounds(const VesselState& state, const StateBounds& bounds) noexcept;
+
 struct VesselStateRate {
   Vector3 eta_dot = Vector3::Zero();
   Vector3 nu_dot = Vector3::Zero();

@@ -4,26 +4,6 @@
 
 namespace flotilla {
 
-const char* vessel_loss_name(VesselLoss cause) noexcept {
-  switch (cause) {
-    case VesselLoss::kNone: return "none";
-    case VesselLoss::kNonFinite: return "non-finite state";
-    case VesselLoss::kSpeed: return "speed beyond bounds";
-    case VesselLoss::kYawRate: return "yaw rate beyond bounds";
-    case VesselLoss::kPosition: return "position beyond bounds";
-  }
-  return "?";
-}
-
-VesselLoss check_state_bounds(const VesselState& s, const StateBounds& bounds) noexcept {
-  if (!s.eta.allFinite() || !s.nu.allFinite()) return VesselLoss::kNonFinite;
-  if (std::hypot(s.nu(0), s.nu(1)) > bounds.max_speed_mps) return VesselLoss::kSpeed;
-  if (std::abs(s.nu(2)) > bounds.max_yaw_rate_radps) return VesselLoss::kYawRate;
-  if (std::abs(s.eta(0)) > bounds.max_abs_position_m || std::abs(s.eta(1)) > bounds.max_abs_position_m)
-    return VesselLoss::kPosition;
-  return VesselLoss::kNone;
-}
-
 FleetPlant::FleetPlant(const Scenario& scenario)
     : dynamics_(scenario.vessel_model, scenario.disturbance),
       bounds_(scenario.plant.state_bounds),

@@ -16,13 +16,6 @@
 
 namespace flotilla {
 
-// Why the plant lost a vessel (PlantTruth.lost_cause).
-enum class VesselLoss : std::uint8_t { kNone = 0, kNonFinite = 1, kSpeed = 2, kYawRate = 3, kPosition = 4 };
-const char* vessel_loss_name(VesselLoss cause) noexcept;
-
-// The state the plant checks after every step: beyond these a vessel is lost.
-VesselLoss check_state_bounds(const VesselState& state, const StateBounds& bounds) noexcept;
-
 struct PlantVessel {
   std::int32_t id = 0;
   VesselState state;

@@ -565,24 +565,22 @@ class CommandLine(unittest.TestCase):
         result = self.faults(ENVELOPE_CAMPAIGN, "--out", out, "--check")
         self.assertEqual(result.returncode, 0, describe(result))
         listed = {line.split(":")[0]: line for line in result.stdout.splitlines() if ", faults: " in line}
-        expected = [f"plant_link_loss@{v}" for v in ("0", "0.1", "0.2", "0.3", "0.4", "0.5")] + \
-            [f"thruster_axis_lost@{v}" for v in ("0", "2", "5", "10", "15", "20")] + \
-            [f"vessels_restarting@{v}" for v in ("1", "2", "3", "4")] + \
-            [f"vessel_link_delay@{v}" for v in ("0", "50", "100", "200", "300", "500")]
+        expected = [f"plant_link_loss@{v}" for v in ("0.1", "0.2", "0.3", "0.4", "0.5")] + \
+            [f"thruster_axis_lost@{v}" for v in ("2", "5", "10", "20")] + \
+            [f"vessels_restarting@{v}" for v in ("1", "2", "4")] + \
+            [f"vessel_link_delay@{v}" for v in ("50", "100", "300", "500")]
         self.assertEqual(list(listed), expected, result.stdout)
-        self.assertIn("22 cases valid (22 of them points of 4 sweeps); nothing run", result.stdout)
-        for name in ("plant_link_loss@0", "thruster_axis_lost@0", "vessel_link_delay@0"):
-            self.assertIn("faults: none (1 left out at this value)", listed[name])
+        self.assertIn("16 cases valid (16 of them points of 4 sweeps); nothing run", result.stdout)
         self.assertTrue(listed["plant_link_loss@0.3"].endswith("faults: loss"), listed)
         self.assertTrue(listed["thruster_axis_lost@5"].endswith("faults: thruster_lost"), listed)
-        self.assertTrue(listed["vessel_link_delay@200"].endswith("faults: delay"), listed)
+        self.assertTrue(listed["vessel_link_delay@300"].endswith("faults: delay"), listed)
         self.assertIn(" 80 s, realtime, loopback", listed["thruster_axis_lost@5"])
         self.assertIn(" 70 s, realtime, loopback", listed["plant_link_loss@0.3"])
-        with open(os.path.join(out, "vessels_restarting", "x=3", "scenario.yaml")) as f:
+        with open(os.path.join(out, "vessels_restarting", "x=2", "scenario.yaml")) as f:
             appended = f.read().split("# appended by tools/flotilla faults")[1]
-        self.assertEqual(re.findall(r"vessel: (\d+)", appended), ["1", "2", "3"])
-        with open(os.path.join(out, "thruster_axis_lost", "x=15", "scenario.yaml")) as f:
-            self.assertIn("end_s: 35", f.read())
+        self.assertEqual(re.findall(r"vessel: (\d+)", appended), ["1", "2"])
+        with open(os.path.join(out, "thruster_axis_lost", "x=10", "scenario.yaml")) as f:
+            self.assertIn("end_s: 30", f.read())
         with open(os.path.join(out, "plant_link_loss", "x=0.4", "scenario.yaml")) as f:
             self.assertIn("probability: 0.4", f.read())
         self.assertFalse(os.path.exists(os.path.join(out, "verdicts.json")))
@@ -594,7 +592,7 @@ class CommandLine(unittest.TestCase):
         self.assertEqual(result.returncode, 0, describe(result))
         listed = [line.split(":")[0] for line in result.stdout.splitlines() if ", faults: " in line]
         self.assertEqual(listed, ["thruster_axis_lost@5"] + [f"vessel_link_delay@{v}" for v in
-                                                             ("0", "50", "100", "200", "300", "500")])
+                                                             ("50", "100", "300", "500")])
         result = self.faults(ENVELOPE_CAMPAIGN, "--out", out, "--check", "--cases", "no_such_sweep")
         self.assertEqual(result.returncode, 2, describe(result))
         self.assertIn("--cases: no case no_such_sweep", result.stderr)

@@ -30,7 +30,13 @@ import system_test_support as support  # noqa: E402
 from system_test_support import FLOTILLA, PAPER, describe  # noqa: E402
 
 WORK = tempfile.mkdtemp(prefix="flotilla-fault-test-")
-PARTITION = (8.0, 14.0)
+PARTITION = (22.0, 28.0)  # after the start-up's re-entry ramp (up to 20 s)
+DURATION_S = 34
+# While vessel 2 is silent its neighbours hold it as an obstacle where their prediction of it
+# ended (firmware/README.md), while the formation moves on: vessel 4 passes that spot at the
+# partition's end and is pushed off its slot by the repulsion, at its thrust limit (0.38 m
+# measured), and is back within 5 mm 4 s later.
+AFTER_PARTITION_MAX_ERROR_M = 0.5
 DETECT_WITHIN_S = 0.5
 RECOVER_WITHIN_S = 1.0
 NEIGHBOUR_LOST = 4  # mode reason bit (firmware/README.md)
@@ -51,7 +57,8 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
             dst.write(src.read() + FAULTS)
         cls.out = os.path.join(WORK, "run")
         cls.result = subprocess.run(
-            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "20", "--domain", "130", "--no-plots"],
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(DURATION_S), "--domain", "130", "--no-plots",
+             "--set", f"checks.fleet.max_pos_error_after_30s_m={{max: {AFTER_PARTITION_MAX_ERROR_M}}}"],
             capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
 
     def test_1_the_run_completes_and_every_process_exits_0(self):
@@ -66,7 +73,10 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
         with open(os.path.join(self.out, "metrics.json")) as f:
             metrics = json.load(f)
         self.assertGreaterEqual(metrics["min_pairwise_distance_m"], 3.0)
-        self.assertLessEqual(metrics["max_pos_error_after_10s_m"], 0.1)
+        # bounded after the partition, and every vessel back on its slot by the end
+        self.assertLessEqual(metrics["max_pos_error_after_30s_m"], AFTER_PARTITION_MAX_ERROR_M)
+        self.assertLessEqual(metrics["final_pos_error_m"], 0.01)
+        self.assertEqual(metrics["vessels_lost"], 0)
 
     def test_3_the_partition_is_detected_and_recovered(self):
         with open(os.path.join(self.out, "modes.csv")) as f:
@@ -149,7 +159,7 @@ class GatewayLost(unittest.TestCase):
         self.assertEqual(times, [0.5 * k for k in range(2 * self.DURATION_S + 1)])
         self.assertEqual(len(rows), 4 * len(times))
         self.assertGreaterEqual(self.metrics["min_pairwise_distance_m"], 3.0)
-        self.assertLessEqual(self.metrics["max_pos_error_after_10s_m"], 0.1)
+        self.assertLessEqual(self.metrics["max_formation_error_after_10s_m"], 0.1)
         # telemetry.csv: one header, whole rows before the loss and after the rejoin
         with open(os.path.join(self.out, "telemetry.csv")) as f:
             lines = f.read().splitlines()
@@ -261,49 +271,50 @@ cases:
 scenario: {PAPER}
 cases:
   - name: thruster_lost
-    duration_s: 20
+    duration_s: 35
     clock: lockstep
-    faults: [{{kind: thruster_lost, vessel: 2, start_s: 8, end_s: 12, params: {{axis: surge}}}}]
-    verdict: {{min_separation_m: 2.0, converged_after_s: 5, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
+    faults: [{{kind: thruster_lost, vessel: 2, start_s: 23, end_s: 27, params: {{axis: surge}}}}]
+    verdict: {{min_separation_m: 2.0, converged_after_s: 21, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
   - name: sensor_bias
-    duration_s: 20
+    duration_s: 35
     clock: lockstep
-    faults: [{{kind: sensor_bias, vessel: 1, start_s: 8, end_s: 12, params: {{x_m: 0.5}}}}]
-    verdict: {{min_separation_m: 2.0, converged_after_s: 5, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
+    faults: [{{kind: sensor_bias, vessel: 1, start_s: 23, end_s: 27, params: {{x_m: 0.5}}}}]
+    verdict: {{min_separation_m: 2.0, converged_after_s: 21, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
   - name: bias_breaks_tracking
-    duration_s: 14
+    duration_s: 29
     clock: lockstep
-    faults: [{{kind: sensor_bias, vessel: 1, start_s: 8, end_s: 12, params: {{x_m: 0.5}}}}]
-    verdict: {{converged_after_s: 5, max_error_after_convergence_m: 0.05}}
+    faults: [{{kind: sensor_bias, vessel: 1, start_s: 23, end_s: 27, params: {{x_m: 0.5}}}}]
+    verdict: {{converged_after_s: 21, max_error_after_convergence_m: 0.05}}
   - name: partition
-    duration_s: 16
+    duration_s: 31
     clock: lockstep
-    faults: [{{kind: partition, start_s: 8, end_s: 11, isolate: vessel_2}}]
+    faults: [{{kind: partition, start_s: 23, end_s: 26, isolate: vessel_2}}]
     verdict: {{min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4],
               min_obstacle_time_s: 2.5}}
   - name: loss_20
-    duration_s: 16
+    duration_s: 31
     clock: lockstep
     faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}]
-    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
+    verdict: {{min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}}
   - name: sensor_dropout
-    duration_s: 16
+    duration_s: 31
     clock: lockstep
-    faults: [{{kind: sensor_dropout, vessel: 1, start_s: 8, end_s: 9}}]
-    verdict: {{min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.1, back_within_s: 0.1, watchers: [1],
+    faults: [{{kind: sensor_dropout, vessel: 1, start_s: 23, end_s: 24}}]
+    verdict: {{min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.1, back_within_s: 0.3, watchers: [1],
               failsafe_thrust: zero}}
   - name: plant_links_loss_20
-    duration_s: 16
+    duration_s: 31
     clock: lockstep
     faults:
-      # from 5 s: during the start-up transient (thrusts of 200-370 N) it makes the paper's law diverge
-      - {{kind: loss, start_s: 5, links: [{{from: plant, to: vessels}}, {{from: vessels, to: plant}}], params: {{probability: 0.2}}}}
-    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
+      # from 0 s: before the thrusters had limits and the law a re-entry ramp, this loss during the
+      # start-up (thrusts of 200-370 N) made the paper's law diverge; now it must converge
+      - {{kind: loss, start_s: 0, links: [{{from: plant, to: vessels}}, {{from: vessels, to: plant}}], params: {{probability: 0.2}}}}
+    verdict: {{min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}}
   - name: delay_50ms_jitter_20ms
-    duration_s: 16
+    duration_s: 31
     clock: lockstep
     faults: [{{kind: delay, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{delay_ms: 50, jitter_ms: 20}}}}]
-    verdict: {{min_separation_m: 3.0, converged_after_s: 10, max_error_after_convergence_m: 0.1}}
+    verdict: {{min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}}
 """)
         runs = []
         for domain in ("133", "134"):
@@ -328,8 +339,10 @@ cases:
         for name in ("partition", "loss_20", "delay_50ms_jitter_20ms", "sensor_dropout", "plant_links_loss_20"):
             self.assertTrue(verdicts[name]["pass"], verdicts[name])
         self.assertGreaterEqual(verdicts["partition"]["detection_latency_s"], 0.09)
-        # the dropout is seen after fleet.sensor_timeout_ms (50 ms, 5 ticks) of mission time
+        # the dropout is seen after fleet.sensor_timeout_ms (50 ms, 5 ticks) of mission time, and
+        # left only after fleet.sensor_recovery_ms (200 ms) of fresh samples
         self.assertGreaterEqual(verdicts["sensor_dropout"]["detection_latency_s"], 0.04)
+        self.assertGreaterEqual(verdicts["sensor_dropout"]["back_to_nominal_s"], 0.19)
         with open(os.path.join(WORK, "lockstep-campaign-133", "partition", "logs", "vessel-1.log")) as f:
             self.assertIn("applied at simulated time", f.read())
         broken = verdicts["bias_breaks_tracking"]

@@ -186,5 +186,39 @@ TEST(SampledLawSurvival, ARequestedReentryRampsAgainFromWhereTheVesselIsThen) {
   EXPECT_GT(out.diagnostics.reentry_left_s, 1.0);
 }
 
+TEST(SampledLawSurvival, AReentryDuringARampShapesOnTopOfItInsteadOfStartingTheLongRampAgain) {
+  // GIVEN a vessel 5 m off at t = 0 (a long ramp) that at t = 2 s is exactly on its shaped
+  // reference, with its velocity, when a short failsafe ends (a re-entry is requested)
+  SampledFormationController law(firmware_config(), ParameterVector::Zero());
+  law.step(input_at(0.0, 5.0), 0.01);
+  const ReferenceSpec path{};
+  const double t_s = 2.0;
+  auto true_reference = [&](double t) { return reference_for_offset(evaluate_reference(path, t), Vector2(3.0, 2.0)); };
+  const ReferenceState before = law.shaped_reference(true_reference(t_s), t_s);
+  ControllerInput in = input_at(t_s, 0.0);
+  in.eta = before.eta_d;
+  in.nu = rotation_body_to_earth(in.eta(2)).transpose() * before.eta_d_dot;
+  law.request_reentry();
+  const ControllerOutput out = law.step(in, 0.01);
+  EXPECT_EQ(law.reentries(), 2u);
+  EXPECT_LT(out.diagnostics.psi.norm(), 1e-9);
+  // THEN the reference it follows from then on is the one it was following (the new ramp is
+  // empty), not a new 5 m ramp from the true reference
+  for (double t = t_s; t < t_s + 15.0; t += 0.5) {
+    SCOPED_TRACE(t);
+    SampledFormationController fresh(firmware_config(), ParameterVector::Zero());
+    fresh.step(input_at(0.0, 5.0), 0.01);  // the same first ramp, never re-entered
+    EXPECT_NEAR((law.shaped_reference(true_reference(t), t).eta_d - fresh.shaped_reference(true_reference(t), t).eta_d).norm(),
+                0.0, 1e-9);
+  }
+  // AND a third re-entry at once starts afresh from the true reference (at most two layers)
+  law.request_reentry();
+  in = input_at(t_s + 0.01, 0.0);
+  in.eta = in.reference.eta_d + Vector3(1.0, 0.0, 0.0);
+  law.step(in, 0.01);
+  const ReferenceState third = law.shaped_reference(true_reference(in.t_s), in.t_s);
+  EXPECT_NEAR((third.eta_d - in.eta).head<2>().norm(), 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace flotilla

@@ -651,8 +651,15 @@ TEST(ExecutiveNoHeap, TheCounterCatchesADeliberateAllocationInThisBinary) {
 }
 
 TEST(ExecutiveNoHeap, TenThousandStepsWithThreeNeighboursAllocateNothing) {
-  // GIVEN an executive and its inputs, set up before counting starts
-  VesselExecutive executive(make_config());
+  // GIVEN an executive with the firmware's hysteresis, saturation, anti-windup and re-entry, and
+  // its inputs, set up before counting starts
+  ExecutiveConfig config = make_config();
+  config.sensor_recovery_ns = 50'000'000;
+  config.nav_recovery_ns = 100'000'000;
+  config.controller.output_limits = ActuatorLimits{true, Vector3(20.0, 20.0, 5.0), Vector3::Zero()};
+  config.controller.adaptation = AdaptationSpec{120.0, true};
+  config.controller.reentry = ReentrySpec{true, 0.5, 0.1, 0.5, 0.5, 1.0, 20.0};
+  VesselExecutive executive(config);
   const MissionSnapshot mission = running_mission();
   SensorSample sensor = sensor_at(kFirstSeq);
   NeighbourSnapshot neighbours = fresh_neighbours(kFirstSeq);
@@ -689,6 +696,7 @@ TEST(ExecutiveNoHeap, TenThousandStepsWithThreeNeighboursAllocateNothing) {
   EXPECT_TRUE(std::isfinite(checksum));
   EXPECT_NE(checksum, 0.0);
   EXPECT_GT(nominal_steps, 0);
+  EXPECT_GT(executive.controller().reentries(), 1u);  // the failsafe phases ended in re-entries
   EXPECT_GT(executive.transitions().dropped() + drain(executive.transitions()).size(), 0u);
 }
 

@@ -38,6 +38,10 @@ TEST(NoHeap, ControllerAndModelStepsAllocateNothing) {
   const ControllerConfig config;
   ControllerConfig bounded = config;
   bounded.virtual_control = VirtualControl::kBounded;
+  // the firmware's survival of its thrusters: saturation, anti-windup, re-entry ramps
+  bounded.output_limits = ActuatorLimits{true, Vector3(20.0, 20.0, 5.0), Vector3::Zero()};
+  bounded.adaptation = AdaptationSpec{120.0, true};
+  bounded.reentry = ReentrySpec{true, 0.5, 0.1, 0.5, 0.5, 1.0, 20.0};
   const VesselDynamics dynamics(VesselParameters{}, DisturbanceSpec{{DisturbanceTerm{4.0, 1.5, 0.2}}, 1});
   SampledFormationController controller(bounded, ParameterVector::Zero());
   const ReferenceSpec reference;
@@ -62,6 +66,7 @@ TEST(NoHeap, ControllerAndModelStepsAllocateNothing) {
     in.offset_m = offsets[0];
     in.reference = reference_for_offset(evaluate_reference(reference, t), offsets[0]);
     in.neighbours = &table;
+    if (k % 1000 == 500) controller.request_reentry();
     const ControllerOutput out = controller.step(in, 0.01);
     for (int m = 0; m < 10; ++m) states[0] = dynamics.rk4_step(t + m * 1e-3, 1e-3, states[0], out.tau_n);
     checksum += out.tau_n.sum();
