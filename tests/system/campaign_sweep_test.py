@@ -390,6 +390,11 @@ class Figures(unittest.TestCase):
                                ["transitions_per_vessel_per_s"], 8 / 30.0)
         self.assertEqual(campaign.transitions_rate([], [1, 2], 20.0, 20.0), 0.0)
         self.assertEqual(campaign.transitions_rate([{"t_s": 20.0, "vessel": 2}], [1, 2], 20.0, 20.0), math.inf)
+        # the return to waiting as the mission stops is the mission's end, not a link's
+        stop = {"t_s": 15.0, "vessel": 3, "from": "degraded", "to": "waiting", "reason": 1}
+        lost = {"t_s": 15.0, "vessel": 3, "from": "nominal", "to": "degraded", "reason": 4}
+        self.assertEqual(campaign.transitions_rate([stop], [1, 3], 10.0, 15.0), 0.0)
+        self.assertAlmostEqual(campaign.transitions_rate([stop, lost], [1, 3], 10.0, 15.0), 1 / 5.0)
 
     def test_a_clean_run_loses_no_vessel(self):
         run = os.path.join(WORK, "run-clean-2")

@@ -511,9 +511,12 @@ def lost_vessels(run_dir, metrics):
 
 def transitions_rate(modes, vessel_ids, start_s, end_s):
     """The worst vessel's mode transitions with t in [start_s, end_s], per second of that window (0 or
-    inf for a window of no length, as it has no transition or has one)."""
+    inf for a window of no length, as it has no transition or has one). The return to waiting as
+    the mission stops is not counted (it is the mission's end, not the link's)."""
     counts = {v: 0 for v in vessel_ids}
     for m in modes:
+        if m.get("to") == "waiting" and m.get("reason", 0) & NO_MISSION:
+            continue
         if start_s <= m["t_s"] <= end_s:
             counts[m["vessel"]] = counts.get(m["vessel"], 0) + 1
     worst = max(counts.values(), default=0)
