@@ -255,6 +255,37 @@ TEST_F(MissionRecorderTest, ADivergedVesselShowsAsNaNInTheSnapshot) {
   EXPECT_TRUE(std::isnan(recorder.latest().max_pos_error_m));
 }
 
+TEST_F(MissionRecorderTest, ALostVesselIsListedOnceWithItsTimeAndCauseAndSaturationIsCountedPerVessel) {
+  // GIVEN vessel 2 lost at 0.015 s (speed beyond bounds) from tick 2 on, and vessel 4's commands
+  // saturated 3 and then 5 times
+  MissionRecorder recorder(scenario_);
+  const auto feed_tick = [&](std::uint64_t k) {
+    for (const VesselSpec& v : scenario_.vessels) {
+      VesselTruth t;
+      t.vessel_id = v.id;
+      t.seq = k;
+      t.eta = Pose(10.0 * v.id, 0.0, 0.0);
+      if (v.id == 2 && k >= 2) {
+        t.lost_cause = 2;
+        t.lost_stamp_s = 0.015;
+      }
+      if (v.id == 4) t.commands_saturated = k < 2 ? 3 : 5;
+      recorder.add_truth(t);
+    }
+  };
+  for (std::uint64_t k = 0; k < 6; ++k) feed_tick(k);
+  recorder.process();
+  // THEN the loss is listed once, with the plant's time and cause, and counted in the snapshot
+  ASSERT_EQ(recorder.lost_vessels().size(), 1u);
+  EXPECT_EQ(recorder.lost_vessels()[0].vessel_id, 2);
+  EXPECT_EQ(recorder.lost_vessels()[0].t_s, 0.015);
+  EXPECT_STREQ(lost_cause_name(recorder.lost_vessels()[0].cause), "speed beyond bounds");
+  EXPECT_EQ(recorder.latest().lost, 1);
+  // AND the saturation counts are the newest tick's, per vessel
+  EXPECT_EQ(recorder.commands_saturated(), (std::vector<double>{0.0, 0.0, 0.0, 5.0}));
+  EXPECT_STREQ(lost_cause_name(9), "unknown");
+}
+
 TelemetryRecord telemetry(std::int32_t vessel, std::uint64_t seq, std::uint32_t total,
                           const std::vector<ModeTransitionRecord>& recent) {
   TelemetryRecord r;
