@@ -29,6 +29,8 @@ endif()
 enable_testing()
 
 add_subdirectory(idl)
+add_subdirectory(model)
+add_subdirectory(harness)
 add_subdirectory(plant)
 add_subdirectory(firmware)
 add_subdirectory(common)

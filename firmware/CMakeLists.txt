@@ -19,7 +19,7 @@ target_link_libraries(flotilla_checkpoint PUBLIC flotilla_model PRIVATE flotilla
 add_library(flotilla_vessel_comms comms/vessel_comms.cpp)
 target_include_directories(flotilla_vessel_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_vessel_comms
-  PUBLIC flotilla_executive flotilla_sample_validation flotilla_checkpoint flotilla_dds flotilla_config
+  PUBLIC flotilla_executive flotilla_sample_validation flotilla_checkpoint flotilla_dds flotilla_config flotilla_fault_transport
   PRIVATE spdlog::spdlog flotilla_warnings)
 
 add_executable(flotilla-vessel app/vessel_main.cpp)

@@ -21,7 +21,7 @@ add_library(flotilla_gateway_comms STATIC
   comms/formation_command.cpp)
 target_include_directories(flotilla_gateway_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_gateway_comms
-  PUBLIC flotilla_gateway_recording flotilla_dds flotilla_msgs flotilla_config
+  PUBLIC flotilla_gateway_recording flotilla_dds flotilla_msgs flotilla_config flotilla_fault_transport
   PRIVATE flotilla_warnings)
 
 add_executable(flotilla-gateway

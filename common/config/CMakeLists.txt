@@ -3,9 +3,8 @@
 add_library(flotilla_config STATIC
   scenario_loader.cpp
   process_options.cpp
-  network_fault_schedule.cpp
-  lockstep_link_faults.cpp)
+)
 target_include_directories(flotilla_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_config
-  PUBLIC flotilla_control flotilla_model flotilla_link_faults  # the fault timeline holds LinkFaultSpecs (pure)
+  PUBLIC flotilla_control flotilla_model flotilla_fault_model  # the scenario holds the harness's fault timeline (pure)
   PRIVATE yaml-cpp flotilla_warnings)

@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "common/config/fault_timeline.hpp"
+#include "harness/fault_timeline.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
-#include "plant/model/actuators.hpp"
-#include "plant/model/disturbance.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/actuators.hpp"
+#include "model/disturbance.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla {
 

@@ -1121,7 +1121,7 @@ void read_fault_params(const Section& fault, FaultSpec& spec) {
   }
   if (fault_class(spec.kind) == FaultClass::kNetwork) {
     std::string error;  // every field is checked above; this is the link model's own word on it
-    if (!dds::faults::validate(link, error)) fail(field.path(), error, "the ranges of common/dds/fault_injection/README.md");
+    if (!dds::faults::validate(link, error)) fail(field.path(), error, "the ranges of harness/README.md");
   }
 }
 

@@ -12,7 +12,6 @@
 #include <fastrtps/utils/md5.h>
 #include <memory>
 
-#include "common/dds/fault_injection/fault_transport.hpp"
 
 namespace flotilla::dds {
 namespace {
@@ -112,18 +111,12 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     error = "DDS domain id must be 0..232 (got " + std::to_string(options.domain_id) + ")";
     return nullptr;
   }
-  if (options.faults && !faults::FaultTable::valid_id(options.participant_id)) {
-    error = "fault injection needs a participant id of 0.." + std::to_string(faults::kFaultTableIds - 1) +
-            " (got " + std::to_string(options.participant_id) + ")";
-    return nullptr;
-  }
   if (options.network_namespaces && (options.participant_id < 0 || options.participant_id >= static_cast<std::int32_t>(kMaxParticipants))) {
     error = "network namespaces need a participant id of 0.." + std::to_string(kMaxParticipants - 1) + " (got " +
             std::to_string(options.participant_id) + ")";
     return nullptr;
   }
-  if (options.faults) faults::disable_intraprocess_delivery();
-  const TransportMode transport = options.faults || options.network_namespaces ? TransportMode::kUdp : options.transport;
+  const TransportMode transport = options.wrap_udp || options.network_namespaces ? TransportMode::kUdp : options.transport;
   const std::string host_address = options.network_namespaces
                                        ? namespace_host_address(options.domain_id, options.participant_id)
                                        : std::string(kLoopbackAddress);
@@ -149,9 +142,8 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {host_address};
     udp->maxInitialPeersRange = kMaxParticipants;
-    if (options.faults) {
-      qos.transport().user_transports.push_back(
-          std::make_shared<faults::FaultInjectionTransportDescriptor>(udp, options.faults, options.participant_id));
+    if (options.wrap_udp) {
+      qos.transport().user_transports.push_back(options.wrap_udp(udp));
     } else {
       qos.transport().user_transports.push_back(udp);
     }
@@ -191,7 +183,7 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (participant == nullptr) {
     error = "Fast DDS refused to create the participant (domain " + std::to_string(options.domain_id) +
             ", participant id " + std::to_string(options.participant_id) + ", transport " +
-            transport_mode_name(transport) + " on " + host_address + (options.faults ? " with fault injection" : "") +
+            transport_mode_name(transport) + " on " + host_address + (options.wrap_udp ? " with a wrapped UDP transport" : "") +
             "); is another process using that id?";
   }
   return participant;

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,8 +15,9 @@
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 }
-namespace flotilla::dds::faults {
-class FaultTable;  // common/dds/fault_injection/fault_table.hpp
+namespace eprosima::fastdds::rtps {
+struct TransportDescriptorInterface;
+struct UDPv4TransportDescriptor;
 }
 
 namespace flotilla::dds {
@@ -60,11 +62,13 @@ struct ParticipantOptions {
   // shutdown of large fleets because Debian's build keeps its asserts).
   double lease_duration_s = 10.0;
   double announce_period_s = 0.25;   // short, so that a late joiner is found quickly
-  // Network fault injection (common/dds/fault_injection/README.md): when set, the participant
-  // sends through a fault-injecting UDPv4 transport driven by this table, with UDP only whatever
-  // `transport` says (shared memory, and intraprocess delivery for the whole process, would carry
-  // data past the faults), and participant_id must be given (it names the links' source).
-  std::shared_ptr<faults::FaultTable> faults;
+  // The simulation harness's hook (harness/README.md, network fault injection): when set, the
+  // participant's UDPv4 transport is handed to it and the participant sends through what it
+  // returns, with UDP only whatever `transport` says (shared memory would carry data past the
+  // faults). The DDS layer knows nothing else of the harness.
+  using UdpTransportWrapper = std::function<std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface>(
+      std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor>)>;
+  UdpTransportWrapper wrap_udp;
   // Network namespaces: when true, the participant binds UDP to its own namespace address
   // (namespace_host_address of participant_id, which must be given) and discovers the hosts of
   // `namespace_peers` (participant ids) at theirs, UDP only. False: loopback, as above.

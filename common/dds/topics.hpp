@@ -13,7 +13,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 
-#include "common/config/fault_timeline.hpp"
+#include "harness/fault_timeline.hpp"
 
 namespace flotilla::dds {
 

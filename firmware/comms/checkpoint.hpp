@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string>
 
-#include "plant/model/cybership_model.hpp"
+#include "model/cybership_model.hpp"
 
 namespace flotilla {
 

@@ -13,10 +13,11 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
-#include "common/config/lockstep_link_faults.hpp"
-#include "common/config/network_fault_schedule.hpp"
+#include "harness/lockstep_link_faults.hpp"
+#include "harness/network_fault_schedule.hpp"
 #include "firmware/comms/checkpoint.hpp"
 #include "common/dds/participant.hpp"
+#include "harness/fault_transport.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
 #include "flotillaPubSubTypes.h"
@@ -276,7 +277,7 @@ bool VesselComms::start(std::string& error) {
   } else if (has_network_faults(s.faults) && !p.network_namespaces) {  // namespaces: nftables applies them
     d.faults = std::make_shared<dds::faults::FaultTable>(s.fleet.fault_seed);
     d.fault_schedule = std::make_unique<NetworkFaultSchedule>(s.faults, fault_endpoint_of_vessel(d.vessel_id), s.duration_s);
-    p.faults = d.faults;
+    if (!dds::faults::enable_fault_injection(p, d.faults, error)) return false;
     spdlog::info("network faults in the scenario: UDP only, through the fault-injecting transport");
   }
   d.participant = dds::make_participant(p, error);

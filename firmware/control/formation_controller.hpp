@@ -13,8 +13,8 @@
 #include "firmware/control/formation_potential.hpp"
 #include "firmware/control/neighbour_table.hpp"
 #include "firmware/control/reference.hpp"
-#include "plant/model/actuators.hpp"
-#include "plant/model/cybership_model.hpp"
+#include "model/actuators.hpp"
+#include "model/cybership_model.hpp"
 
 namespace flotilla {
 

@@ -6,7 +6,7 @@
 #include <array>
 #include <cstdint>
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

@@ -3,7 +3,7 @@
 // Smooth references only (derivatives up to the third of p_od exist). Pure, no heap.
 #pragma once
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

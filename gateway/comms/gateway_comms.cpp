@@ -115,7 +115,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
       !options.lockstep) {
     comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.fault_seed);
     comms->fault_schedule_ = std::make_unique<NetworkFaultSchedule>(*options.faults, kFaultEndpointGateway, options.duration_s);
-    participant_options.faults = comms->faults_;
+    if (!dds::faults::enable_fault_injection(participant_options, comms->faults_, error)) return nullptr;
   }
   comms->participant_ = dds::make_participant(participant_options, error);
   if (comms->participant_ == nullptr) return nullptr;

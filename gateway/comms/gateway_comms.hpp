@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config/network_fault_schedule.hpp"
+#include "harness/fault_transport.hpp"
+#include "harness/network_fault_schedule.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "flotilla.h"

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "firmware/control/reference.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla::gateway {
 

@@ -16,7 +16,7 @@
 #include <optional>
 #include <vector>
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla::gateway {
 

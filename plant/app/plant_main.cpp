@@ -17,16 +17,17 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <vector>
 
-#include "common/config/lockstep_link_faults.hpp"
+#include "harness/lockstep_link_faults.hpp"
 #include "common/config/process_options.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
-#include "common/config/network_fault_schedule.hpp"
+#include "harness/fault_transport.hpp"
+#include "harness/network_fault_schedule.hpp"
 #include "plant/app/truth_publisher.hpp"
-#include "plant/simulation/sensor_actuator_faults.hpp"
+#include "harness/sensor_actuator_faults.hpp"
 #include "flotillaPubSubTypes.h"
 #include "common/results/json_text.hpp"
 #include "common/results/timing_json.hpp"
@@ -77,7 +78,7 @@ class PlantProcess {
     if (flotilla::has_network_faults(s.faults) && !p.network_namespaces && !lockstep) {
       faults_ = std::make_shared<flotilla::dds::faults::FaultTable>(s.fleet.fault_seed);
       fault_schedule_ = std::make_unique<flotilla::NetworkFaultSchedule>(s.faults, flotilla::kFaultEndpointPlant, s.duration_s);
-      p.faults = faults_;
+      if (!flotilla::dds::faults::enable_fault_injection(p, faults_, error)) return false;
       spdlog::info("network faults in the scenario: UDP only, through the fault-injecting transport");
     }
     participant_ = flotilla::dds::make_participant(p, error);

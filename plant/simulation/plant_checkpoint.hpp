@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

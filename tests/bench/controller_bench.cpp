@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "firmware/control/formation_controller.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla {
 namespace {

@@ -1,4 +1,4 @@
-// Tests of the thrusters' model (plant/model/actuators) and of the sampled-data law's survival of
+// Tests of the thrusters' model (model/actuators) and of the sampled-data law's survival of
 // them (firmware/control/formation_controller: output saturation, adaptation frozen while
 // saturated, projection of Theta_hat, the re-entry ramp).
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
-// Tests of the fault timeline of a scenario (`faults`, common/config/fault_timeline.hpp): a
+// Tests of the fault timeline of a scenario (`faults`, harness/fault_timeline.hpp): a
 // timeline with every kind loads with its values, and each kind of bad spec is refused with one
 // line naming the file, the dotted key, what was found and what is allowed. Real files: the
 // paper's scenario (4 vessels, 120 s) with a `faults` list appended.
-#include "common/config/fault_timeline.hpp"
+#include "harness/fault_timeline.hpp"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>  // mkdtemp

@@ -34,9 +34,9 @@
 #include <thread>
 #include <vector>
 
-#include "common/dds/fault_injection/fault_table.hpp"
-#include "common/dds/fault_injection/fault_transport.hpp"
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "harness/fault_table.hpp"
+#include "harness/fault_transport.hpp"
+#include "harness/link_faults.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/topics.hpp"
 #include "common/rt/allocation_counter.hpp"
@@ -804,7 +804,7 @@ class FaultTransportEndToEnd : public ::testing::Test {
       options.transport = flotilla::dds::TransportMode::kBoth;  // the hook must force UDP only
       options.participant_id = id;
       options.name = "fault-test-" + std::to_string(id);
-      options.faults = table_;
+      ASSERT_TRUE(flotilla::dds::faults::enable_fault_injection(options, table_, error)) << error;
       DomainParticipant* p = flotilla::dds::make_participant(options, error);
       ASSERT_NE(p, nullptr) << error;
       (id == kWriterId ? writer_participant_ : reader_participant_) = p;
@@ -967,9 +967,9 @@ TEST_F(FaultTransportEndToEnd, FiftyPercentDuplication) {
 TEST(FaultTransportEndToEndSetup, RefusesFaultsWithoutParticipantId) {
   flotilla::dds::ParticipantOptions options;
   options.domain_id = 154;
-  options.faults = std::make_shared<FaultTable>(kSeed);
   std::string error;
-  EXPECT_EQ(flotilla::dds::make_participant(options, error), nullptr);
+  EXPECT_FALSE(flotilla::dds::faults::enable_fault_injection(options, std::make_shared<FaultTable>(kSeed), error));
+  EXPECT_FALSE(options.wrap_udp);
   EXPECT_NE(error.find("participant id"), std::string::npos) << error;
 }
 

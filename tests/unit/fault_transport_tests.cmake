@@ -5,6 +5,6 @@ include(GoogleTest)
 
 add_executable(fault_transport_test ${CMAKE_CURRENT_LIST_DIR}/fault_transport_test.cpp)
 # The allocation counter replaces operator new and malloc in this binary (no-heap checks).
-target_link_libraries(fault_transport_test PRIVATE flotilla_dds flotilla_allocation_counter GTest::gtest_main
+target_link_libraries(fault_transport_test PRIVATE flotilla_fault_transport flotilla_allocation_counter GTest::gtest_main
                       flotilla_warnings)
 gtest_discover_tests(fault_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

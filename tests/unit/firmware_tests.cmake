@@ -19,4 +19,4 @@ flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_confi
 flotilla_firmware_test(timing_test flotilla_executive flotilla_results flotilla_allocation_counter)
 # The vessel's checkpoint on disk: round trip, refused corruptions, a writer killed mid-write.
 flotilla_firmware_test(checkpoint_test flotilla_checkpoint)
-flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_simulation)
+flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_faults)

@@ -1,4 +1,4 @@
-// Tests of LockstepLinkFaults (common/config/lockstep_link_faults.hpp): the network faults of a
+// Tests of LockstepLinkFaults (harness/lockstep_link_faults.hpp): the network faults of a
 // timeline on the links into one process, at simulated time. Loss at its rate, a partition exactly
 // over its window, delay in ticks as its spread says, a vessel's sensor dropout as a loss of the
 // plant's samples, only the faulted links touched, every decision made once, and the same
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "common/config/scenario_loader.hpp"
-#include "common/config/lockstep_link_faults.hpp"
+#include "harness/lockstep_link_faults.hpp"
 
 namespace flotilla {
 namespace {

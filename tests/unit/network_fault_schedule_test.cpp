@@ -2,7 +2,7 @@
 // mission time, and written into a participant's FaultTable only when they change.
 #include <gtest/gtest.h>
 
-#include "common/config/network_fault_schedule.hpp"
+#include "harness/network_fault_schedule.hpp"
 
 namespace flotilla {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "common/rt/allocation_counter.hpp"
 #include "firmware/control/formation_controller.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla {
 namespace {

@@ -1,8 +1,8 @@
-// Tests of the plant's sensor and actuator faults (plant/simulation/sensor_actuator_faults):
+// Tests of the plant's sensor and actuator faults (harness/sensor_actuator_faults):
 // each kind on its vessel and window only.
 #include <gtest/gtest.h>
 
-#include "plant/simulation/sensor_actuator_faults.hpp"
+#include "harness/sensor_actuator_faults.hpp"
 
 namespace flotilla {
 namespace {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "plant/model/cybership_model.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/cybership_model.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "harness/link_faults.hpp"
 
 #include <cmath>
 #include <cstdio>

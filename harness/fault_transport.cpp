@@ -1,4 +1,4 @@
-#include "common/dds/fault_injection/fault_transport.hpp"
+#include "harness/fault_transport.hpp"
 
 #include <pthread.h>
 
@@ -12,7 +12,6 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
-#include "common/dds/participant.hpp"
 
 namespace flotilla::dds::faults {
 namespace {
@@ -313,6 +312,21 @@ void disable_intraprocess_delivery() {
       eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
   settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
   eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
+}
+
+bool enable_fault_injection(ParticipantOptions& options, std::shared_ptr<FaultTable> table, std::string& error) {
+  if (!FaultTable::valid_id(options.participant_id)) {
+    error = "fault injection needs a participant id of 0.." + std::to_string(kFaultTableIds - 1) + " (got " +
+            std::to_string(options.participant_id) + ")";
+    return false;
+  }
+  disable_intraprocess_delivery();
+  const std::int32_t id = options.participant_id;
+  options.wrap_udp = [table = std::move(table), id](std::shared_ptr<eprosima::fastdds::rtps::UDPv4TransportDescriptor> udp) {
+    return std::static_pointer_cast<eprosima::fastdds::rtps::TransportDescriptorInterface>(
+        std::make_shared<FaultInjectionTransportDescriptor>(std::move(udp), table, id));
+  };
+  return true;
 }
 
 }  // namespace flotilla::dds::faults

@@ -4,7 +4,7 @@
 // Pure functions of a plain parameter struct; fixed-size Eigen, no heap.
 #pragma once
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

@@ -3,8 +3,8 @@
 // A fixed-step RK4 integrator with tau held over the step (zero-order hold). Pure, no heap.
 #pragma once
 
-#include "plant/model/cybership_model.hpp"
-#include "plant/model/disturbance.hpp"
+#include "model/cybership_model.hpp"
+#include "model/disturbance.hpp"
 
 namespace flotilla {
 

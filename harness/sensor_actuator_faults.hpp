@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <random>
 
-#include "common/config/fault_timeline.hpp"
-#include "plant/model/vessel_dynamics.hpp"
+#include "harness/fault_timeline.hpp"
+#include "model/vessel_dynamics.hpp"
 
 namespace flotilla {
 

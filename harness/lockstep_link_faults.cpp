@@ -1,4 +1,4 @@
-#include "common/config/lockstep_link_faults.hpp"
+#include "harness/lockstep_link_faults.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "common/dds/fault_injection/fault_table.hpp"
+#include "harness/fault_table.hpp"
 
 namespace flotilla::dds::faults {
 

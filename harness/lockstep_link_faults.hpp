@@ -15,9 +15,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/config/fault_timeline.hpp"
-#include "common/config/network_fault_schedule.hpp"
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "harness/fault_timeline.hpp"
+#include "harness/network_fault_schedule.hpp"
+#include "harness/link_faults.hpp"
 
 namespace flotilla {
 

@@ -1,4 +1,4 @@
-#include "plant/model/cybership_model.hpp"
+#include "model/cybership_model.hpp"
 
 #include <cmath>
 

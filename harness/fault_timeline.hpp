@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "harness/link_faults.hpp"
 
 namespace flotilla {
 

@@ -13,11 +13,13 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
-#include "common/dds/fault_injection/fault_table.hpp"
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "common/dds/participant.hpp"
+#include "harness/fault_table.hpp"
+#include "harness/link_faults.hpp"
 
 namespace flotilla::dds::faults {
 
@@ -129,5 +131,10 @@ class FaultInjectionTransport final : public eprosima::fastdds::rtps::ChainingTr
 // Fast DDS delivers between participants of one process without any transport (intraprocess
 // delivery), which no network fault could touch. Switches that off for the whole process.
 void disable_intraprocess_delivery();
+
+// Routes a participant's UDP through the fault-injecting transport driven by `table`: checks its
+// participant id (it names the links' source), switches off intraprocess delivery and sets the
+// participant's UDP wrapper hook. False, with the reason in `error`, if the id cannot be used.
+bool enable_fault_injection(ParticipantOptions& options, std::shared_ptr<FaultTable> table, std::string& error);
 
 }  // namespace flotilla::dds::faults

@@ -4,7 +4,7 @@
 
 #include <array>
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

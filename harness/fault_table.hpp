@@ -10,7 +10,7 @@
 #include <mutex>
 #include <string>
 
-#include "common/dds/fault_injection/link_faults.hpp"
+#include "harness/link_faults.hpp"
 
 namespace flotilla::dds::faults {
 

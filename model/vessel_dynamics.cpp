@@ -1,4 +1,4 @@
-#include "plant/model/vessel_dynamics.hpp"
+#include "model/vessel_dynamics.hpp"
 
 #include <Eigen/LU>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "plant/simulation/sensor_actuator_faults.hpp"
+#include "harness/sensor_actuator_faults.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "plant/model/actuators.hpp"
+#include "model/actuators.hpp"
 
 #include <algorithm>
 #include <cmath>

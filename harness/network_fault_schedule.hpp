@@ -1,15 +1,15 @@
 // The network faults of a scenario's timeline as one participant applies them: at mission time
 // t, the spec of each of its outgoing links is the merge of every network fault active on that
 // link at t (each kind sets only its own fields). Pure: no Fast DDS; the FaultTable it writes is
-// read by the participant's fault-injecting transport (common/dds/fault_injection/).
+// read by the participant's fault-injecting transport (harness/).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <string>
 
-#include "common/config/fault_timeline.hpp"
-#include "common/dds/fault_injection/fault_table.hpp"
+#include "harness/fault_timeline.hpp"
+#include "harness/fault_table.hpp"
 
 namespace flotilla {
 

@@ -1,4 +1,4 @@
-#include "plant/model/disturbance.hpp"
+#include "model/disturbance.hpp"
 
 #include <cmath>
 

@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-#include "plant/model/kinematics.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

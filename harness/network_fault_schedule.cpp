@@ -1,4 +1,4 @@
-#include "common/config/network_fault_schedule.hpp"
+#include "harness/network_fault_schedule.hpp"
 
 namespace flotilla {
 namespace {
