@@ -11,6 +11,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FLOTILLA_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(FLOTILLA_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# The simulation harness (harness/README.md) in flotilla-vessel. OFF: a vessel as a ship would run
+# it, with nothing of the simulator linked in (real time only, no injected network faults).
+option(FLOTILLA_HARNESS "Link the simulation harness into flotilla-vessel" ON)
 
 include(cmake/flotilla_build.cmake)
 
@@ -28,6 +31,12 @@ endif()
 
 enable_testing()
 
+# Bit-equal replays on the host and the Cortex-M7: the same floating-point operations in the same
+# order on both. Eigen's SSE2 packets change the summation order of reductions, and the M7's FPU
+# would contract a * b + c into one FMA; the elementary functions are model/portable_math's.
+add_compile_options(-ffp-contract=off)
+add_compile_definitions(EIGEN_DONT_VECTORIZE)
+
 add_subdirectory(idl)
 add_subdirectory(model)
 add_subdirectory(harness)
@@ -42,4 +51,4 @@ add_subdirectory(tests)
 # logging, so the offline reproduction and the vessel process run the very same code.
 flotilla_forbid_links(flotilla_model fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
 flotilla_forbid_links(flotilla_control fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
-flotilla_forbid_links(flotilla_executive fastrtps fastcdr flotilla_dds yaml-cpp spdlog::spdlog spdlog)
+flotilla_forbid_links(flotilla_executive fastrtps fastcdr flotilla_dds yaml-cpp spdlog::spdlog spdlog Threads::Threads flotilla_realtime)

@@ -8,7 +8,8 @@ target_include_directories(flotilla_allocation_counter PUBLIC ${PROJECT_SOURCE_D
 target_link_libraries(flotilla_allocation_counter PRIVATE flotilla_warnings)
 
 # The DDS layer shared by the processes: loopback-only participants, topics, QoS, reader waits.
-add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp)
+add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp
+            dds/idl_capacity_checks.cpp)  # the IDL's array sizes against common/fleet_capacity.hpp
 target_include_directories(flotilla_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_dds PUBLIC flotilla_msgs fastrtps fastcdr
                       PRIVATE flotilla_warnings)

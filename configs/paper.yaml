@@ -118,6 +118,7 @@ firmware:
     min_duration_s: 1.0
     max_duration_s: 20.0
   checkpoint_max_age_s: 30.0        # a restarted vessel's Theta_hat checkpoint older than this is not used
+  record_ticks: true                # each vessel records its executive's inputs and outputs (tools/flotilla replay)
   timing_budget:                    # what tools/flotilla timing judges a real-time run against
     wakeup_p99_vs_cyclictest: 1.5   # each vessel's wake-up p99 <= 1.5 x cyclictest's p99 (same run)
     sensor_to_actuator_p99_periods: 1.0   # p99 <= one control period

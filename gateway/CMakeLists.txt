@@ -1,5 +1,6 @@
 # The shore side (issue 3): mission commands, telemetry, recording.
-#   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking, journal
+#   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking, journal,
+#                               the status line and status channel formats
 #   flotilla_gateway_comms      Fast DDS: the gateway's participant, writer, readers, conversions
 #   flotilla-gateway            the process (gateway/app)
 
@@ -8,7 +9,8 @@ add_library(flotilla_gateway_recording STATIC
   recording/mission_recorder.cpp
   recording/telemetry_log.cpp
   recording/startup_tracker.cpp
-  recording/mission_journal.cpp)
+  recording/mission_journal.cpp
+  recording/status_report.cpp)
 target_include_directories(flotilla_gateway_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_gateway_recording
   PUBLIC flotilla_results flotilla_config flotilla_control flotilla_model
@@ -26,7 +28,11 @@ target_link_libraries(flotilla_gateway_comms
 
 add_executable(flotilla-gateway
   app/gateway_main.cpp
-  app/mission_runner.cpp)
+  app/mission_runner.cpp
+  app/mission_runner_io.cpp
+  app/mission_outputs.cpp
+  app/mission_status.cpp
+  app/status_channel.cpp)
 target_link_libraries(flotilla-gateway PRIVATE
   flotilla_gateway_comms flotilla_gateway_recording
   flotilla_dds flotilla_config flotilla_results

@@ -16,6 +16,13 @@ add_library(flotilla_plant_faults sensor_actuator_faults.cpp)
 target_include_directories(flotilla_plant_faults PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_plant_faults PUBLIC flotilla_fault_model flotilla_model PRIVATE flotilla_warnings)
 
+# A vessel's side of the harness (firmware/comms/vessel_harness.hpp): the fault transport's
+# schedule and the lockstep tick gate.
+add_library(flotilla_vessel_harness vessel_harness.cpp lockstep_gate.cpp)
+target_include_directories(flotilla_vessel_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_vessel_harness PUBLIC flotilla_fault_transport flotilla_control_loop flotilla_msgs
+                      PRIVATE spdlog::spdlog flotilla_warnings)
+
 # The Fast DDS transport that applies the link faults (UDP, through the participant's hook).
 add_library(flotilla_fault_transport fault_transport.cpp)
 target_include_directories(flotilla_fault_transport PUBLIC ${PROJECT_SOURCE_DIR})

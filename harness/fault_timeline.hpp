@@ -158,6 +158,13 @@ struct FaultTimeline {
 
 // The longest stop_gateway of a timeline (end_s - start_s; 0 without one): how much ground truth
 // the plant must keep for a rejoining gateway (dds::truth_history_depth).
+// True if the timeline holds a network fault (loss, delay, partition ...).
+inline bool has_network_faults(const FaultTimeline& timeline) {
+  for (const FaultSpec& f : timeline)
+    if (fault_class(f.kind) == FaultClass::kNetwork) return true;
+  return false;
+}
+
 inline double longest_gateway_outage_s(const FaultTimeline& timeline) {
   double longest = 0.0;
   for (const FaultSpec& f : timeline) {

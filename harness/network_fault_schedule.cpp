@@ -33,12 +33,6 @@ void merge_into(const FaultSpec& f, dds::faults::LinkFaultSpec& out) {
 
 }  // namespace
 
-bool has_network_faults(const FaultTimeline& timeline) {
-  for (const FaultSpec& f : timeline)
-    if (is_network(f)) return true;
-  return false;
-}
-
 NetworkFaultSchedule::NetworkFaultSchedule(const FaultTimeline& timeline, std::int32_t source, double duration_s)
     : timeline_(timeline), source_(source), duration_s_(duration_s) {}
 

@@ -13,10 +13,6 @@
 
 namespace flotilla {
 
-// True if the timeline holds any network fault (then every participant of the run needs the
-// fault-injecting transport, UDP only: shared memory would carry data past the faults).
-bool has_network_faults(const FaultTimeline& timeline);
-
 class NetworkFaultSchedule {
  public:
   // `source`: this participant's endpoint (kFaultEndpointPlant, kFaultEndpointGateway or

@@ -2,13 +2,15 @@
 
 #include <cmath>
 
+#include "model/portable_math.hpp"
+
 namespace flotilla {
 
 double disturbance_earth_force_x_n(const DisturbanceSpec& spec, double t_s) noexcept {
   double force_n = 0.0;
   for (int k = 0; k < spec.term_count; ++k) {
     const DisturbanceTerm& term = spec.earth_force_x_terms[static_cast<std::size_t>(k)];
-    force_n += term.bias_n + term.amplitude_n * std::sin(term.frequency_radps * t_s);
+    force_n += term.bias_n + term.amplitude_n * pmath::sin(term.frequency_radps * t_s);
   }
   return force_n;
 }

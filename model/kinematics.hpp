@@ -1,9 +1,11 @@
 // 3-DOF kinematics of a surface vessel: the rotation J(psi) from body to earth frame, the skew
-// matrix S, and angle wrapping. Pure, header-only, no heap.
+// matrix S, and angle wrapping. Pure, no heap; sin and cos from model/portable_math (flotilla_model).
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
+
+#include "model/portable_math.hpp"
 
 namespace flotilla {
 
@@ -26,8 +28,8 @@ inline double wrap_angle_rad(double angle_rad) noexcept {
 
 // J(psi): body-frame velocity to earth-frame rates, eta_dot = J(psi) nu.
 inline Matrix3 rotation_body_to_earth(double heading_rad) noexcept {
-  const double c = std::cos(heading_rad);
-  const double s = std::sin(heading_rad);
+  const double c = pmath::cos(heading_rad);
+  const double s = pmath::sin(heading_rad);
   Matrix3 j;
   j << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
   return j;

@@ -3,6 +3,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "model/portable_math.hpp"
+
 namespace flotilla {
 
 VesselDynamics::VesselDynamics(const VesselParameters& parameters,
@@ -20,8 +22,8 @@ VesselStateRate VesselDynamics::derivative(double t_s, const VesselState& state,
 VesselStateRate VesselDynamics::derivative_with_force(const VesselState& state, const Vector3& tau_n,
                                                       double earth_force_x_n) const noexcept {
   // J(psi) nu and J^T(psi) [f_x, 0, 0] from one sine and cosine of the heading.
-  const double c = std::cos(state.eta(2));
-  const double s = std::sin(state.eta(2));
+  const double c = pmath::cos(state.eta(2));
+  const double s = pmath::sin(state.eta(2));
   const BodyVelocity& nu = state.nu;
   VesselStateRate rate;
   rate.eta_dot = Vector3(c * nu(0) - s * nu(1), s * nu(0) + c * nu(1), nu(2));
@@ -65,7 +67,7 @@ const char* vessel_loss_name(VesselLoss cause) noexcept {
 
 VesselLoss check_state_bounds(const VesselState& s, const StateBounds& bounds) noexcept {
   if (!s.eta.allFinite() || !s.nu.allFinite()) return VesselLoss::kNonFinite;
-  if (std::hypot(s.nu(0), s.nu(1)) > bounds.max_speed_mps) return VesselLoss::kSpeed;
+  if (pmath::hypot(s.nu(0), s.nu(1)) > bounds.max_speed_mps) return VesselLoss::kSpeed;
   if (std::abs(s.nu(2)) > bounds.max_yaw_rate_radps) return VesselLoss::kYawRate;
   if (std::abs(s.eta(0)) > bounds.max_abs_position_m || std::abs(s.eta(1)) > bounds.max_abs_position_m)
     return VesselLoss::kPosition;

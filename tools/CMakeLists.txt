@@ -1,3 +1,5 @@
 add_subdirectory(reproduce)
 add_subdirectory(scenario_info)
 add_subdirectory(dds_pingpong)
+add_subdirectory(fleet_constants)
+add_subdirectory(replay)

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/results/metric_check.hpp"
 #include "harness/fault_timeline.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
@@ -54,6 +55,12 @@ struct FirmwareSpec {
   // firmware.reentry; control-law.md section 6).
   ControllerConfig controller;
   double checkpoint_max_age_s = 30.0;  // a restarted vessel's Theta_hat checkpoint older than this is not used
+  // Each vessel records its executive's inputs and outputs per tick (firmware.record_ticks), for
+  // bit-exact replay (tools/flotilla replay).
+  bool record_ticks = true;
+  // Where the checkpoints' fsyncs run (firmware.durable_writes): "writer_thread" (normal priority),
+  // or "transmit_thread", the measured baseline of the timing report only.
+  std::string durable_writes = "writer_thread";
 };
 
 struct SensorNoiseSpec {
@@ -109,16 +116,6 @@ struct FleetSpec {
   double max_sample_wait_ms = 2.0;     // real time: a cycle waits at most this long for its sample (0: never)
   double startup_timeout_s = 30.0;     // launch to mission start, at most
   std::uint64_t fault_seed = 1;        // the random streams of the network faults (faults:), per link
-};
-
-// One acceptance bound on a metric of metrics.json: min and/or max for a scalar metric, or
-// target (one value per element) and tolerance for a list metric.
-struct MetricCheck {
-  std::string metric;
-  std::optional<double> min;
-  std::optional<double> max;
-  std::vector<double> target;
-  double tolerance = 0.0;
 };
 
 struct Scenario {

@@ -25,9 +25,7 @@ Duration_t to_duration(double seconds) {
   return Duration_t(static_cast<std::int32_t>(whole), static_cast<std::uint32_t>((seconds - whole) * 1e9));
 }
 
-std::uint32_t discovery_port(std::uint32_t domain_id, std::uint32_t participant_id) {
-  return 7400 + 250 * domain_id + 10 + 2 * participant_id;
-}
+using ::flotilla::discovery_port;  // common/fleet_capacity.hpp
 
 // Shared-memory locators carry a 16-bit host id in address[1..2], and a participant drops SHM
 // locators of another host id. Fast DDS 2.9 keeps Host::compute_id() private; this is the same
@@ -69,7 +67,7 @@ Locator_t udp_locator(const std::string& address, std::uint32_t port) {
   return locator;
 }
 
-constexpr const char* kLoopbackAddress = "127.0.0.1";
+using ::flotilla::kLoopbackAddress;
 
 }  // namespace
 
@@ -101,14 +99,15 @@ void harden_fastdds_environment() {
 }
 
 std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id) {
-  return "10.231." + std::to_string(domain_id) + "." + std::to_string(10 + participant_id);
+  return std::to_string(kNamespaceOctet0) + "." + std::to_string(kNamespaceOctet1) + "." + std::to_string(domain_id) + "." +
+         std::to_string(static_cast<std::int32_t>(kNamespaceHostOffset) + participant_id);
 }
 
 eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error) {
   using namespace eprosima::fastdds::dds;
   harden_fastdds_environment();
-  if (options.domain_id > 232) {
-    error = "DDS domain id must be 0..232 (got " + std::to_string(options.domain_id) + ")";
+  if (options.domain_id > kMaxDomainId) {
+    error = "DDS domain id must be 0.." + std::to_string(kMaxDomainId) + " (got " + std::to_string(options.domain_id) + ")";
     return nullptr;
   }
   if (options.network_namespaces && (options.participant_id < 0 || options.participant_id >= static_cast<std::int32_t>(kMaxParticipants))) {

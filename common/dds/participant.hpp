@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "common/fleet_capacity.hpp"
+
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
 }
@@ -34,11 +36,12 @@ bool parse_transport_mode(const std::string& text, TransportMode& out);
 const char* transport_mode_name(TransportMode mode);
 
 // Participant ids: fixed per role so that discovery peers are known and ports never race.
-inline constexpr std::int32_t kPlantParticipantId = 0;
-inline constexpr std::int32_t kGatewayParticipantId = 1;
-inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { return 1 + vessel_id; }
-inline constexpr std::int32_t kFirstToolParticipantId = 20;  // test and diagnostic tools: 20..
-inline constexpr std::uint32_t kMaxParticipants = 28;
+// Defined once in common/fleet_capacity.hpp; these names stay available here.
+using ::flotilla::kFirstToolParticipantId;
+using ::flotilla::kGatewayParticipantId;
+using ::flotilla::kMaxParticipants;
+using ::flotilla::kPlantParticipantId;
+using ::flotilla::vessel_participant_id;
 
 // The participant ids of a fleet of vessels 1..vessel_count: the plant, the gateway, each vessel.
 inline std::vector<std::int32_t> fleet_participant_ids(std::size_t vessel_count) {

@@ -70,9 +70,8 @@ DataWriterQos truth_writer_qos(std::int32_t depth) {
 DataReaderQos truth_reader_qos(std::int32_t depth) {
   return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, depth);
 }
-std::int32_t truth_history_depth(const FaultTimeline& timeline, double control_rate_hz) {
+std::int32_t truth_history_depth(double outage_s, double control_rate_hz) {
   constexpr std::int32_t kMinimum = 256;
-  const double outage_s = longest_gateway_outage_s(timeline);
   if (outage_s <= 0.0) return kMinimum;
   const double ticks = std::ceil((outage_s + kTruthHistoryMarginS) * control_rate_hz);
   return std::max(kMinimum, static_cast<std::int32_t>(std::min(ticks, 1.0e6)));

@@ -13,7 +13,6 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 
-#include "harness/fault_timeline.hpp"
 
 namespace flotilla::dds {
 
@@ -51,7 +50,7 @@ eprosima::fastdds::dds::DataReaderQos truth_reader_qos(std::int32_t depth);
 // discovery) at the control rate, whichever is more. The plant's writer and the gateway's reader
 // both take it.
 inline constexpr double kTruthHistoryMarginS = 10.0;
-std::int32_t truth_history_depth(const FaultTimeline& timeline, double control_rate_hz);
+std::int32_t truth_history_depth(double longest_gateway_outage_s, double control_rate_hz);
 
 // Registers the type (once per participant) and creates or finds the topic; nullptr on failure.
 template <typename PubSubType>

@@ -2,7 +2,7 @@
 # lyapunov.csv, metrics.json with the scenario's checks. Standard library and Eigen only.
 add_library(flotilla_results run_recorder.cpp timing_json.cpp)
 target_include_directories(flotilla_results PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flotilla_results PUBLIC flotilla_config flotilla_model PRIVATE flotilla_warnings)
+target_link_libraries(flotilla_results PUBLIC flotilla_control flotilla_model PRIVATE flotilla_warnings)
 
 # Fixed-size checkpoint files: atomic write (temporary file, rename), exact read, CRC-32. POSIX only.
 add_library(flotilla_atomic_file atomic_file.cpp)

@@ -138,7 +138,7 @@ bool RunRecorder::write_trajectory_csv(const std::string& path, std::string& err
   char line[512];
   for (const TrajectoryRow& r : rows_) {
     std::snprintf(line, sizeof(line),
-                  "%.6f,%d,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.9g,%.9g,%.9g\n", r.t_s,
+                  "%.6f,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.t_s,
                   r.vessel, r.eta(0), r.eta(1), r.eta(2), r.nu(0), r.nu(1), r.nu(2), r.eta_d(0), r.eta_d(1),
                   r.eta_d(2), r.tau_n(0), r.tau_n(1), r.tau_n(2));
     file << line;

@@ -9,7 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "common/config/scenario.hpp"
+#include "common/results/metric_check.hpp"
+#include "firmware/control/formation_schedule.hpp"
+#include "model/kinematics.hpp"
 
 namespace flotilla {
 

@@ -44,7 +44,7 @@ class EventRing {
 
  public:
   bool push(const T& value) noexcept {  // producer only
-    const std::uint64_t head = head_.load(std::memory_order_relaxed);
+    const std::uint32_t head = head_.load(std::memory_order_relaxed);
     if (head - tail_.load(std::memory_order_acquire) >= Capacity) {
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return false;
@@ -53,18 +53,36 @@ class EventRing {
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
+  // Producer only, for a large T written in place: the free slot, or nullptr (counted as dropped)
+  // when the ring is full; publish() makes it visible to the consumer.
+  T* claim() noexcept {
+    const std::uint32_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) >= Capacity) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return nullptr;
+    }
+    return &items_[head & (Capacity - 1)];
+  }
+  void publish() noexcept { head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
   bool pop(T& out) noexcept {  // consumer only
-    const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
+    const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
     if (tail == head_.load(std::memory_order_acquire)) return false;
     out = items_[tail & (Capacity - 1)];
     tail_.store(tail + 1, std::memory_order_release);
     return true;
   }
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+  // Consumer only: a reference to the oldest item, valid until pop_front() (no copy of a large T).
+  const T* front() const noexcept {
+    const std::uint32_t tail = tail_.load(std::memory_order_relaxed);
+    return tail == head_.load(std::memory_order_acquire) ? nullptr : &items_[tail & (Capacity - 1)];
+  }
+  void pop_front() noexcept { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
 
  private:
   std::array<T, Capacity> items_{};
-  std::atomic<std::uint64_t> head_{0}, tail_{0}, dropped_{0};
+  // 32-bit indices (lock-free on a Cortex-M7 too); unsigned differences survive their wrap-around.
+  std::atomic<std::uint32_t> head_{0}, tail_{0}, dropped_{0};
 };
 
 }  // namespace flotilla::rt

@@ -1,6 +1,7 @@
-// flotilla-vessel: one vessel's computer as an OS process. Three threads: the control thread
-// (fixed-rate loop or lockstep ticks; mailboxes only), and the comms receive and transmit
-// threads (DDS). The main thread sets up, waits for SIGINT/SIGTERM, and shuts down cleanly.
+// flotilla-vessel: one vessel's computer as an OS process. Four threads: the control thread
+// (fixed-rate loop or lockstep ticks; mailboxes only), the comms receive and transmit threads
+// (DDS), and the writer thread (tick record, checkpoints; normal priority). The main thread
+// builds the vessel's slice of the scenario, sets up, waits for SIGINT/SIGTERM, shuts down.
 #include <pthread.h>
 #include <spdlog/spdlog.h>
 
@@ -10,69 +11,95 @@
 #include <memory>
 #include <thread>
 
-#include <fstream>
-
-#include "common/config/process_options.hpp"
-#include "common/results/json_text.hpp"
-#include "common/results/timing_json.hpp"
-#include "firmware/comms/checkpoint.hpp"
+#include "common/config/vessel_slice.hpp"
+#include "firmware/app/harness_link.hpp"
+#include "firmware/app/vessel_timing_report.hpp"
 #include "firmware/comms/vessel_comms.hpp"
-#include "firmware/executive/control_loop.hpp"
+#include "firmware/storage/durable_writer.hpp"
 
 namespace {
 
-// The control thread's measurements as JSON (tools/flotilla timing reads these).
-bool write_timing_report(const std::string& path, std::int32_t vessel_id, const flotilla::ControlThreadReport& r,
-                         const flotilla::rt::LatencyHistogram& command_sent, double period_s, long rss_kib,
-                         int threads) {
-  using flotilla::json_number;
-  std::ofstream file(path);
-  if (!file) return false;
-  file << "{\"vessel\": " << vessel_id << ", \"clock\": " << (r.lockstep ? "\"lockstep\"" : "\"realtime\"")
-       << ", \"cycles\": " << r.stats.cycles << ", \"warmup_cycles\": " << r.warmup_cycles
-       << ", \"measured_cycles\": " << r.measured_cycles << ", \"overruns\": " << r.stats.overruns
-       << ", \"control_thread_allocations\": " << r.allocations.allocations
-       << ", \"control_thread_frees\": " << r.allocations.frees
-       << ", \"control_thread_minor_faults\": " << r.page_faults.minor
-       << ", \"control_thread_major_faults\": " << r.page_faults.major << ", \"rss_kib\": " << rss_kib
-       << ", \"threads\": " << threads << ",\n \"granted\": {\"memory_locked\": " << (r.grant.memory_locked ? "true" : "false")
-       << ", \"fifo\": " << (r.grant.fifo ? "true" : "false") << ", \"fifo_priority\": " << r.grant.fifo_priority
-       << ", \"pinned\": " << (r.grant.pinned ? "true" : "false") << ", \"cpu\": " << r.grant.cpu
-       << ", \"stack_prefaulted\": " << (r.grant.stack_prefaulted ? "true" : "false") << ", \"warnings\": [";
-  for (std::size_t k = 0; k < r.grant.warnings.size(); ++k) file << (k ? ", " : "") << flotilla::json_string(r.grant.warnings[k]);
-  file << "]},\n \"wakeup_latency_us\": " << flotilla::histogram_json(r.wakeup_latency)
-       << ",\n \"compute_us\": " << flotilla::histogram_json(r.compute_time)
-       << ",\n \"period_us\": " << flotilla::histogram_json(r.period)
-       << ",\n \"sample_wait_us\": " << flotilla::histogram_json(r.sample_wait)
-       << ",\n \"sensor_delivery_us\": " << flotilla::histogram_json(r.sensor_delivery)
-       << ",\n \"command_sent_us\": " << flotilla::histogram_json(command_sent)
-       << ", \"sample_wait_timeouts\": " << r.sample_wait_timeouts
-       << ",\n \"compute_window_s\": " << json_number(static_cast<double>(r.cycles_per_window) * period_s)
-       << ", \"compute_windows_us\": [";
-  for (std::size_t k = 0; k < r.compute_window_count; ++k) {
-    file << (k ? ", " : "") << "[" << json_number(r.compute_windows[k].mean_us) << ", "
-         << json_number(r.compute_windows[k].max_us) << "]";
+using namespace flotilla;
+
+// A restarted vessel resumes with the Theta_hat of its checkpoint; a missing one starts from the
+// scenario's, a corrupt one too, with a warning.
+void read_checkpoint_into(const std::string& path, ExecutiveConfig& config) {
+  VesselCheckpoint saved;
+  std::string why;
+  switch (read_checkpoint(path, config.vessel_id, saved, why)) {
+    case CheckpointRead::kOk:
+      config.checkpoint_valid = true;
+      config.checkpoint_stamp_s = saved.stamp_s;
+      config.checkpoint_theta_hat = saved.theta_hat;
+      spdlog::info("resuming from checkpoint {} (Theta_hat of t = {:.2f} s, used if at most {:g} s old at the first step)",
+                   path, saved.stamp_s, config.checkpoint_max_age_s);
+      break;
+    case CheckpointRead::kMissing: spdlog::info("no checkpoint at {}: Theta_hat from the scenario", path); break;
+    case CheckpointRead::kCorrupt: spdlog::warn("checkpoint refused ({}): Theta_hat from the scenario", why); break;
   }
-  file << "]}\n";
-  return static_cast<bool>(file);
+}
+
+// The vessel's slice from the command line and the scenario; false (exit 2) on a bad one.
+bool build_vessel_config(ProcessOptions& options, VesselConfig& config, std::unique_ptr<VesselHarness>& harness) {
+  const Scenario& scenario = options.scenario;
+  char* end = nullptr;
+  const long id = std::strtol(options.extra["--vessel-id"].c_str(), &end, 10);
+  if (end == nullptr || *end != '\0' || id < 1 || id > static_cast<long>(scenario.vessels.size())) {
+    std::fprintf(stderr, "flotilla-vessel: --vessel-id must be a whole number in 1..%zu (the scenario's vessels), got '%s'\n",
+                 scenario.vessels.size(), options.extra["--vessel-id"].c_str());
+    return false;
+  }
+  config = vessel_config(scenario, static_cast<std::int32_t>(id), options.clock);
+  std::string error;
+  harness = link_vessel_harness(scenario, config.executive.vessel_id, options.clock, error);
+  if (!error.empty()) {
+    std::fprintf(stderr, "flotilla-vessel: %s\n", error.c_str());
+    return false;
+  }
+  const auto checkpoint = options.extra.find("--checkpoint");
+  if (checkpoint != options.extra.end()) config.comms.checkpoint_path = checkpoint->second;
+  const auto record = options.extra.find("--record");
+  if (record != options.extra.end() && scenario.firmware.record_ticks) config.record_path = record->second;
+  return true;
+}
+
+void log_summary(const VesselExecutive& executive, const ControlThreadReport& report, const VesselComms& comms,
+                 const DurableWriter& writer, const ExecutiveConfig& config) {
+  for (const auto& warning : report.grant.warnings) spdlog::warn("{}", warning);
+  spdlog::info("control thread: {} cycles, {} overruns, {} allocations and {} minor / {} major page faults after "
+               "{} warm-up cycles; SCHED_FIFO {}, memory locked {}",
+               report.stats.cycles, report.stats.overruns, report.allocations.allocations, report.page_faults.minor,
+               report.page_faults.major, report.warmup_cycles, report.grant.fifo ? std::to_string(report.grant.fifo_priority) : "no",
+               report.grant.memory_locked ? "yes" : "no");
+  if (executive.checkpoint_use() == CheckpointUse::kUsed)
+    spdlog::info("checkpoint used: {:.2f} s old at the first step", executive.checkpoint_age_s());
+  if (executive.checkpoint_use() == CheckpointUse::kTooOld)
+    spdlog::warn("checkpoint not used: {:.2f} s old at the first step (firmware.checkpoint_max_age_s {:g}); "
+                 "Theta_hat from the scenario", executive.checkpoint_age_s(), config.checkpoint_max_age_s);
+  spdlog::info("law: {} steps saturated to the actuator limits, {} re-entries", executive.saturated_steps(),
+               executive.controller().reentries());
+  const DurableWriterStats& w = writer.stats();
+  spdlog::info("writer thread: {} ticks recorded, {} lost, {} checkpoints written{}{}", w.ticks_recorded, w.ticks_lost,
+               w.checkpoints_written, w.first_error.empty() ? "" : "; ", w.first_error);
+  const auto& r = comms.rejects();
+  spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, out of order {}",
+               r.accepted.load(), r.non_finite.load(), r.bad_id.load(), r.bad_stamp.load(), r.impossible.load(),
+               r.out_of_order.load());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-vessel",
-                                                 {"--vessel-id", "--timing-out", "--checkpoint"}, {"--vessel-id"});
-  if (!options) return 2;
-  const flotilla::Scenario& scenario = options->scenario;
-  char* end = nullptr;
-  const long id = std::strtol(options->extra["--vessel-id"].c_str(), &end, 10);
-  if (end == nullptr || *end != '\0' || id < 1 || id > static_cast<long>(scenario.vessels.size())) {
-    std::fprintf(stderr, "flotilla-vessel: --vessel-id must be a whole number in 1..%zu (the scenario's vessels), got '%s'\n",
-                 scenario.vessels.size(), options->extra["--vessel-id"].c_str());
-    return 2;
-  }
-  const std::int32_t vessel_id = static_cast<std::int32_t>(id);
+  auto options = parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id", "--timing-out", "--checkpoint", "--record"},
+                                       {"--vessel-id"});
+  VesselConfig config;
+  std::unique_ptr<VesselHarness> harness;
+  if (!options || !build_vessel_config(*options, config, harness)) return 2;
+  const std::int32_t vessel_id = config.executive.vessel_id;
   spdlog::set_pattern("[%H:%M:%S.%e] [vessel " + std::to_string(vessel_id) + "] [%l] %v");
+  const std::string timing_out = options->extra.count("--timing-out") ? options->extra["--timing-out"] : "";
+  const std::string durable_writes = options->scenario.firmware.durable_writes;
+  options.reset();  // the scenario is not needed any more: the vessel runs on its slice
 
   // Signals go to the main thread only (sigwait); every other thread blocks them.
   sigset_t signals;
@@ -81,86 +108,44 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const bool lockstep = options->clock == flotilla::ClockMode::kLockstep;
-  const flotilla::RealtimeSpec& rt_spec = scenario.firmware.realtime;
-  flotilla::rt::RealtimeRequest realtime;
-  realtime.lock_memory = rt_spec.lock_memory;
-  realtime.fifo_priority = rt_spec.fifo_priority;
-  realtime.cpu = rt_spec.cpu;
-  realtime.prefault_stack_bytes = static_cast<std::size_t>(rt_spec.prefault_stack_kib * 1024.0);
-  flotilla::rt::RealtimeGrant memory_grant;
-  flotilla::rt::lock_process_memory(realtime, memory_grant);
+  rt::RealtimeGrant memory_grant;
+  rt::lock_process_memory(config.loop.realtime, memory_grant);
   for (const auto& warning : memory_grant.warnings) spdlog::warn("{}", warning);
-  flotilla::ExecutiveConfig config;
-  config.vessel_id = vessel_id;
-  config.controller = scenario.firmware.controller;
-  config.theta_hat_initial = scenario.theta_hat_initial;
-  config.control_period_s = flotilla::control_period_s(scenario);
-  config.sensor_timeout_ns = std::llround(scenario.fleet.sensor_timeout_ms * 1e6);
-  config.nav_timeout_ns = std::llround(scenario.fleet.nav_timeout_ms * 1e6);
-  config.neighbour_predict_ns = std::llround(scenario.fleet.neighbour_predict_ms * 1e6);
-  config.neighbour_forget_ns = std::llround(scenario.fleet.neighbour_forget_s * 1e9);
-  config.controller.obstacle_radius_m = scenario.fleet.obstacle_radius_m;
-  config.hold_last_command = scenario.fleet.sensor_stale_action == "hold_last_command";
-  config.hold_last_command_ns = std::llround(scenario.fleet.hold_last_command_ms * 1e6);
-  config.sensor_recovery_ns = std::llround(scenario.fleet.sensor_recovery_ms * 1e6);
-  config.nav_recovery_ns = std::llround(scenario.fleet.nav_recovery_ms * 1e6);
-  config.checkpoint_max_age_s = scenario.firmware.checkpoint_max_age_s;
-
-  // A restarted vessel resumes with the Theta_hat of its checkpoint; a missing one starts from
-  // the scenario's, a corrupt one too, with a warning.
-  const auto checkpoint = options->extra.find("--checkpoint");
-  if (checkpoint != options->extra.end()) {
-    flotilla::VesselCheckpoint saved;
-    std::string why;
-    switch (flotilla::read_checkpoint(checkpoint->second, vessel_id, saved, why)) {
-      case flotilla::CheckpointRead::kOk:
-        config.checkpoint_valid = true;
-        config.checkpoint_stamp_s = saved.stamp_s;
-        config.checkpoint_theta_hat = saved.theta_hat;
-        spdlog::info("resuming from checkpoint {} (Theta_hat of t = {:.2f} s, used if at most {:g} s old at the first step)",
-                     checkpoint->second, saved.stamp_s, config.checkpoint_max_age_s);
-        break;
-      case flotilla::CheckpointRead::kMissing:
-        spdlog::info("no checkpoint at {}: Theta_hat from the scenario", checkpoint->second);
-        break;
-      case flotilla::CheckpointRead::kCorrupt:
-        spdlog::warn("checkpoint refused ({}): Theta_hat from the scenario", why);
-        break;
-    }
+  if (!config.comms.checkpoint_path.empty()) read_checkpoint_into(config.comms.checkpoint_path, config.executive);
+  auto mailboxes = std::make_unique<VesselMailboxes>();
+  auto executive = std::make_unique<VesselExecutive>(config.executive);
+  std::string error;
+  // The writer thread first: it sets itself to normal scheduling whatever it inherits.
+  DurableWriter writer(mailboxes->record, config.record_path,
+                       config.comms.checkpoint_on_transmit_thread ? "" : config.comms.checkpoint_path);
+  if (!writer.start(config.executive, error)) {
+    spdlog::error("{}", error);
+    return 1;
   }
-  auto mailboxes = std::make_unique<flotilla::VesselMailboxes>();
-  auto executive = std::make_unique<flotilla::VesselExecutive>(config);
   // Real time: the comms side (Fast DDS's threads, created with the participant, and the receive
   // and transmit threads) runs at SCHED_FIFO below the control thread: every thread inherits the
   // scheduling of the thread that creates it, so this thread takes the comms priority first.
-  // Lockstep runs flat out: there, real-time comms would only starve the shore side.
-  flotilla::rt::RealtimeGrant comms_grant;
-  flotilla::rt::apply_thread_realtime(
-      flotilla::rt::RealtimeRequest{false, lockstep ? 0 : rt_spec.comms_fifo_priority, lockstep ? -1 : rt_spec.comms_cpu, 0},
-      comms_grant);
+  rt::RealtimeGrant comms_grant;
+  rt::apply_thread_realtime(config.loop.comms_realtime, comms_grant);
   for (const auto& warning : comms_grant.warnings) spdlog::warn("comms threads: {}", warning);
-  flotilla::VesselComms comms(*options, vessel_id, *mailboxes, executive->transitions());
-  if (checkpoint != options->extra.end()) comms.set_checkpoint(checkpoint->second, 1.0);
-  std::string error;
+  VesselComms comms(config.comms, harness.get(), *mailboxes, executive->transitions(), &writer);
   if (!comms.start(error)) {
     spdlog::error("{}", error);
     return 1;
   }
-  const std::int64_t period_ns = std::llround(config.control_period_s * 1e9);
-  auto loop = std::make_unique<flotilla::ControlLoop>(
-      *executive, *mailboxes, period_ns, lockstep, scenario.fleet.phase_lock,
-      std::llround((scenario.fleet.phase_lock_lead_ms + static_cast<double>(vessel_id - 1) * scenario.fleet.phase_lock_stagger_ms) * 1e6),
-      std::llround(scenario.fleet.max_sample_wait_ms * 1e6), realtime,
-      static_cast<std::uint64_t>(rt_spec.warmup_cycles));
+  const VesselLoopConfig& l = config.loop;
+  auto loop = std::make_unique<ControlLoop>(*executive, *mailboxes, l.period_ns, l.lockstep, l.phase_lock, l.phase_lead_ns,
+                                            l.max_sample_wait_ns, l.realtime, l.warmup_cycles);
+  loop->record_ticks(!config.record_path.empty());
 
   std::atomic<bool> keep_running{true};
   std::thread receive([&] { comms.receive_loop(keep_running); });
   std::thread transmit([&] { comms.transmit_loop(keep_running); });
   // Created after the participant, so that Fast DDS's threads keep the comms priority.
   std::thread control([&] { loop->run(keep_running, memory_grant.memory_locked); });
-  spdlog::info("up: {} clock, {} Hz control, transport {}, domain {}", lockstep ? "lockstep" : "realtime",
-               scenario.firmware.control_rate_hz, scenario.fleet.transport, scenario.fleet.domain_id);
+  spdlog::info("up: {} clock, {:g} Hz control, transport {}, domain {}, simulation harness {}{}",
+               l.lockstep ? "lockstep" : "realtime", 1e9 / static_cast<double>(l.period_ns), config.comms.transport,
+               config.comms.domain_id, vessel_has_harness() ? "built in" : "absent", harness ? "" : " (unused)");
 
   int received = 0;
   sigwait(&signals, &received);
@@ -172,37 +157,14 @@ int main(int argc, char** argv) {
   control.join();
   receive.join();
   transmit.join();
-  const flotilla::ControlThreadReport& report = loop->report();
-  for (const auto& warning : report.grant.warnings) spdlog::warn("{}", warning);
-  spdlog::info("control thread: {} cycles, {} overruns, {} allocations and {} minor / {} major page faults after "
-               "{} warm-up cycles; SCHED_FIFO {}, memory locked {}",
-               report.stats.cycles, report.stats.overruns, report.allocations.allocations, report.page_faults.minor,
-               report.page_faults.major, report.warmup_cycles, report.grant.fifo ? std::to_string(report.grant.fifo_priority) : "no",
-               report.grant.memory_locked ? "yes" : "no");
-  const auto timing_out = options->extra.find("--timing-out");
-  if (timing_out != options->extra.end() &&
-      !write_timing_report(timing_out->second, vessel_id, report, comms.command_sent_latency(), config.control_period_s,
-                           flotilla::rt::process_rss_kib(),
-                           flotilla::rt::process_thread_count())) {
-    spdlog::error("cannot write {}", timing_out->second);
+  writer.stop();
+  const ControlThreadReport& report = loop->report();
+  log_summary(*executive, report, comms, writer, config.executive);
+  const VesselCommsTiming comms_timing{&comms.command_sent_latency(), &comms.transmit_cycle(), durable_writes};
+  if (!timing_out.empty() && !write_timing_report(timing_out, vessel_id, report, comms_timing, config.executive.control_period_s,
+                                                  rt::process_rss_kib(), rt::process_thread_count())) {
+    spdlog::error("cannot write {}", timing_out);
   }
-  switch (executive->checkpoint_use()) {
-    case flotilla::CheckpointUse::kUsed:
-      spdlog::info("checkpoint used: {:.2f} s old at the first step", executive->checkpoint_age_s());
-      break;
-    case flotilla::CheckpointUse::kTooOld:
-      spdlog::warn("checkpoint not used: {:.2f} s old at the first step (firmware.checkpoint_max_age_s {:g}); "
-                   "Theta_hat from the scenario", executive->checkpoint_age_s(), config.checkpoint_max_age_s);
-      break;
-    default: break;
-  }
-  spdlog::info("law: {} steps saturated to the actuator limits, {} re-entries",
-               executive->saturated_steps(), executive->controller().reentries());
-  const auto& r = comms.rejects();
-  spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, "
-               "out of order {}; lockstep timeouts {}",
-               r.accepted.load(), r.non_finite.load(), r.bad_id.load(), r.bad_stamp.load(), r.impossible.load(),
-               r.out_of_order.load(), comms.lockstep_timeouts());
   comms.stop();
   return 0;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/portable_math.hpp"
+
 namespace flotilla {
 namespace {
 
@@ -13,7 +15,7 @@ bool state_is_possible(const Pose& eta, const BodyVelocity& nu, const InputLimit
   if (!all_finite(eta) || !all_finite(nu)) return false;
   if (std::abs(eta(0)) > limits.max_abs_position_m || std::abs(eta(1)) > limits.max_abs_position_m) return false;
   if (std::abs(eta(2)) > 1e6) return false;  // heading is unwrapped, but not without bound
-  if (std::hypot(nu(0), nu(1)) > limits.max_speed_mps) return false;
+  if (pmath::hypot(nu(0), nu(1)) > limits.max_speed_mps) return false;
   return std::abs(nu(2)) <= limits.max_yaw_rate_radps;
 }
 
@@ -31,7 +33,7 @@ ControllerOutput zero_output(ControllerDiagnostics diagnostics) noexcept {
 
 double robust_gain(const RobustTermSpec& spec, double t_s) noexcept {
   if (!spec.enabled) return 0.0;
-  double growth = std::exp(spec.alpha_per_s * t_s);
+  double growth = pmath::exp(spec.alpha_per_s * t_s);
   if (spec.cap_enabled) growth = std::min(growth, spec.gain_cap);
   return growth * spec.chi_n.squaredNorm() / (4.0 * spec.epsilon_w);
 }
@@ -100,7 +102,7 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
   if (cfg.virtual_control == VirtualControl::kBounded) {
     const Vector3& vmax = cfg.virtual_speed_limit;
     for (int a = 0; a < 3; ++a) {
-      const double th = std::tanh(k1(a) * psi(a) / vmax(a));
+      const double th = pmath::tanh(k1(a) * psi(a) / vmax(a));
       s(a) = vmax(a) * th;
       s_dot(a) = k1(a) * (1.0 - th * th) * psi_dot(a);
     }
@@ -124,9 +126,9 @@ ControllerOutput FormationController::compute(const ControllerInput& in,
 
   const Regressor phi = -regressor(in.nu, nu_r_dot);
   diag.robust_gain = robust_gain(cfg.robust, in.t_s);
+  const Vector3 tanh_sigma = sigma.unaryExpr([](double v) { return pmath::tanh(v); });
   ControllerOutput out;
-  out.tau_n = -cfg.gains.w_n_s_per_m.cwiseProduct(sigma) -
-              cfg.gains.k_sigma_n.cwiseProduct(sigma.array().tanh().matrix()) - jt * psi -
+  out.tau_n = -cfg.gains.w_n_s_per_m.cwiseProduct(sigma) - cfg.gains.k_sigma_n.cwiseProduct(tanh_sigma) - jt * psi -
               phi * theta_hat - diag.robust_gain * sigma;                                 // eq. (20)
   out.theta_hat_dot = cfg.gains.gamma.cwiseProduct(phi.transpose() * sigma);
 

@@ -5,12 +5,12 @@
 #include <array>
 #include <cstdint>
 
+#include "common/fleet_capacity.hpp"
 #include "firmware/control/neighbour_table.hpp"
 
 namespace flotilla {
 
-inline constexpr int kMaxVessels = kMaxNeighbours + 1;
-inline constexpr int kMaxFormationPhases = 4;
+// kMaxVessels and kMaxFormationPhases: common/fleet_capacity.hpp.
 
 struct FormationPhase {
   double effective_from_s = 0.0;

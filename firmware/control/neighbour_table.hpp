@@ -6,12 +6,12 @@
 #include <array>
 #include <cstdint>
 
+#include "common/fleet_capacity.hpp"
 #include "model/kinematics.hpp"
 
 namespace flotilla {
 
-// Compile-time capacity: a fleet of up to kMaxNeighbours + 1 vessels.
-inline constexpr int kMaxNeighbours = 15;
+// Compile-time capacity: kMaxNeighbours (common/fleet_capacity.hpp), a fleet of up to kMaxVessels.
 
 struct NeighbourEntry {
   std::int32_t vessel_id = 0;

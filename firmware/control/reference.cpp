@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "model/portable_math.hpp"
+
 namespace flotilla {
 
 PathPoint evaluate_path(const ReferenceSpec& spec, double t_s) noexcept {
@@ -10,8 +12,8 @@ PathPoint evaluate_path(const ReferenceSpec& spec, double t_s) noexcept {
     case ReferenceKind::kSinusoid: {
       const double w = spec.angular_frequency_radps;
       const double a = spec.amplitude_m;
-      const double s = std::sin(w * t_s);
-      const double c = std::cos(w * t_s);
+      const double s = pmath::sin(w * t_s);
+      const double c = pmath::cos(w * t_s);
       point.position_m = spec.origin_m + Vector2(spec.speed_mps * t_s, a * s);
       point.velocity_mps = Vector2(spec.speed_mps, a * w * c);
       point.acceleration_mps2 = Vector2(0.0, -a * w * w * s);
@@ -19,7 +21,7 @@ PathPoint evaluate_path(const ReferenceSpec& spec, double t_s) noexcept {
       break;
     }
     case ReferenceKind::kStraightLine: {
-      const Vector2 direction(std::cos(spec.course_rad), std::sin(spec.course_rad));
+      const Vector2 direction(pmath::cos(spec.course_rad), pmath::sin(spec.course_rad));
       point.position_m = spec.origin_m + spec.speed_mps * t_s * direction;
       point.velocity_mps = spec.speed_mps * direction;
       break;
@@ -27,8 +29,8 @@ PathPoint evaluate_path(const ReferenceSpec& spec, double t_s) noexcept {
     case ReferenceKind::kCircle: {
       const double w = spec.angular_frequency_radps;
       const double rad = spec.radius_m;
-      const double s = std::sin(w * t_s);
-      const double c = std::cos(w * t_s);
+      const double s = pmath::sin(w * t_s);
+      const double c = pmath::cos(w * t_s);
       point.position_m = spec.origin_m + rad * Vector2(s, -c);
       point.velocity_mps = rad * w * Vector2(c, s);
       point.acceleration_mps2 = rad * w * w * Vector2(-s, c);
@@ -51,7 +53,7 @@ ReferenceState evaluate_reference(const ReferenceSpec& spec, double t_s) noexcep
   const double q_dot = 2.0 * v.dot(a);
 
   ReferenceState ref;
-  ref.eta_d << p.position_m, std::atan2(v(1), v(0));
+  ref.eta_d << p.position_m, pmath::atan2(v(1), v(0));
   ref.eta_d_dot << v, n / q;
   ref.eta_d_ddot << a, (n_dot * q - n * q_dot) / (q * q);
   return ref;

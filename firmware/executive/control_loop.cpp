@@ -39,6 +39,18 @@ void ControlLoop::step_once(std::int64_t now_ns) noexcept {
   const StepReport report = executive_.step(sensor_, neighbours_, mission_, now_ns);
   mailboxes_.report.write(report);
   mailboxes_.report_ready.post();
+  if (record_ticks_) {
+    record::TickEntry* entry = mailboxes_.record.claim();  // full: dropped, and the record shows a gap
+    if (entry != nullptr) {
+      entry->tick_index = report.step;
+      entry->inputs.now_ns = now_ns;
+      entry->inputs.sensor = sensor_;
+      entry->inputs.neighbours = neighbours_;
+      entry->inputs.mission = mission_;
+      entry->outputs = record::tick_outputs(report);
+      mailboxes_.record.publish();
+    }
+  }
 }
 
 std::int64_t ControlLoop::phase_correction_ns(std::int64_t wake_ns) const noexcept {

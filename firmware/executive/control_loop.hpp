@@ -11,9 +11,15 @@
 #include "common/rt/latency_histogram.hpp"
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
+#include "firmware/executive/tick_record.hpp"
 #include "firmware/executive/vessel_executive.hpp"
 
 namespace flotilla {
+
+// The control thread's tick record, drained by the vessel's writer thread (normal priority):
+// 512 ticks (5 s at 100 Hz) of slack for the disk.
+inline constexpr std::size_t kRecordRingTicks = 512;
+using TickRecordRing = rt::EventRing<record::TickEntry, kRecordRingTicks>;
 
 struct VesselMailboxes {
   rt::LatestValue<SensorSample> sensor;          // comms -> control
@@ -24,6 +30,7 @@ struct VesselMailboxes {
   rt::WakeSignal report_ready;                   // control -> comms: a report was written
   rt::WakeSignal tick_ready;                     // comms -> control (lockstep): a tick's inputs are in
   rt::WakeSignal sensor_ready;                   // comms -> control (real time): a new SensorState is in
+  TickRecordRing record;                         // control -> writer: what each step took in and gave out
 };
 
 // Compute time per window of the run (one window = one second of cycles), for "compute time
@@ -76,6 +83,8 @@ class ControlLoop {
   // The control thread's body: real-time set-up, then the loop until keep_running is false.
   // memory_locked: what the process's mlockall got (done by the caller, before the threads).
   void run(const std::atomic<bool>& keep_running, bool memory_locked) noexcept;
+  // Before run(): each step's inputs and outputs go into mailboxes.record (tick_record.hpp).
+  void record_ticks(bool on) noexcept { record_ticks_ = on; }
 
   // Valid once run() has returned.
   const ControlThreadReport& report() const noexcept { return report_; }
@@ -101,6 +110,7 @@ class ControlLoop {
   std::int64_t max_sample_wait_ns_;
   std::uint64_t gave_up_on_seq_ = ~std::uint64_t{0};  // the sample whose successor was waited for in vain
   std::uint64_t phase_seq_ = 0;
+  bool record_ticks_ = false;
   rt::RealtimeRequest realtime_;
   ControlThreadReport report_;
   rt::PageFaults faults_at_warmup_;

@@ -1,10 +1,13 @@
 // flotilla-gateway: the shore side of a fleet run.
 //   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
 //                    [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]
+//                    [--status-out PATH]
 // Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
 // the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
 // With --journal it journals what it records; with --rejoin it resumes the mission of that
-// journal (a gateway restarted after its own loss).
+// journal (a gateway restarted after its own loss). With --status-out it writes its status there
+// as JSON lines (gateway/README.md), at each status line and each change of the mission's state.
+// The scenario is loaded here and handed on as the gateway's slice (GatewayConfig) only.
 // Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
 // failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
 // 2 bad command line or config (nothing started). Status lines on stdout, log on stderr.
@@ -24,6 +27,7 @@
 #include <variant>
 #include <vector>
 
+#include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/topics.hpp"
@@ -34,7 +38,8 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
-    "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n";
+    "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n"
+    "                        [--status-out PATH]\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
@@ -50,6 +55,7 @@ struct Arguments {
   std::string transport;
   std::string journal;
   bool rejoin = false;
+  std::string status_out;
 };
 
 // The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
@@ -100,34 +106,35 @@ bool parse_domain(const std::string& text, std::uint32_t& out) {
   return true;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const auto gateway_start = std::chrono::steady_clock::now();
-  Arguments args;
+// The command line into `args`; 0 to go on, else the exit code (0 after --help is -1: exit 0).
+int parse_arguments(int argc, char** argv, Arguments& args) {
   for (int k = 1; k < argc; ++k) {
     const std::string arg = argv[k];
     if (arg == "--help" || arg == "-h") {
       std::printf("%s", kUsage);
-      return 0;
+      return -1;
     }
     if (arg == "--rejoin") {
       args.rejoin = true;
       continue;
     }
-    if (arg == "--scenario" || arg == "--set" || arg == "--out" || arg == "--clock" || arg == "--domain" ||
-        arg == "--transport" || arg == "--journal") {
-      if (k + 1 >= argc) return usage_error(arg + " needs a value");
-      const std::string value = argv[++k];
-      if (arg == "--scenario") args.scenario_path = value;
-      if (arg == "--set") args.overrides.push_back(value);
-      if (arg == "--out") args.out_dir = value;
-      if (arg == "--clock") args.clock = value;
-      if (arg == "--domain") args.domain = value;
-      if (arg == "--transport") args.transport = value;
-      if (arg == "--journal") args.journal = value;
-    } else {
+    std::string* value = arg == "--scenario"     ? &args.scenario_path
+                         : arg == "--out"        ? &args.out_dir
+                         : arg == "--clock"      ? &args.clock
+                         : arg == "--domain"     ? &args.domain
+                         : arg == "--transport"  ? &args.transport
+                         : arg == "--journal"    ? &args.journal
+                         : arg == "--status-out" ? &args.status_out
+                                                 : nullptr;
+    if (value == nullptr && arg != "--set") {
       return usage_error((!arg.empty() && arg[0] == '-' ? "unknown option " : "unexpected argument ") + arg);
+    }
+    if (k + 1 >= argc) return usage_error(arg + " needs a value");
+    if (value == nullptr) {
+      args.overrides.push_back(argv[++k]);
+    } else {
+      *value = argv[++k];
+      if (value == &args.status_out && value->empty()) return usage_error("--status-out needs a file path");
     }
   }
   if (args.scenario_path.empty()) return usage_error("--scenario FILE is required");
@@ -136,6 +143,13 @@ int main(int argc, char** argv) {
     return usage_error("--clock must be realtime or lockstep (got '" + args.clock + "')");
   }
   if (args.rejoin && args.journal.empty()) return usage_error("--rejoin needs --journal FILE (the mission to rejoin)");
+  return 0;
+}
+
+// The scenario, with --domain and --transport applied, as the gateway's slice and the transport
+// in use; 0 to go on, else exit code 2 (the message printed).
+int load_config(const Arguments& args, flotilla::gateway::GatewayConfig& config,
+                flotilla::dds::TransportMode& transport) {
   std::uint32_t domain_override = 0;
   if (!args.domain.empty() && !parse_domain(args.domain, domain_override)) {
     return usage_error("--domain must be a whole number in [0, 232] (got '" + args.domain + "')");
@@ -144,7 +158,6 @@ int main(int argc, char** argv) {
   if (!args.transport.empty() && !flotilla::dds::parse_transport_mode(args.transport, transport_override)) {
     return usage_error("--transport must be shm, udp or both (got '" + args.transport + "')");
   }
-
   auto loaded = flotilla::load_scenario(args.scenario_path, args.overrides);
   if (const auto* error = std::get_if<flotilla::ConfigError>(&loaded)) {
     std::fprintf(stderr, "flotilla-gateway: %s\n", error->message.c_str());
@@ -153,69 +166,96 @@ int main(int argc, char** argv) {
   flotilla::Scenario& scenario = std::get<flotilla::Scenario>(loaded);
   if (!args.domain.empty()) scenario.fleet.domain_id = domain_override;
   if (!args.transport.empty()) scenario.fleet.transport = args.transport;
-  flotilla::dds::TransportMode transport{};
   if (!flotilla::dds::parse_transport_mode(scenario.fleet.transport, transport)) {
     std::fprintf(stderr, "flotilla-gateway: %s: fleet.transport: '%s' is not a transport; allowed: shm, udp, both\n",
                  scenario.source_path.c_str(), scenario.fleet.transport.c_str());
     return 2;
   }
-  if (scenario.fleet.network == "namespaces") transport = flotilla::dds::TransportMode::kUdp;  // as every participant there
   if (scenario.vessels.empty()) {
     std::fprintf(stderr, "flotilla-gateway: %s: vessels: the fleet is empty\n", scenario.source_path.c_str());
     return 2;
   }
+  config = flotilla::gateway_config(scenario, args.clock == "lockstep" ? flotilla::ClockMode::kLockstep
+                                                                      : flotilla::ClockMode::kRealtime);
+  if (config.fleet.network_namespaces) transport = flotilla::dds::TransportMode::kUdp;  // as every participant there
+  return 0;
+}
+
+std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gateway::GatewayConfig& config,
+                                                            flotilla::dds::TransportMode transport,
+                                                            std::string& error) {
+  flotilla::gateway::CommsOptions options;
+  options.domain_id = config.fleet.domain_id;
+  options.transport = transport;
+  options.lockstep = config.lockstep;
+  options.faults = &config.faults;
+  options.duration_s = config.duration_s;
+  options.network_namespaces = config.fleet.network_namespaces;
+  options.vessel_count = static_cast<std::size_t>(config.vessel_count);
+  options.truth_depth = flotilla::dds::truth_history_depth(longest_gateway_outage_s(config.faults.timeline), config.control_rate_hz);
+  return flotilla::gateway::GatewayComms::create(options, error);
+}
+
+// Runs the mission on `comms`; a watcher thread turns the signal handler's flag into a wake-up
+// of the wait set (no DDS call in the handler).
+int run_mission(flotilla::gateway::MissionRunner& runner, flotilla::gateway::GatewayComms& comms) {
+  std::atomic<bool> watcher_done{false};
+  std::thread watcher([&] {
+    bool woken = false;
+    while (!watcher_done.load()) {
+      if (!woken && g_stop_requested.load()) {
+        comms.wake();
+        woken = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  const int code = runner.run(comms);
+  if (g_stop_requested.load()) spdlog::warn("interrupted by a signal");
+  watcher_done.store(true);
+  watcher.join();
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto gateway_start = std::chrono::steady_clock::now();
+  Arguments args;
+  if (const int code = parse_arguments(argc, argv, args); code != 0) return code < 0 ? 0 : code;
+  flotilla::gateway::GatewayConfig config;
+  flotilla::dds::TransportMode transport{};
+  if (const int code = load_config(args, config, transport); code != 0) return code;
   std::error_code ec;
   std::filesystem::create_directories(args.out_dir, ec);
   if (ec) return usage_error("cannot create --out " + args.out_dir + ": " + ec.message());
 
   flotilla::gateway::RunSettings settings;
-  settings.lockstep = args.clock == "lockstep";
   settings.transport_name = flotilla::dds::transport_mode_name(transport);
-  settings.domain_id = scenario.fleet.domain_id;
   settings.out_dir = args.out_dir;
   settings.overrides = args.overrides;
   settings.journal_path = args.journal;
   settings.rejoin = args.rejoin;
+  settings.status_path = args.status_out;
 
   setup_logging();
   std::string error;
-  flotilla::gateway::MissionRunner runner(scenario, settings, g_stop_requested, gateway_start);
+  flotilla::gateway::MissionRunner runner(config, settings, g_stop_requested, gateway_start);
   if (!runner.open_outputs(error)) {
     std::fprintf(stderr, "flotilla-gateway: %s\n", error.c_str());
     return 2;
   }
 
   install_signal_handlers();
-  auto comms = flotilla::gateway::GatewayComms::create(
-      flotilla::gateway::CommsOptions{
-          scenario.fleet.domain_id, transport, settings.lockstep, &scenario.faults, scenario.fleet.fault_seed,
-          scenario.duration_s, scenario.fleet.network == "namespaces", scenario.vessels.size(),
-          flotilla::dds::truth_history_depth(scenario.faults, scenario.firmware.control_rate_hz)},
-      error);
+  auto comms = make_comms(config, transport, error);
   if (!comms) {
     spdlog::error("{}", error);
+    runner.report_done(1, "dds set-up failed");
     return 1;
   }
-
-  // The watcher turns the handler's flag into a wake-up of the wait set (no DDS call in the handler).
-  std::atomic<bool> watcher_done{false};
-  std::thread watcher([&] {
-    bool woken = false;
-    while (!watcher_done.load()) {
-      if (!woken && g_stop_requested.load()) {
-        comms->wake();
-        woken = true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  });
-
-  const int code = runner.run(*comms);
-  if (g_stop_requested.load()) spdlog::warn("interrupted by a signal");
-
-  watcher_done.store(true);
-  watcher.join();
+  const int code = run_mission(runner, *comms);
   comms->shutdown();
   spdlog::info("exit {}", code);
+  runner.report_done(code);
   return code;
 }

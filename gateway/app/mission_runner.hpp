@@ -1,6 +1,11 @@
 // One mission, start to end: publish the waiting mission, wait for the fleet, start it, record it,
 // stop it, write the outputs. Owns the time line; the DDS side is GatewayComms, the recording is
-// gateway/recording. Single-threaded: only the stop flag and GatewayComms::wake() cross threads.
+// gateway/recording, the mission is the gateway's slice of the scenario (GatewayConfig).
+// Single-threaded: only the stop flag and GatewayComms::wake() cross threads.
+//   mission_runner.cpp     the time line (run, wait for the fleet, record, stop)
+//   mission_runner_io.cpp  telemetry.csv, the journal and the rejoin, taking the samples
+//   mission_outputs.cpp    trajectory.csv, metrics.json, modes.csv at the end
+//   mission_status.cpp     the status line (stdout) and the status channel (--status-out)
 #pragma once
 
 #include <atomic>
@@ -9,25 +14,28 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "common/config/scenario.hpp"
+#include "common/results/run_recorder.hpp"
+#include "gateway/app/gateway_config.hpp"
+#include "gateway/app/status_channel.hpp"
 #include "gateway/comms/gateway_comms.hpp"
 #include "gateway/recording/mission_journal.hpp"
 #include "gateway/recording/mission_recorder.hpp"
 #include "gateway/recording/startup_tracker.hpp"
+#include "gateway/recording/status_report.hpp"
 #include "gateway/recording/telemetry_log.hpp"
 
 namespace flotilla::gateway {
 
 struct RunSettings {
-  bool lockstep = false;
-  std::string transport_name;
-  std::uint32_t domain_id = 0;
+  std::string transport_name;  // the transport in use (fleet.network namespaces: udp)
   std::string out_dir;
   std::vector<std::string> overrides;
   std::string journal_path;  // empty: no journal
   bool rejoin = false;       // resume the mission of journal_path (mission_journal.hpp)
+  std::string status_path;   // --status-out: JSON lines (status_report.hpp); empty: none
 };
 
 enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
@@ -36,33 +44,56 @@ class MissionRunner {
   using Clock = std::chrono::steady_clock;
 
  public:
-  MissionRunner(const Scenario& scenario, const RunSettings& settings, const std::atomic<bool>& stop_requested,
+  // `config` must outlive the runner.
+  MissionRunner(const GatewayConfig& config, const RunSettings& settings, const std::atomic<bool>& stop_requested,
                 Clock::time_point gateway_start);
 
-  // Opens DIR/telemetry.csv and the journal. With `rejoin`, replays the journal first: the
-  // mission it started is resumed (same epoch and start, the record so far), telemetry.csv is
-  // appended to; a journal that is missing or ends before the mission's start gives a warning and
-  // a fresh start. False (with the reason) if a file cannot be opened or the journal is damaged
-  // or another mission's.
+  // Opens DIR/telemetry.csv, the journal and the status channel (its first line: "starting").
+  // With `rejoin`, replays the journal first: the mission it started is resumed (same epoch and
+  // start, the record so far), telemetry.csv and the status channel are appended to; a journal
+  // that is missing or ends before the mission's start gives a warning and a fresh start. False
+  // (with the reason) if a file cannot be opened or the journal is damaged or another mission's.
   bool open_outputs(std::string& error);
 
   // The whole mission; returns the exit code (0 completed and checks passed, 1 otherwise).
   int run(GatewayComms& comms);
 
+  // The status channel's last line (state "done") with the exit code; call once, as the gateway
+  // ends. `end` names what ended a gateway whose mission never ran (empty: the mission's end).
+  void report_done(int exit_code, const std::string& end = {});
+
  private:
-  bool resume_from(const JournalContent& journal, std::string& error);
+  // mission_runner.cpp
+  EndReason wait_for_fleet();
+  void start_mission();
   EndReason record_mission();
-  void drain();
-  void flush_journal();
+  void stop_mission(EndReason reason);
   void publish(std::uint8_t mission_state);
   // The running mission's command again, same epoch (once a second): a vessel or plant that
   // joined late and missed the transient-local copy still gets its mission within a second.
   void republish_running();
-  void print_status() const;
   double seconds_since(Clock::time_point t0) const;
+  // mission_runner_io.cpp
+  bool open_fresh(const std::string& telemetry_path, const JournalMission& mission, std::string& error);
+  bool resume_from(const JournalContent& journal, std::string& error);
+  void drain();
+  void journal_start();  // the mission's start (epoch, gateway and mission start instants), flushed
+  void flush_journal();
+  // mission_outputs.cpp
   bool write_outputs(EndReason reason, bool& checks_pass);
+  std::vector<Metric> fleet_metrics(double sim_s, double wall_s) const;
+  std::vector<std::pair<std::string, std::string>> run_info(EndReason reason) const;
+  void log_summary(EndReason reason, double sim_s, double wall_s, const std::vector<CheckResult>& checks,
+                   bool checks_pass) const;
+  // mission_status.cpp
+  void enter(MissionPhase phase);  // a change of the mission's state: one status line
+  void print_status();             // the status line on stdout and the channel
+  void print_waiting();            // the waiting line on stdout and the channel
+  void emit_status();
+  StatusReport status_report() const;
+  std::vector<int> fleet_modes() const;
 
-  const Scenario& scenario_;
+  const GatewayConfig& config_;
   RunSettings settings_;
   GatewayComms* comms_ = nullptr;
   const std::atomic<bool>& stop_requested_;
@@ -82,6 +113,10 @@ class MissionRunner {
   JournalWriter journal_;
   bool rejoined_ = false;       // this gateway resumed a mission from the journal
   std::uint64_t rejoins_ = 0;   // rejoins of this mission, this one included
+
+  StatusChannel status_;
+  MissionPhase phase_ = MissionPhase::kStarting;
+  std::optional<EndReason> end_reason_;
 
   std::vector<VesselTruth> truth_batch_;
   std::vector<TelemetryRecord> telemetry_batch_;

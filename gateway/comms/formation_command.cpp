@@ -16,17 +16,17 @@ std::uint8_t reference_kind_code(ReferenceKind kind) {
   return 0;
 }
 
-msg::FormationCommand make_formation_command(const Scenario& scenario, std::uint32_t epoch,
+msg::FormationCommand make_formation_command(const GatewayConfig& config, std::uint32_t epoch,
                                              std::uint8_t mission_state) {
   msg::FormationCommand command;  // value-initialised: every unused slot is zero
   command.epoch(epoch);
   command.mission_state(mission_state);
-  const std::size_t vessel_count =
-      std::min<std::size_t>(scenario.vessels.size(), command.phases()[0].offsets_m().size());
+  const std::size_t vessel_count = std::min<std::size_t>(static_cast<std::size_t>(std::max(config.vessel_count, 0)),
+                                                         command.phases()[0].offsets_m().size());
   command.vessel_count(static_cast<std::uint16_t>(vessel_count));
-  command.duration_s(scenario.duration_s);
+  command.duration_s(config.duration_s);
 
-  const ReferenceSpec& ref = scenario.reference;
+  const ReferenceSpec& ref = config.reference;
   command.reference_kind(reference_kind_code(ref.kind));
   command.reference_origin_m({ref.origin_m(0), ref.origin_m(1)});
   command.reference_speed_mps(ref.speed_mps);
@@ -36,10 +36,10 @@ msg::FormationCommand make_formation_command(const Scenario& scenario, std::uint
   command.reference_radius_m(ref.radius_m);
 
   const std::size_t phase_count = std::min<std::size_t>(
-      static_cast<std::size_t>(std::max(scenario.formation.phase_count, 0)), command.phases().size());
+      static_cast<std::size_t>(std::max(config.formation.phase_count, 0)), command.phases().size());
   command.phase_count(static_cast<std::uint16_t>(phase_count));
   for (std::size_t k = 0; k < phase_count; ++k) {
-    const FormationPhase& phase = scenario.formation.phases[k];
+    const FormationPhase& phase = config.formation.phases[k];
     msg::FormationPhase& out = command.phases()[k];
     out.effective_from_s(phase.effective_from_s);
     for (std::size_t i = 0; i < vessel_count; ++i) {

@@ -10,7 +10,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
 #include "common/dds/topics.hpp"
-#include "firmware/control/formation_schedule.hpp"
+#include "common/fleet_capacity.hpp"
 #include "flotillaPubSubTypes.h"
 
 namespace flotilla::gateway {
@@ -111,10 +111,11 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.network_namespaces = options.network_namespaces;
   participant_options.namespace_peers = dds::fleet_participant_ids(options.vessel_count);
   // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
-  if (options.faults != nullptr && has_network_faults(*options.faults) && !options.network_namespaces &&
+  if (options.faults != nullptr && options.faults->run_has_network_faults && !options.network_namespaces &&
       !options.lockstep) {
-    comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.fault_seed);
-    comms->fault_schedule_ = std::make_unique<NetworkFaultSchedule>(*options.faults, kFaultEndpointGateway, options.duration_s);
+    comms->faults_ = std::make_shared<dds::faults::FaultTable>(options.faults->seed);
+    comms->fault_schedule_ =
+        std::make_unique<NetworkFaultSchedule>(options.faults->timeline, kFaultEndpointGateway, options.duration_s);
     if (!dds::faults::enable_fault_injection(participant_options, comms->faults_, error)) return nullptr;
   }
   comms->participant_ = dds::make_participant(participant_options, error);

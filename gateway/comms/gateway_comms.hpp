@@ -18,6 +18,7 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "flotilla.h"
+#include "gateway/app/gateway_config.hpp"
 #include "gateway/recording/telemetry_log.hpp"
 #include "gateway/recording/truth_assembler.hpp"
 
@@ -39,10 +40,10 @@ struct CommsOptions {
   std::uint32_t domain_id = 0;
   dds::TransportMode transport = dds::TransportMode::kBoth;
   bool lockstep = false;
-  // The scenario's timeline: its network faults on the gateway's links, through the
-  // fault-injecting transport (not in network namespaces, where nftables applies them).
-  const FaultTimeline* faults = nullptr;
-  std::uint64_t fault_seed = 1;
+  // The gateway's faults (GatewayConfig::faults, which must outlive the comms): its network
+  // faults, through the fault-injecting transport (not in network namespaces, where nftables
+  // applies them, nor in lockstep, where the vessels apply them at simulated time).
+  const GatewayFaults* faults = nullptr;
   double duration_s = 0.0;
   bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
   std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers

@@ -45,6 +45,72 @@ std::string errno_text(const std::string& path, const char* what) {
 
 }  // namespace
 
+namespace {
+
+VesselTruth get_truth(const unsigned char* payload) {
+  std::size_t q = 0;
+  VesselTruth t;
+  t.vessel_id = get_field<std::int32_t>(payload, q);
+  t.seq = get_field<std::uint64_t>(payload, q);
+  t.stamp_s = get_field<double>(payload, q);
+  t.eta = get_vector3(payload, q);
+  t.nu = get_vector3(payload, q);
+  t.tau_applied_n = get_vector3(payload, q);
+  t.watchdog_tripped = get_field<std::uint8_t>(payload, q) != 0;
+  t.commands_saturated = get_field<std::uint64_t>(payload, q);
+  t.lost_cause = get_field<std::uint8_t>(payload, q);
+  t.lost_stamp_s = get_field<double>(payload, q);
+  return t;
+}
+
+// One record's payload into `out`; false if its kind and size are not a known record's.
+bool decode_record(std::uint8_t kind, const unsigned char* payload, std::size_t n, JournalContent& out) {
+  std::size_t q = 0;
+  if (kind == kTruth && n == kTruthBytes) {
+    out.truth.push_back(get_truth(payload));
+  } else if (kind == kTelemetry && n == sizeof(TelemetryRecord)) {
+    out.telemetry.push_back(get_field<TelemetryRecord>(payload, q));
+  } else if (kind == kStart && n == kStartBytes) {
+    JournalStart s;
+    s.epoch = get_field<std::uint32_t>(payload, q);
+    s.gateway_start_ns = get_field<std::int64_t>(payload, q);
+    s.mission_start_ns = get_field<std::int64_t>(payload, q);
+    out.start = s;
+  } else if (kind == kRejoin && n == 8) {
+    out.rejoins_ns.push_back(get_field<std::int64_t>(payload, q));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// The header of `bytes` into out.mission, checked against `expected`; false with the reason.
+bool read_header(const std::string& path, const std::vector<unsigned char>& bytes, const JournalMission& expected,
+                 JournalContent& out, std::string& why) {
+  if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    why = path + ": not a gateway journal (no header)";
+    return false;
+  }
+  std::size_t at = sizeof(kMagic);
+  out.mission.vessel_count = get_field<std::int32_t>(bytes.data(), at);
+  out.mission.final_seq = get_field<std::uint64_t>(bytes.data(), at);
+  out.mission.control_rate_hz = get_field<double>(bytes.data(), at);
+  if (get_field<std::uint32_t>(bytes.data(), at) != crc32(bytes.data(), kHeaderBytes - 4)) {
+    why = path + ": the header is damaged (CRC mismatch)";
+    return false;
+  }
+  if (out.mission.vessel_count != expected.vessel_count || out.mission.final_seq != expected.final_seq ||
+      out.mission.control_rate_hz != expected.control_rate_hz) {
+    why = path + ": the journal of another mission (" + std::to_string(out.mission.vessel_count) + " vessels, final tick " +
+          std::to_string(out.mission.final_seq) + ") than this one (" + std::to_string(expected.vessel_count) +
+          " vessels, final tick " + std::to_string(expected.final_seq) + ")";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 JournalRead read_journal(const std::string& path, const JournalMission& expected, JournalContent& out,
                          std::string& why) {
   out = JournalContent{};
@@ -59,26 +125,9 @@ JournalRead read_journal(const std::string& path, const JournalMission& expected
     why = path + ": read failed";
     return JournalRead::kBad;
   }
-  if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
-    why = path + ": not a gateway journal (no header)";
-    return JournalRead::kBad;
-  }
-  std::size_t at = sizeof(kMagic);
-  out.mission.vessel_count = get_field<std::int32_t>(bytes.data(), at);
-  out.mission.final_seq = get_field<std::uint64_t>(bytes.data(), at);
-  out.mission.control_rate_hz = get_field<double>(bytes.data(), at);
-  if (get_field<std::uint32_t>(bytes.data(), at) != crc32(bytes.data(), kHeaderBytes - 4)) {
-    why = path + ": the header is damaged (CRC mismatch)";
-    return JournalRead::kBad;
-  }
-  if (out.mission.vessel_count != expected.vessel_count || out.mission.final_seq != expected.final_seq ||
-      out.mission.control_rate_hz != expected.control_rate_hz) {
-    why = path + ": the journal of another mission (" + std::to_string(out.mission.vessel_count) + " vessels, final tick " +
-          std::to_string(out.mission.final_seq) + ") than this one (" + std::to_string(expected.vessel_count) +
-          " vessels, final tick " + std::to_string(expected.final_seq) + ")";
-    return JournalRead::kBad;
-  }
+  if (!read_header(path, bytes, expected, out, why)) return JournalRead::kBad;
 
+  std::size_t at = kHeaderBytes;
   while (at + kRecordOverhead <= bytes.size()) {
     const unsigned char* record = bytes.data() + at;
     std::size_t p = 0;
@@ -87,36 +136,8 @@ JournalRead read_journal(const std::string& path, const JournalMission& expected
     if (at + kRecordOverhead + n > bytes.size()) break;  // torn: the gateway died while writing it
     std::size_t crc_at = 3 + n;
     if (get_field<std::uint32_t>(record, crc_at) != crc32(record, 3 + n)) break;
-    const unsigned char* payload = record + 3;
-    std::size_t q = 0;
-    bool known = true;
-    if (kind == kTruth && n == kTruthBytes) {
-      VesselTruth t;
-      t.vessel_id = get_field<std::int32_t>(payload, q);
-      t.seq = get_field<std::uint64_t>(payload, q);
-      t.stamp_s = get_field<double>(payload, q);
-      t.eta = get_vector3(payload, q);
-      t.nu = get_vector3(payload, q);
-      t.tau_applied_n = get_vector3(payload, q);
-      t.watchdog_tripped = get_field<std::uint8_t>(payload, q) != 0;
-      t.commands_saturated = get_field<std::uint64_t>(payload, q);
-      t.lost_cause = get_field<std::uint8_t>(payload, q);
-      t.lost_stamp_s = get_field<double>(payload, q);
-      out.truth.push_back(t);
-    } else if (kind == kTelemetry && n == sizeof(TelemetryRecord)) {
-      out.telemetry.push_back(get_field<TelemetryRecord>(payload, q));
-    } else if (kind == kStart && n == kStartBytes) {
-      JournalStart s;
-      s.epoch = get_field<std::uint32_t>(payload, q);
-      s.gateway_start_ns = get_field<std::int64_t>(payload, q);
-      s.mission_start_ns = get_field<std::int64_t>(payload, q);
-      out.start = s;
-    } else if (kind == kRejoin && n == 8) {
-      out.rejoins_ns.push_back(get_field<std::int64_t>(payload, q));
-    } else {
-      known = false;
-    }
-    if (!known) break;  // a CRC-valid record of unknown shape: treat as damage, keep what came before
+    // A CRC-valid record of unknown shape: treat as damage, keep what came before.
+    if (!decode_record(kind, record + 3, n, out)) break;
     at += kRecordOverhead + n;
   }
   out.valid_bytes = at;

@@ -15,14 +15,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // a diverged
 
 const char* lost_cause_name(std::uint8_t cause) { return vessel_loss_name(static_cast<VesselLoss>(cause)); }
 
-MissionRecorder::MissionRecorder(const Scenario& scenario)
-    : reference_(scenario.reference),
-      formation_(scenario.formation),
-      schedule_(SampleSchedule::make(scenario.duration_s, scenario.sample_period_s, scenario.firmware.control_rate_hz)),
-      assembler_(static_cast<int>(scenario.vessels.size()), schedule_.final_seq),
-      run_(scenario.formation) {
-  positions_m_.reserve(scenario.vessels.size());
-  commands_saturated_.assign(scenario.vessels.size(), 0.0);
+MissionRecorder::MissionRecorder(const GatewayConfig& config)
+    : reference_(config.reference),
+      formation_(config.formation),
+      schedule_(SampleSchedule::make(config.duration_s, config.sample_period_s, config.control_rate_hz)),
+      assembler_(config.vessel_count, schedule_.final_seq),
+      run_(config.formation) {
+  positions_m_.reserve(static_cast<std::size_t>(config.vessel_count));
+  commands_saturated_.assign(static_cast<std::size_t>(config.vessel_count), 0.0);
 }
 
 std::size_t MissionRecorder::process() {

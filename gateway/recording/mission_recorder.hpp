@@ -1,6 +1,6 @@
 // The gateway's record of a mission: ground truth in, trajectory rows and separations out.
 // Complete ticks of the TruthAssembler become RunRecorder rows at every sample time (eta_d from
-// the scenario's reference and formation schedule, tau = the thrust the plant applied), and every
+// the mission's reference and formation schedule, tau = the thrust the plant applied), and every
 // complete tick is a separation sample. Pure (no Fast DDS): the same RunRecorder, hence the same
 // trajectory.csv and metrics, as the offline reproduction.
 #pragma once
@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/config/scenario.hpp"
 #include "common/results/run_recorder.hpp"
+#include "gateway/app/gateway_config.hpp"
 #include "gateway/recording/truth_assembler.hpp"
 
 namespace flotilla::gateway {
@@ -36,7 +36,7 @@ const char* lost_cause_name(std::uint8_t cause);  // vessel_loss_name of the Pla
 
 class MissionRecorder {
  public:
-  explicit MissionRecorder(const Scenario& scenario);
+  explicit MissionRecorder(const GatewayConfig& config);
 
   TruthOutcome add_truth(const VesselTruth& sample) { return assembler_.add(sample); }
 

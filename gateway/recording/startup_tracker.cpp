@@ -23,6 +23,10 @@ int StartupTracker::vessels_up() const {
   return static_cast<int>(std::count(neighbours_.begin(), neighbours_.end(), vessel_count_ - 1));
 }
 
+int StartupTracker::vessels_heard() const {
+  return static_cast<int>(std::count_if(neighbours_.begin(), neighbours_.end(), [](int n) { return n >= 0; }));
+}
+
 bool StartupTracker::plant_up() const {
   return std::all_of(truth_.begin(), truth_.end(), [](bool b) { return b; });
 }

@@ -17,6 +17,7 @@ class StartupTracker {
   void note_truth(std::int32_t vessel_id);
 
   int vessels_up() const;
+  int vessels_heard() const;  // vessels that sent at least one Telemetry
   bool plant_up() const;  // truth of every vessel seen
   bool fleet_up() const { return vessels_up() == vessel_count_ && plant_up(); }
 

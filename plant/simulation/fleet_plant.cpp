@@ -4,19 +4,19 @@
 
 namespace flotilla {
 
-FleetPlant::FleetPlant(const Scenario& scenario)
-    : dynamics_(scenario.vessel_model, scenario.disturbance),
-      bounds_(scenario.plant.state_bounds),
-      step_hz_(scenario.plant.step_hz),
-      substeps_(std::llround(scenario.plant.step_hz / scenario.firmware.control_rate_hz)),
-      final_tick_(std::llround(scenario.duration_s * scenario.firmware.control_rate_hz)),
-      noise_(scenario.plant.sensor_noise),
-      rng_(scenario.plant.sensor_noise.seed) {
-  for (const VesselSpec& spec : scenario.vessels) {
+FleetPlant::FleetPlant(const PlantConfig& config)
+    : dynamics_(config.vessel_model, config.disturbance),
+      bounds_(config.state_bounds),
+      step_hz_(config.step_hz),
+      substeps_(std::llround(config.step_hz / config.control_rate_hz)),
+      final_tick_(std::llround(config.duration_s * config.control_rate_hz)),
+      noise_(config.sensor_noise),
+      rng_(config.sensor_noise.seed) {
+  for (const PlantVesselSpec& spec : config.vessels) {
     PlantVessel v;
     v.id = spec.id;
     v.state = VesselState{spec.initial_pose, spec.initial_velocity};
-    v.actuators = ActuatorState(scenario.plant.actuators);
+    v.actuators = ActuatorState(config.actuators);
     vessels_.push_back(v);
   }
 }

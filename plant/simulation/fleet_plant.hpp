@@ -3,16 +3,18 @@
 // optional rate limit, saturation counted), an actuator watchdog that zeroes a silent vessel's
 // thrust, and seeded sensor noise. A vessel whose state would become non-finite or leave the
 // physical bounds (plant.state_bounds) is lost: recorded with time and cause, and held where it
-// was, at rest; its state never becomes non-finite. No DDS, no config parsing: the plant process
-// drives it.
+// was, at rest; its state never becomes non-finite. No DDS, no config parsing: built from the
+// plant's slice (plant_config.hpp), driven by the plant process.
 #pragma once
 
 #include <cstdint>
 #include <random>
 #include <vector>
 
-#include "common/config/scenario.hpp"
+#include "model/actuators.hpp"
+#include "model/vessel_dynamics.hpp"
 #include "plant/simulation/plant_checkpoint.hpp"
+#include "plant/simulation/plant_config.hpp"
 
 namespace flotilla {
 
@@ -33,7 +35,7 @@ struct PlantVessel {
 
 class FleetPlant {
  public:
-  explicit FleetPlant(const Scenario& scenario);
+  explicit FleetPlant(const PlantConfig& config);
 
   // Mission time now: step_index / step_hz (the same arithmetic as the offline reproduction).
   double time_s() const { return static_cast<double>(step_index_) / step_hz_; }
@@ -78,7 +80,7 @@ class FleetPlant {
   long long substeps_;
   long long final_tick_;
   long long step_index_ = 0;
-  SensorNoiseSpec noise_;
+  PlantSensorNoise noise_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };

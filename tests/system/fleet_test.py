@@ -26,7 +26,6 @@ from system_test_support import FLOTILLA, PAPER  # noqa: E402
 HEADER = "t_s,vessel,x_m,y_m,psi_rad,u_mps,v_mps,r_radps,x_d_m,y_d_m,psi_d_rad,tau_x_n,tau_y_n,tau_n_nm"
 FLEET_BINARIES = ("flotilla-plant", "flotilla-vessel", "flotilla-gateway")
 SAMPLE_PERIOD_S = 0.5           # paper.yaml output.sample_period_s
-LOCKSTEP_EQUALS_OFFLINE_M = 1e-9  # lockstep fleet vs offline sampled reproduction, per coordinate
 REALTIME_NEAR_OFFLINE_M = 0.05    # real-time fleet vs offline sampled reproduction, position
 RUN_TIMEOUT_S = 600
 
@@ -118,6 +117,32 @@ def read_trajectory(path):
         key = (round(float(row["t_s"]) / SAMPLE_PERIOD_S), int(row["vessel"]))
         table[key] = (float(row["x_m"]), float(row["y_m"]))
     return header, table, len(rows)
+
+
+def trajectory_lines(path):
+    """{(sample index, vessel id): the row's text after t_s and vessel}: every column as written
+    (%.17g, so that equal text is equal bits)."""
+    with open(path, newline="") as f:
+        f.readline()
+        table = {}
+        for line in f:
+            t, vessel, rest = line.rstrip("\r\n").split(",", 2)
+            table[(round(float(t) / SAMPLE_PERIOD_S), int(vessel))] = rest
+    return table
+
+
+def replay_vessels(test, run_dir, vessels):
+    """tools/flotilla replay for each vessel: every recorded tick bit-equal (replay.json)."""
+    for v in vessels:
+        out = os.path.join(run_dir, f"replay-{v}")
+        result = flotilla("replay", run_dir, "--vessel", str(v), "--out", out)
+        test.assertEqual(result.returncode, 0, f"replay of vessel {v}: {result.stdout}{result.stderr}")
+        with open(os.path.join(out, "replay.json")) as f:
+            replay = json.load(f)
+        test.assertGreater(replay["ticks"], 0)
+        test.assertEqual(replay["ticks_matched"], replay["ticks"])
+        test.assertIsNone(replay["first_difference"])
+        print(f"  replay vessel {v}: {replay['ticks_matched']} of {replay['ticks']} ticks bit-equal", file=sys.stderr)
 
 
 def non_finite_rows(table):
@@ -264,25 +289,30 @@ class FleetRun(unittest.TestCase):
         finally:
             self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
 
-    # c. lockstep: the fleet of processes computes exactly the offline sampled reproduction
+    # c. lockstep: the fleet of processes computes exactly the offline sampled reproduction, over
+    # the paper's whole 120 s: every column of trajectory.csv (pose, velocity, reference, tau)
+    # equal as text at 17 significant digits, that is equal bits; and each vessel's record replays
     def test_c_lockstep_equals_offline(self):
         self.domain = 103
-        _, offline, _ = offline_trajectory(20.0)
-        d = out_dir("c-lockstep-20s")
-        result = flotilla("run", PAPER, "--out", d, "--duration", "20", "--clock", "lockstep",
-                          "--domain", "103", "--no-plots")
+        offline_dir = out_dir("c-offline-120s")
+        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", offline_dir, "--no-plots")
+        self.assertEqual(result.returncode, 0, describe(result))
+        d = out_dir("c-lockstep-120s")
+        result = flotilla("run", PAPER, "--out", d, "--clock", "lockstep", "--domain", "103", "--no-plots")
         self.assertEqual(result.returncode, 0, describe(result, d))
-        header, fleet, rows = read_trajectory(os.path.join(d, "trajectory.csv"))
+        header, _, rows = read_trajectory(os.path.join(d, "trajectory.csv"))
         self.assertEqual(header, HEADER)
+        fleet, offline = trajectory_lines(os.path.join(d, "trajectory.csv")), trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
         self.assertEqual(rows, len(fleet), "duplicate (t_s, vessel) rows")
+        self.assertEqual(len(offline), 241 * 4)
         missing, extra = sorted(set(offline) - set(fleet)), sorted(set(fleet) - set(offline))
         self.assertEqual((len(missing), len(extra)), (0, 0),
                          f"(sample, vessel) rows missing {missing[:8]}, extra {extra[:8]}")
-        self.assertEqual(non_finite_rows(fleet)[:8], [], "(sample, vessel) rows with NaN positions")
-        worst = max(max(abs(a - b) for a, b in zip(fleet[k], offline[k])) for k in offline)
-        print(f"\n  lockstep vs offline: max |dx|,|dy| = {worst:.3g} m over {len(offline)} rows",
-              file=sys.stderr)
-        self.assertLessEqual(worst, LOCKSTEP_EQUALS_OFFLINE_M)
+        differing = [k for k in sorted(offline) if fleet[k] != offline[k]]
+        first = f"first {differing[0]}:\n  fleet   {fleet[differing[0]]}\n  offline {offline[differing[0]]}" if differing else ""
+        self.assertEqual(len(differing), 0, f"{len(differing)} rows differ; {first}")
+        print(f"\n  lockstep vs offline: {len(offline)} rows x 12 columns equal to the last bit", file=sys.stderr)
+        replay_vessels(self, d, [1, 2, 3, 4])
 
     # d. real time: every vessel's rows, within a few cm of the offline reproduction
     def test_d_realtime_run_near_offline(self):
@@ -292,6 +322,8 @@ class FleetRun(unittest.TestCase):
         result = flotilla("run", PAPER, "--out", d, "--duration", "10", "--domain", "104")
         self.assertEqual(result.returncode, 0, describe(result, d))
         self.assert_clean_fleet(d, [1, 2, 3, 4])
+        # the timing is not repeatable, the replay from the recorded inputs is
+        replay_vessels(self, d, [1, 2, 3, 4])
         header, fleet, _ = read_trajectory(os.path.join(d, "trajectory.csv"))
         self.assertEqual(header, HEADER)
         missing = sorted(set(offline) - set(fleet))

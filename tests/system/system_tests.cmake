@@ -13,6 +13,14 @@ set_tests_properties(flotilla_cli_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300)
 
+# The launcher package (tools/launcher/) without a fleet: the gateway's status-channel reader fed
+# a file written in pieces, the mission clock and process-fault timeline, the fleet constants.
+add_test(NAME flotilla_launcher_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/launcher_test.py)
+set_tests_properties(flotilla_launcher_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 120)
+
 # The fleet of processes (plant, vessels, gateway over DDS on loopback) through `tools/flotilla
 # run`. Fleets need both cores, so these run alone.
 add_test(NAME flotilla_fleet_test
@@ -72,4 +80,25 @@ add_test(NAME flotilla_netns_test
 set_tests_properties(flotilla_netns_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300
+  RUN_SERIAL TRUE)
+
+# Static checks of the source tree (tools/lint/): the include graph against the layering rules,
+# the size limits (400 lines a file, 60 a function, unless a README lists a reasoned exception),
+# and the checkers' own self-test on planted violations (so that the two checks can fail).
+add_test(NAME layering_rules
+  COMMAND ${FLOTILLA_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/lint/check_layering.py --root ${PROJECT_SOURCE_DIR})
+add_test(NAME size_limits
+  COMMAND ${FLOTILLA_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/lint/check_sizes.py --root ${PROJECT_SOURCE_DIR})
+add_test(NAME lint_self_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/lint_test.py)
+set_tests_properties(layering_rules size_limits lint_self_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120)
+
+# A vessel built with -DFLOTILLA_HARNESS=OFF (in build-flight/, next to this build): no harness
+# symbol in it, the lockstep clock refused, the paper's scenario flown in real time.
+add_test(NAME flotilla_flight_build_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/flight_build_test.py)
+set_tests_properties(flotilla_flight_build_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 1200
   RUN_SERIAL TRUE)

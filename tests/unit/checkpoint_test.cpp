@@ -1,4 +1,4 @@
-// Tests of the vessel's checkpoint (firmware/comms/checkpoint): a round trip; every corruption
+// Tests of the vessel's checkpoint (firmware/storage/checkpoint): a round trip; every corruption
 // refused with its reason; and a writer SIGKILLed at random moments leaving either the previous or
 // the new checkpoint, never a torn one.
 #include <gtest/gtest.h>
@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "firmware/comms/checkpoint.hpp"
+#include "firmware/storage/checkpoint.hpp"
 
 namespace flotilla {
 namespace {

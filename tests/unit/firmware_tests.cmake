@@ -15,8 +15,13 @@ flotilla_firmware_test(sample_validation_test flotilla_sample_validation)
 flotilla_firmware_test(mailbox_test Threads::Threads)
 target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
+# The plant's slice of a scenario (common/config/plant_slice.hpp).
+flotilla_firmware_test(plant_slice_test flotilla_config)
 # Histograms and their JSON, and the control loop's own accounting over real lockstep ticks.
-flotilla_firmware_test(timing_test flotilla_executive flotilla_results flotilla_allocation_counter)
+flotilla_firmware_test(timing_test flotilla_control_loop flotilla_results flotilla_allocation_counter)
 # The vessel's checkpoint on disk: round trip, refused corruptions, a writer killed mid-write.
 flotilla_firmware_test(checkpoint_test flotilla_checkpoint)
 flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_faults)
+flotilla_firmware_test(portable_math_test flotilla_model)
+# The tick record: round trips, corruption and gaps reported, a recorded executive run replayed bit for bit.
+flotilla_firmware_test(tick_record_test flotilla_executive)

@@ -1,6 +1,7 @@
-// Tests of the fleet's water (plant/simulation/fleet_plant), built from configs/paper.yaml:
-// time and tick arithmetic, RK4 substeps with the command held, the actuator watchdog, and the
-// seeded sensor noise.
+// Tests of the fleet's water (plant/simulation/fleet_plant), built from the plant's slice of
+// configs/paper.yaml (common/config/plant_slice.hpp; tested in plant_slice_test.cpp): time and
+// tick arithmetic, RK4 substeps with the command held, the actuator watchdog, and the seeded
+// sensor noise.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <vector>
 
+#include "common/config/plant_slice.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "plant/simulation/fleet_plant.hpp"
 #include "plant/simulation/plant_checkpoint.hpp"
@@ -34,12 +36,13 @@ class FleetPlantTest : public ::testing::Test {
     auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml");
     if (const ConfigError* error = std::get_if<ConfigError>(&loaded)) FAIL() << error->message;
     scenario_ = std::get<Scenario>(loaded);
+    config_ = plant_config(scenario_, ClockMode::kRealtime);
   }
 
-  Scenario noisy(std::uint32_t seed) const {
+  PlantConfig noisy(std::uint32_t seed) const {
     Scenario s = scenario_;
     s.plant.sensor_noise = SensorNoiseSpec{seed, 0.05, 0.01, 0.02, 0.005};
-    return s;
+    return plant_config(s, ClockMode::kRealtime);
   }
 
   // What vessel `index` reaches after `steps` RK4 steps of the plant's length from `from_step`,
@@ -56,6 +59,7 @@ class FleetPlantTest : public ::testing::Test {
   double watchdog_timeout_s() const { return scenario_.plant.actuator_watchdog_ms * 1e-3; }
 
   Scenario scenario_;
+  PlantConfig config_;  // its plant slice
 };
 
 void expect_same_state(const VesselState& actual, const VesselState& expected) {
@@ -65,7 +69,7 @@ void expect_same_state(const VesselState& actual, const VesselState& expected) {
 
 TEST_F(FleetPlantTest, BuildsTheScenariosVesselsAtTheirInitialStates) {
   // GIVEN the paper's scenario WHEN a plant is built
-  const FleetPlant plant(scenario_);
+  const FleetPlant plant(config_);
   // THEN it holds the four vessels, in order, at rest where the file puts them, and no command yet
   ASSERT_EQ(plant.vessel_count(), scenario_.vessels.size());
   ASSERT_EQ(plant.vessel_count(), 4u);
@@ -91,7 +95,7 @@ TEST_F(FleetPlantTest, BuildsTheScenariosVesselsAtTheirInitialStates) {
 
 TEST_F(FleetPlantTest, TimeIsStepOverStepRateAndTickIsStepOverSubsteps) {
   // GIVEN a plant WHEN it is stepped one fine step at a time
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   for (long long n = 1; n <= 1234; ++n) {
     plant.step();
     // THEN t = n / step_hz exactly (no accumulated sum) and tick = n / substeps, rounded down
@@ -108,7 +112,7 @@ TEST_F(FleetPlantTest, TimeIsStepOverStepRateAndTickIsStepOverSubsteps) {
 
 TEST_F(FleetPlantTest, AdvanceTickIsSubstepsOfRk4WithTheCommandHeldBitForBit) {
   // GIVEN vessel index 1 commanded kTauA, the others never commanded
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   std::array<VesselState, 4> expected;
   for (std::size_t k = 0; k < 4; ++k) expected[k] = plant.vessel(k).state;
   plant.apply_command(1, kTauA, 0.0);
@@ -129,7 +133,7 @@ TEST_F(FleetPlantTest, AdvanceTickIsSubstepsOfRk4WithTheCommandHeldBitForBit) {
 
 TEST_F(FleetPlantTest, TheLastCommandIsHeldUntilTheNextOne) {
   // GIVEN vessel index 0 commanded kTauA for one tick, then kTauB
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   VesselState expected = plant.vessel(0).state;
   plant.apply_command(0, kTauA, 0.00);
   plant.advance_tick();
@@ -151,7 +155,7 @@ TEST_F(FleetPlantTest, TheLastCommandIsHeldUntilTheNextOne) {
 
 TEST_F(FleetPlantTest, TheWatchdogZeroesASilentVesselAndANewCommandClearsIt) {
   // GIVEN the watchdog clock started at 0.25 s and vessel index 0 commanded kTauA then
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   const double timeout_s = watchdog_timeout_s();
   ASSERT_EQ(timeout_s, 0.2);
   const double reset_s = 0.25;
@@ -201,7 +205,7 @@ TEST_F(FleetPlantTest, TheWatchdogZeroesASilentVesselAndANewCommandClearsIt) {
 TEST_F(FleetPlantTest, WithoutNoiseTheMeasurementIsTheTruthExactly) {
   // GIVEN the paper's scenario (no sensor noise) and vessels moved off their initial states
   ASSERT_FALSE(scenario_.plant.sensor_noise.enabled());
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   for (std::size_t k = 0; k < plant.vessel_count(); ++k) plant.apply_command(k, kTauA * (1.0 + static_cast<double>(k)), 0.0);
   for (int tick = 0; tick < 5; ++tick) plant.advance_tick();
   // WHEN each vessel is measured THEN the measurement equals the true state bit for bit
@@ -240,9 +244,9 @@ TEST_F(FleetPlantTest, DifferentSeedsGiveDifferentMeasurements) {
 
 TEST_F(FleetPlantTest, NoiseHasZeroMeanAndTheConfiguredStd) {
   // GIVEN a plant with noise on every channel
-  const Scenario scenario = noisy(11);
-  const SensorNoiseSpec& noise = scenario.plant.sensor_noise;
-  FleetPlant plant(scenario);
+  const PlantConfig config = noisy(11);
+  const PlantSensorNoise& noise = config.sensor_noise;
+  FleetPlant plant(config);
   const VesselState truth = plant.vessel(2).state;
   const std::array<double, 6> configured{noise.position_std_m,   noise.position_std_m,   noise.heading_std_rad,
                                          noise.velocity_std_mps, noise.velocity_std_mps, noise.yaw_rate_std_radps};
@@ -276,7 +280,7 @@ TEST_F(FleetPlantTest, NoiseHasZeroMeanAndTheConfiguredStd) {
 
 TEST_F(FleetPlantTest, ARestoredCheckpointContinuesBitForBitAsTheOriginal) {
   // GIVEN a plant run for 37 ticks under commands, checkpointed to a file
-  FleetPlant original(scenario_);
+  FleetPlant original(config_);
   for (std::size_t i = 0; i < original.vessel_count(); ++i) original.apply_command(i, i % 2 ? kTauA : kTauB, 0.0);
   for (int k = 0; k < 37; ++k) original.advance_tick();
   const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_test.ckpt").string();
@@ -289,7 +293,7 @@ TEST_F(FleetPlantTest, ARestoredCheckpointContinuesBitForBitAsTheOriginal) {
   PlantCheckpoint read;
   std::string why;
   ASSERT_EQ(read_plant_checkpoint(path, ids, read, why), PlantCheckpointRead::kOk) << why;
-  FleetPlant restarted(scenario_);
+  FleetPlant restarted(config_);
   restarted.restore(read);
   EXPECT_EQ(restarted.step_index(), original.step_index());
   EXPECT_EQ(restarted.tick(), 37);
@@ -303,7 +307,7 @@ TEST_F(FleetPlantTest, ARestoredCheckpointContinuesBitForBitAsTheOriginal) {
 }
 
 TEST_F(FleetPlantTest, AMissingOrDamagedCheckpointIsRefused) {
-  const FleetPlant plant(scenario_);
+  const FleetPlant plant(config_);
   std::vector<std::int32_t> ids;
   for (std::size_t i = 0; i < plant.vessel_count(); ++i) ids.push_back(plant.vessel(i).id);
   const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_bad.ckpt").string();
@@ -344,7 +348,7 @@ TEST_F(FleetPlantTest, AMissingOrDamagedCheckpointIsRefused) {
 TEST_F(FleetPlantTest, CommandsBeyondTheActuatorLimitsAreSaturatedAndCounted) {
   // GIVEN the paper's thrusters (plant.actuators: 20 N, 20 N, 5 N m)
   ASSERT_TRUE(scenario_.plant.actuators.enabled);
-  FleetPlant plant(scenario_);
+  FleetPlant plant(config_);
   // WHEN vessel 1 asks 8.6 kN of sway, then a command within the limits
   plant.apply_command(0, Vector3(3.0, 8600.0, -7.0), 0.0);
   // THEN the plant applies the limits, counts the command and names the axes
@@ -367,7 +371,7 @@ TEST_F(FleetPlantTest, AVesselWhoseStateWouldLeaveItsBoundsIsLostHeldAndNeverNon
   // GIVEN unbounded actuators and a thrust no vessel survives (the paper's start-up asks 5e5 N)
   Scenario s = scenario_;
   s.plant.actuators.enabled = false;
-  FleetPlant plant(s);
+  FleetPlant plant(plant_config(s, ClockMode::kRealtime));
   plant.apply_command(1, Vector3(5e5, 0.0, 0.0), 0.0);
   plant.apply_command(0, kTauA, 0.0);
   // WHEN the water runs a second

@@ -1,5 +1,5 @@
 // Tests of flotilla-gateway's command line: bad arguments and bad config exit 2 with one clear
-// line on stderr, before any DDS participant exists.
+// line on stderr, before any DDS participant exists; --status-out writes the status channel.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -85,5 +86,53 @@ TEST(GatewayCli, RejoinNeedsAJournalOfThisMission) {
 }
 
 TEST(GatewayCli, HelpExits0) { EXPECT_EQ(run("--help").code, 0); }
+
+TEST(GatewayCli, AStatusChannelThatCannotBeOpenedExits2) {
+  // GIVEN --status-out in a directory that does not exist, or without a path
+  const std::string ok = " --scenario " + kPaper + " --out " + out_dir() + " --clock realtime";
+  const Result bad = run(ok + " --status-out /nonexistent-dir/status.jsonl");
+  // THEN exit 2 with one line naming the option and the path, before any DDS entity exists
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--status-out /nonexistent-dir/status.jsonl"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_EQ(run(ok + " --status-out").code, 2);
+  EXPECT_EQ(run(ok + " --status-out ''").code, 2);
+  std::filesystem::remove_all(out_dir());
+}
+
+TEST(GatewayCli, TheStatusChannelFollowsAMissionThatNeverStarts) {
+  // GIVEN a gateway alone on a domain of its own, with a 1 s start-up timeout
+  const std::string status = out_dir() + ".status.jsonl";
+  const std::string domain = std::to_string(200 + ::getpid() % 30);
+  const Result r = run("--scenario " + kPaper + " --set fleet.startup_timeout_s=1 --out " + out_dir() +
+                       " --clock realtime --transport udp --domain " + domain + " --status-out " + status);
+  // THEN it exits 1 (fleet not up), and its status channel went starting, waiting..., stopped, done,
+  // one JSON object per line, the last with the end and the exit code
+  EXPECT_EQ(r.code, 1) << r.err;
+  std::ifstream file(status);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(file, line);) lines.push_back(line);
+  ASSERT_GE(lines.size(), 4u);
+  const auto state_of = [](const std::string& line) {
+    const std::string key = "\"state\": \"";
+    const std::size_t at = line.find(key);
+    if (at == std::string::npos) return std::string();
+    const std::size_t from = at + key.size();
+    return line.substr(from, line.find('"', from) - from);
+  };
+  EXPECT_EQ(state_of(lines.front()), "starting");
+  EXPECT_EQ(state_of(lines[1]), "waiting");
+  EXPECT_EQ(state_of(lines[lines.size() - 2]), "stopped");
+  EXPECT_EQ(state_of(lines.back()), "done");
+  for (const std::string& line : lines) {
+    EXPECT_EQ(line.front(), '{');
+    EXPECT_EQ(line.back(), '}');
+    EXPECT_NE(line.find("\"mission_time_s\": null"), std::string::npos) << line;
+    EXPECT_NE(line.find("\"vessels_heard\": 0,"), std::string::npos) << line;
+  }
+  EXPECT_NE(lines.back().find("\"end\": \"startup timeout\", \"exit_code\": 1}"), std::string::npos) << lines.back();
+  std::filesystem::remove(status);
+  std::filesystem::remove_all(out_dir());
+}
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <string>
 #include <variant>
 
+#include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "gateway/comms/formation_command.hpp"
 
@@ -17,10 +18,13 @@ Scenario load_paper(const std::vector<std::string>& overrides = {}) {
   return std::get<Scenario>(loaded);
 }
 
+// The gateway's slice of the scenario (what the gateway builds its command from).
+GatewayConfig slice(const Scenario& s) { return gateway_config(s, ClockMode::kRealtime); }
+
 TEST(FormationCommand, CarriesTheScenariosMission) {
   // GIVEN the paper's scenario; WHEN it becomes the waiting command of epoch 1
   const Scenario s = load_paper();
-  const msg::FormationCommand c = make_formation_command(s, 1, msg::kMissionWaiting);
+  const msg::FormationCommand c = make_formation_command(slice(s), 1, msg::kMissionWaiting);
   // THEN vessel count, duration, reference and the one phase of offsets are on it
   EXPECT_EQ(c.epoch(), 1u);
   EXPECT_EQ(c.mission_state(), msg::kMissionWaiting);
@@ -50,7 +54,7 @@ TEST(FormationCommand, ReferenceKindsAndStates) {
   s.reference.kind = ReferenceKind::kCircle;
   s.reference.radius_m = 25.0;
   s.reference.origin_m = Vector2(1.0, -2.0);
-  const msg::FormationCommand c = make_formation_command(s, 3, msg::kMissionStopped);
+  const msg::FormationCommand c = make_formation_command(slice(s), 3, msg::kMissionStopped);
   EXPECT_EQ(c.epoch(), 3u);
   EXPECT_EQ(c.mission_state(), msg::kMissionStopped);
   EXPECT_EQ(c.reference_kind(), 2);
@@ -65,7 +69,7 @@ TEST(FormationCommand, CarriesScheduledFormationChanges) {
   s.formation.phase_count = 2;
   s.formation.phases[1].effective_from_s = 60.0;
   s.formation.phases[1].offsets_m[2] = Vector2(-5.0, 4.0);
-  const msg::FormationCommand c = make_formation_command(s, 2, msg::kMissionRunning);
+  const msg::FormationCommand c = make_formation_command(slice(s), 2, msg::kMissionRunning);
   EXPECT_EQ(c.phase_count(), 2);
   EXPECT_DOUBLE_EQ(c.phases()[1].effective_from_s(), 60.0);
   EXPECT_DOUBLE_EQ(c.phases()[1].offsets_m()[2][0], -5.0);

@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "gateway/recording/mission_journal.hpp"
 #include "gateway/recording/mission_recorder.hpp"
@@ -204,10 +205,10 @@ TEST(GatewayJournal, ARecorderRebuiltFromTheJournalContinuesIntoTheSameRecord) {
   auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml",
                               {"duration_s=3", "output.sample_period_s=0.5"});
   ASSERT_TRUE(std::holds_alternative<Scenario>(loaded)) << std::get<ConfigError>(loaded).message;
-  const Scenario scenario = std::get<Scenario>(loaded);
+  const GatewayConfig config = gateway_config(std::get<Scenario>(loaded), ClockMode::kLockstep);
   const std::string path = temp_path("replay");
   const JournalMission mission{4, 300, 100.0};
-  MissionRecorder whole(scenario);
+  MissionRecorder whole(config);
   JournalWriter writer;
   std::string error;
   ASSERT_TRUE(writer.create(path, mission, error)) << error;
@@ -229,9 +230,8 @@ TEST(GatewayJournal, ARecorderRebuiltFromTheJournalContinuesIntoTheSameRecord) {
   // WHEN the rebuilt recorder replays the journal and then gets the plant's history of the last
   // 50 ticks before the loss (already journaled) and every tick after it
   JournalContent content;
-  std::string why;
-  ASSERT_EQ(read_journal(path, mission, content, why), JournalRead::kOk) << why;
-  MissionRecorder rebuilt(scenario);
+  ASSERT_EQ(read_journal(path, mission, content, error), JournalRead::kOk) << error;
+  MissionRecorder rebuilt(config);
   for (const VesselTruth& t : content.truth) rebuilt.add_truth(t);
   rebuilt.process();
   for (std::uint64_t k = 71; k <= 300; ++k) {

@@ -9,6 +9,9 @@ Layout for DDS domain D (nothing is added to the root namespace):
     flt<D>-plant, flt<D>-gw, flt<D>-v<i>
                                 eth0 = 10.231.D.(10 + participant id)/24, lo up
 The address is the one the processes bind to: common/dds/participant.cpp namespace_host_address.
+Its numbers (10.231, the host offset 10, the /24) are read from common/fleet_capacity.hpp through
+<bin dir>/fleet_constants.json (tools/launcher/fleet_constants.py; bin dir $FLOTILLA_BIN_DIR, else
+<repo>/build/bin), never copied here.
 
 Network faults of the timeline (tools/scenario_info's `network_faults`, links as participant ids)
 become rules in the sending host's namespace: table inet flotilla, chain output. Each link out of
@@ -17,10 +20,13 @@ partition a plain drop, each with its own counter. Delay uses tc netem where the
 it does not, the delay fault is skipped with a message (and recorded as skipped).
 """
 
+import importlib.util
 import json
+import os
 import subprocess
 
-ADDRESS_PREFIX = "10.231"
+TOOLS_DIR = os.path.dirname(os.path.dirname(os.path.realpath(__file__)))
+FLEET_CONSTANTS_MODULE = os.path.join(TOOLS_DIR, "launcher", "fleet_constants.py")
 TABLE = "flotilla"
 LOSS_SCALE = 1000000  # numgen's modulus: loss probabilities to 1e-6
 
@@ -29,8 +35,29 @@ class NamespaceError(Exception):
     """A namespace, link, address or rule could not be made: the message says which command."""
 
 
-def host_address(domain, participant_id):
-    return f"{ADDRESS_PREFIX}.{domain}.{10 + participant_id}"
+def _fleet_constants_module():
+    spec = importlib.util.spec_from_file_location("flotilla_netns_fleet_constants", FLEET_CONSTANTS_MODULE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def fleet_constants(bin_dir=None):
+    """The fleet's numbering (common/fleet_capacity.hpp) from <bin_dir>/fleet_constants.json; bin_dir
+    defaults to $FLOTILLA_BIN_DIR, else <repo>/build/bin. NamespaceError if it cannot be read."""
+    if bin_dir is None:
+        bin_dir = os.environ.get("FLOTILLA_BIN_DIR") or os.path.join(os.path.dirname(TOOLS_DIR), "build", "bin")
+    module = _fleet_constants_module()
+    try:
+        return module.load(bin_dir)
+    except module.FleetConstantsError as e:
+        raise NamespaceError(str(e)) from None
+
+
+def host_address(domain, participant_id, constants=None):
+    """common/dds/participant.cpp namespace_host_address."""
+    c = constants if constants is not None else fleet_constants()
+    return f"{c['namespace_octet0']}.{c['namespace_octet1']}.{int(domain)}.{c['namespace_host_offset'] + int(participant_id)}"
 
 
 def _run(argv, stdin=None, check=True):
@@ -59,16 +86,17 @@ def remove_namespaces(prefix):
 
 class FleetNetwork:
     """The namespaces of one run. hosts: {label: participant id}, labels as the launcher's
-    ("plant", "gateway", "vessel 3")."""
+    ("plant", "gateway", "vessel 3"). constants: fleet_constants() unless given."""
 
-    def __init__(self, domain, hosts):
+    def __init__(self, domain, hosts, constants=None):
+        self.constants = constants if constants is not None else fleet_constants()
         self.domain = domain
         self.prefix = f"flt{domain}-"
         self.hub = self.prefix + "hub"
         self.hosts = dict(hosts)
         self.label_of = {pid: label for label, pid in hosts.items()}
         self.ns = {label: self.prefix + self._short(label) for label in hosts}
-        self.address = {label: host_address(domain, pid) for label, pid in hosts.items()}
+        self.address = {label: host_address(domain, pid, self.constants) for label, pid in hosts.items()}
         self.netem = None            # (available, message) once probed
         self.totals = {}             # rule comment -> packets, accumulated over ruleset changes
         self.active = None           # indices of the faults in the current rules
@@ -100,7 +128,8 @@ class FleetNetwork:
                 _run(["ip", "-n", ns, "link", "set", "lo", "up"])
                 _run(["ip", "-n", ns, "link", "add", "eth0", "type", "veth", "peer", "name", hub_end,
                       "netns", self.hub])
-                _run(["ip", "-n", ns, "addr", "add", f"{self.address[label]}/24", "dev", "eth0"])
+                subnet = self.constants["namespace_prefix_length"]
+                _run(["ip", "-n", ns, "addr", "add", f"{self.address[label]}/{subnet}", "dev", "eth0"])
                 _run(["ip", "-n", ns, "link", "set", "eth0", "up"])
                 _run(["ip", "-n", self.hub, "link", "set", hub_end, "master", "br0", "up"])
             self._write_rules([], None)
@@ -166,7 +195,7 @@ class FleetNetwork:
         for dest_pid in sorted(self.label_of):
             if dest_pid == source_pid:
                 continue
-            daddr = host_address(self.domain, dest_pid)
+            daddr = host_address(self.domain, dest_pid, self.constants)
             lines.append(f'ip daddr {daddr} counter comment "seen {source_pid} {dest_pid}"')
             for k in active or []:
                 f = faults[k]
@@ -204,7 +233,7 @@ class FleetNetwork:
                  f"{jitter:g}ms"]]
         for d in sorted(delays):
             cmds.append(["tc", "filter", "add", *dev, "parent", "1:", "protocol", "ip", "u32", "match", "ip", "dst",
-                         f"{host_address(self.domain, d)}/32", "flowid", "1:4"])
+                         f"{host_address(self.domain, d, self.constants)}/32", "flowid", "1:4"])
         return cmds
 
     def _write_rules(self, faults, active):

@@ -1,19 +1,51 @@
-// The firmware's sampled-data closed loop of the whole fleet, offline: the same
-// SampledFormationController and VesselDynamics that the vessel and plant processes run.
+// The firmware's sampled-data closed loop of the whole fleet, offline: each vessel is the very
+// VesselExecutive its process runs (modes, neighbour ageing, failsafes, the sampled law), handed
+// what the lockstep fleet hands it at each tick (its own sample of tick k, its neighbours'
+// NavStates of tick k - 1, the mission), and the plant is the same VesselDynamics and
+// ActuatorState the plant process steps. A lockstep run equals this one to the bit.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
+#include "common/config/vessel_slice.hpp"
 #include "tools/reproduce/fleet_lyapunov.hpp"
 #include "tools/reproduce/offline_fleet.hpp"
 
 namespace flotilla {
+namespace {
+
+// The running mission as the gateway's FormationCommand gives it to every vessel.
+MissionSnapshot mission_of(const Scenario& scenario) {
+  MissionSnapshot m;
+  m.valid = true;
+  m.epoch = 1;
+  m.state = 1;  // running
+  m.vessel_count = static_cast<int>(scenario.vessels.size());
+  m.duration_s = scenario.duration_s;
+  m.reference = scenario.reference;
+  m.formation = scenario.formation;
+  m.formation.vessel_count = m.vessel_count;
+  return m;
+}
+
+// What vessel i takes in at tick k: its own state of tick k, fresh, and every other vessel's
+// NavState of tick k - 1 (of tick 0 at the first tick), received one period before the tick.
+void tick_inputs(const std::vector<NeighbourSample>& published, std::size_t i, const VesselState& state,
+                 std::uint64_t tick, double t_s, std::int64_t period_ns, SensorSample& sensor, NeighbourSnapshot& neighbours) {
+  sensor = SensorSample{true, true, tick, t_s, 0, static_cast<std::int64_t>(tick) * period_ns, state.eta, state.nu, tick};
+  neighbours.count = 0;
+  for (std::size_t j = 0; j < published.size(); ++j) {
+    if (j != i) neighbours.entries[static_cast<std::size_t>(neighbours.count++)] = published[j];
+  }
+}
+
+}  // namespace
 
 OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, const ProgressFn& progress) {
   const std::size_t count = scenario.vessels.size();
   const double step_hz = scenario.plant.step_hz;
   const long long substeps = std::llround(step_hz / scenario.firmware.control_rate_hz);
-  const double control_dt_s = static_cast<double>(substeps) / step_hz;
   const long long total_steps = std::llround(scenario.duration_s * step_hz);
   const long long sample_every = std::llround(scenario.sample_period_s * step_hz);
   const long long lyapunov_every = std::max(1LL, std::llround(0.01 * step_hz));
@@ -21,66 +53,51 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
 
   const VesselDynamics dynamics(scenario.vessel_model, scenario.disturbance);
   const ParameterVector theta_true = parameter_vector(scenario.vessel_model);
+  const MissionSnapshot mission = mission_of(scenario);
   std::vector<VesselState> states(count);
-  std::vector<SampledFormationController> controllers;
-  std::vector<NeighbourEntry> published(count);  // each vessel's NavState of the previous tick
-  std::vector<Vector3> tau(count, Vector3::Zero());
-  // The plant's thrusters (plant.actuators), stepped as FleetPlant steps them: the lockstep fleet
-  // equals this run to the bit.
+  std::vector<std::unique_ptr<VesselExecutive>> executives;
+  std::vector<NeighbourSample> published(count);  // each vessel's NavState of the previous tick
+  // The plant's thrusters (plant.actuators), stepped as FleetPlant steps them.
   std::vector<ActuatorState> actuators(count, ActuatorState(scenario.plant.actuators));
   std::vector<Vector2> positions(count);
   std::vector<VesselLyapunovInput> lyapunov_inputs(count);
-  NeighbourTable table;
-  controllers.reserve(count);
+  std::int64_t period_ns = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const VesselSpec& spec = scenario.vessels[i];
     states[i] = VesselState{spec.initial_pose, spec.initial_velocity};
-    controllers.emplace_back(scenario.firmware.controller, scenario.theta_hat_initial);
-    published[i] = NeighbourEntry{spec.id, spec.initial_pose, spec.initial_velocity, spec.offset_m, 0.0};
+    const VesselConfig config = vessel_config(scenario, spec.id, ClockMode::kLockstep);
+    period_ns = config.loop.period_ns;
+    executives.push_back(std::make_unique<VesselExecutive>(config.executive));
+    published[i] = NeighbourSample{spec.id, 0, 0.0, 0, spec.initial_pose, spec.initial_velocity};
   }
 
   OfflineRunStats stats;
+  auto sensor = std::make_unique<SensorSample>();
+  auto neighbours = std::make_unique<NeighbourSnapshot>();
   for (long long n = 0;; ++n) {
     const double t_s = static_cast<double>(n) / step_hz;
     for (std::size_t i = 0; i < count; ++i) positions[i] = states[i].eta.head<2>();
     recorder.track_separation(positions);
 
     if (n % substeps == 0 && n < total_steps) {  // a control tick
-      const ReferenceState origin = evaluate_reference(scenario.reference, t_s);
+      const std::uint64_t tick = static_cast<std::uint64_t>(n / substeps);
       const bool record_lyapunov = n % lyapunov_every == 0;
+      std::vector<NeighbourSample> next(count);
       for (std::size_t i = 0; i < count; ++i) {
-        const VesselSpec& spec = scenario.vessels[i];
-        table.clear();
-        for (std::size_t j = 0; j < count; ++j) {
-          if (j == i) continue;
-          NeighbourEntry entry = published[j];
-          entry.offset_m = scenario.formation.offset(entry.vessel_id, t_s);  // the offsets in force now
-          table.upsert(entry);
-        }
-        ControllerInput input;
-        input.t_s = t_s;
-        input.vessel_id = spec.id;
-        input.eta = states[i].eta;
-        input.nu = states[i].nu;
-        input.offset_m = scenario.formation.offset(spec.id, t_s);
-        input.reference = reference_for_offset(origin, input.offset_m);
-        input.neighbours = &table;
-        const ParameterVector theta_before = controllers[i].theta_hat();
-        const ControllerOutput out = controllers[i].step(input, control_dt_s);
-        tau[i] = out.tau_n;
-        actuators[i].command(tau[i]);
-        stats.theta_hat_max_norm = std::max(stats.theta_hat_max_norm, controllers[i].theta_hat().norm());
-        if (out.diagnostics.saturated_axes != 0) ++stats.saturated_steps;
-        if (out.diagnostics.faults != 0) ++stats.controller_fault_ticks;
-        if (record_lyapunov) lyapunov_inputs[i] = VesselLyapunovInput{out.diagnostics, theta_before};
+        tick_inputs(published, i, states[i], tick, t_s, period_ns, *sensor, *neighbours);
+        const ParameterVector theta_before = executives[i]->controller().theta_hat();
+        const StepReport report = executives[i]->step(*sensor, *neighbours, mission, static_cast<std::int64_t>(tick) * period_ns);
+        actuators[i].command(report.tau_n);
+        stats.theta_hat_max_norm = std::max(stats.theta_hat_max_norm, report.theta_hat.norm());
+        if (report.diagnostics.saturated_axes != 0) ++stats.saturated_steps;
+        if (report.diagnostics.faults != 0) ++stats.controller_fault_ticks;
+        if (record_lyapunov) lyapunov_inputs[i] = VesselLyapunovInput{report.diagnostics, theta_before};
+        next[i] = NeighbourSample{scenario.vessels[i].id, tick, report.stamp_s, static_cast<std::int64_t>(tick) * period_ns,
+                                  report.eta, report.nu};
       }
-      for (std::size_t i = 0; i < count; ++i) {
-        published[i] = NeighbourEntry{scenario.vessels[i].id, states[i].eta, states[i].nu,
-                                      scenario.vessels[i].offset_m, t_s};
-      }
+      published = next;
       if (record_lyapunov) {
-        recorder.add_lyapunov(t_s, fleet_lyapunov(lyapunov_inputs, scenario.firmware.controller,
-                                                  dynamics.mass(), theta_true, t_s));
+        recorder.add_lyapunov(t_s, fleet_lyapunov(lyapunov_inputs, scenario.firmware.controller, dynamics.mass(), theta_true, t_s));
       }
       ++stats.steps;
     }

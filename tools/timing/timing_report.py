@@ -118,6 +118,9 @@ def vessel_entry(vessel_report, vessel_path, plant_vessel):
         "sample_wait_timeouts": int(v["sample_wait_timeouts"]),
         "sensor_delivery_us": _clean(_histogram(v, vessel_path, "sensor_delivery_us")),
         "command_sent_us": _clean(_histogram(v, vessel_path, "command_sent_us")),
+        # the transmit thread's work per step, and where the checkpoints' fsyncs ran
+        "transmit_cycle_us": _clean(_histogram(v, vessel_path, "transmit_cycle_us")) if "transmit_cycle_us" in v else None,
+        "durable_writes": v.get("durable_writes"),
         "compute_window_s": float(v.get("compute_window_s", 1.0)),
         "compute_windows_us": v.get("compute_windows_us", []),
     }
@@ -230,7 +233,7 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             raise TimingInputError(f"{path}: missing or malformed field ({e})") from None
         if clock == "lockstep":
             for key in ("wakeup_latency_us", "period_us", "sample_wait_us", "sample_wait_timeouts", "overruns",
-                        "sensor_delivery_us", "command_sent_us"):
+                        "sensor_delivery_us", "command_sent_us", "transmit_cycle_us"):
                 entry.pop(key, None)
         report["vessels"].append(entry)
         histograms["vessels"][entry["id"]] = {"wakeup": wake, "compute": compute, "s2a": s2a}
@@ -320,6 +323,9 @@ def side_by_side(report):
         if v.get("sensor_delivery_us"):
             row(f"vessel {v['id']}   plant -> vessel delivery", v["sensor_delivery_us"])
             row(f"vessel {v['id']}   plant send -> command sent", v["command_sent_us"])
+        if v.get("transmit_cycle_us"):
+            fsync = " (+fsync)" if v.get("durable_writes") == "transmit_thread" else ""
+            row(f"vessel {v['id']} transmit cycle{fsync}", v["transmit_cycle_us"])
         if v.get("sensor_to_actuator_us"):
             row(f"vessel {v['id']} sensor-to-actuator", v["sensor_to_actuator_us"])
     return lines

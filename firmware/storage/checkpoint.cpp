@@ -1,4 +1,4 @@
-#include "firmware/comms/checkpoint.hpp"
+#include "firmware/storage/checkpoint.hpp"
 
 #include <array>
 #include <cmath>

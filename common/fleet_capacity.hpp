@@ -1,0 +1,60 @@
+// The fleet's capacities and network numbering, defined once. Pure constexpr, no dependency but
+// <cstdint>, so the pure libraries (model/, firmware/control) may include it as well as the DDS
+// layer, the plant, the gateway and the tools. Checked against the IDL's array sizes at compile
+// time (common/dds/idl_capacity_checks.cpp) and exported to the Python side as JSON
+// (tools/fleet_constants/, build/bin/fleet_constants.json, tools/launcher/fleet_constants.py).
+#pragma once
+
+#include <cstdint>
+
+namespace flotilla {
+
+// ---- Capacities --------------------------------------------------------------------------
+inline constexpr int kMaxVessels = 16;                  // vessel ids 1..kMaxVessels
+inline constexpr int kMaxNeighbours = kMaxVessels - 1;  // a vessel's neighbour table
+inline constexpr int kMaxFormationPhases = 4;           // the initial formation + 3 changes
+
+// ---- DDS participant ids (fixed per role, so discovery peers are known and ports never race)
+inline constexpr std::int32_t kPlantParticipantId = 0;
+inline constexpr std::int32_t kGatewayParticipantId = 1;
+inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { return 1 + vessel_id; }
+inline constexpr std::int32_t kFirstToolParticipantId = 20;  // test and diagnostic tools: 20..
+inline constexpr std::uint32_t kMaxParticipants = 28;        // ids 0..kMaxParticipants-1
+
+// ---- DDS domain and ports (Fast DDS's default port mapping, RTPS 2.x section 9.6.1.1) -----
+inline constexpr std::uint32_t kMaxDomainId = 232;
+inline constexpr std::uint32_t kPortBase = 7400;               // PB
+inline constexpr std::uint32_t kDomainIdGain = 250;            // DG: each domain owns 250 ports
+inline constexpr std::uint32_t kParticipantIdGain = 2;         // PG
+inline constexpr std::uint32_t kDiscoveryUnicastOffset = 10;   // d1 (metatraffic unicast)
+inline constexpr std::uint32_t kUserUnicastOffset = 11;        // d3 (user data unicast)
+
+// The well-known discovery (metatraffic unicast) port of a participant.
+inline constexpr std::uint32_t discovery_port(std::uint32_t domain_id, std::uint32_t participant_id) {
+  return kPortBase + kDomainIdGain * domain_id + kDiscoveryUnicastOffset + kParticipantIdGain * participant_id;
+}
+// The first port of a domain's range [first, first + kDomainIdGain).
+inline constexpr std::uint32_t domain_first_port(std::uint32_t domain_id) { return kPortBase + kDomainIdGain * domain_id; }
+
+// ---- Addresses ------------------------------------------------------------------------------
+inline constexpr const char* kLoopbackAddress = "127.0.0.1";
+// Network namespaces (tools/netns/): participant p of domain D is the host
+// kNamespaceOctet0.kNamespaceOctet1.D.(kNamespaceHostOffset + p) on a /kNamespacePrefixLength subnet.
+inline constexpr std::uint32_t kNamespaceOctet0 = 10;
+inline constexpr std::uint32_t kNamespaceOctet1 = 231;
+inline constexpr std::uint32_t kNamespaceHostOffset = 10;
+inline constexpr std::uint32_t kNamespacePrefixLength = 24;
+
+// ---- Consistency ------------------------------------------------------------------------------
+static_assert(kMaxNeighbours >= 1 && kMaxFormationPhases >= 1);
+static_assert(vessel_participant_id(1) > kGatewayParticipantId && kGatewayParticipantId > kPlantParticipantId);
+static_assert(vessel_participant_id(kMaxVessels) < kFirstToolParticipantId, "vessel ids run into the tools' ids");
+static_assert(kFirstToolParticipantId < static_cast<std::int32_t>(kMaxParticipants));
+static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kDomainIdGain,
+              "a domain's ports overflow into the next domain's");
+static_assert(domain_first_port(kMaxDomainId) + kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <= 65535u,
+              "ports beyond 16 bits");
+static_assert(kNamespaceHostOffset + kMaxParticipants <= 254u, "namespace host addresses beyond the /24");
+static_assert(kMaxDomainId <= 255u, "the domain is an address octet");
+
+}  // namespace flotilla

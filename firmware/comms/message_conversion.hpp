@@ -1,0 +1,49 @@
+// Between the vessel's DDS messages (idl/flotilla.idl) and the executive's values: a
+// FormationCommand as the mission, a state sample's fields for validation, a step's report as
+// Telemetry. No DDS entities here, only the generated types.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+#include "firmware/comms/sample_validation.hpp"
+#include "firmware/executive/mailboxes.hpp"
+#include "flotilla.h"
+
+namespace flotilla {
+
+struct RejectCounters {
+  std::atomic<std::uint64_t> non_finite{0}, bad_id{0}, bad_stamp{0}, impossible{0}, out_of_order{0}, accepted{0};
+  void count(RejectReason reason) noexcept;
+};
+
+template <typename Msg>
+StateFields state_fields(const Msg& m) {
+  StateFields f;
+  f.vessel_id = m.vessel_id();
+  f.seq = m.seq();
+  f.stamp_s = m.stamp_s();
+  f.eta = m.eta();
+  f.nu = m.nu();
+  return f;
+}
+
+inline Pose to_pose(const std::array<double, 3>& a) { return Pose(a[0], a[1], a[2]); }
+
+// A FormationCommand as the mission the control law uses; false if it is malformed.
+bool to_mission(const msg::FormationCommand& command, std::int32_t own_id, MissionSnapshot& out);
+
+// The last mode transitions, for Telemetry (at most 8 between two Telemetry samples).
+struct RecentTransitions {
+  std::array<ModeTransitionEvent, 8> events{};
+  int count = 0;
+  std::uint64_t total = 0;
+  void add(const ModeTransitionEvent& event);
+};
+
+// The step's report, loop statistics, rejection counters and recent transitions as Telemetry.
+void fill_telemetry(msg::Telemetry& telemetry, const StepReport& report, const LoopStats& stats,
+                    const RejectCounters& rejects, const RecentTransitions& recent);
+
+}  // namespace flotilla

@@ -1,0 +1,32 @@
+// The vessel's comms slice of the scenario (built by common/config/vessel_slice.cpp): its DDS
+// domain and transport, what it may know of the fleet (how many vessels, for the participant
+// peers), its rates and its validation limits. Nothing of the plant, the other vessels' poses or
+// the faults.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "firmware/comms/sample_validation.hpp"
+
+namespace flotilla {
+
+struct VesselCommsConfig {
+  std::int32_t vessel_id = 1;
+  std::uint32_t domain_id = 0;
+  std::string transport = "both";    // shm | udp | both
+  bool network_namespaces = false;   // each process a host of its own (tools/netns)
+  std::size_t fleet_vessel_count = 1;  // the fleet's participants to discover (namespaces)
+  bool lockstep = false;
+  double telemetry_rate_hz = 5.0;
+  std::uint64_t warmup_cycles = 100;  // command-sent latency is counted after these
+  ValidationLimits limits;
+  // Theta_hat checkpoint: once per checkpoint_period_s of mission time while a mission runs
+  // (empty path: none). On the writer thread (firmware/storage), or, as the measured baseline of
+  // the timing report only, on the transmit thread itself.
+  std::string checkpoint_path;
+  double checkpoint_period_s = 1.0;
+  bool checkpoint_on_transmit_thread = false;
+};
+
+}  // namespace flotilla

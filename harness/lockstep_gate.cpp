@@ -1,0 +1,116 @@
+#include "harness/lockstep_gate.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <limits>
+
+#include "flotilla.h"
+
+namespace flotilla {
+
+LockstepGate::LockstepGate(std::int32_t vessel_id, std::int64_t period_ns, std::int64_t timeout_ns,
+                           std::unique_ptr<LockstepLinkFaults> faults)
+    : vessel_id_(vessel_id), period_ns_(period_ns), timeout_ns_(timeout_ns), faults_(std::move(faults)) {}
+
+std::int64_t LockstepGate::arrival_ns(std::int32_t source, std::uint64_t seq) const {
+  const std::uint64_t late = faults_ ? faults_->late_ticks(source, seq) : 0;
+  if (late == LockstepLinkFaults::kLost) return std::numeric_limits<std::int64_t>::max();
+  return static_cast<std::int64_t>(seq + late) * period_ns_;
+}
+
+void LockstepGate::on_sensor(const SensorSample& sample, bool new_tick, std::int64_t now_ns) {
+  sensor_ = sample;
+  if (new_tick || !tick_pending_) pending_since_ns_ = now_ns;  // a repeat keeps the timer
+  tick_pending_ = true;
+  if (new_tick && sample.mission_running) own_.add(OwnSample{sample, arrival_ns(kFaultEndpointPlant, sample.seq)});
+}
+
+void LockstepGate::on_neighbour(const NeighbourSample& sample) {
+  if (sample.vessel_id >= 1 && sample.vessel_id <= kMaxVessels) neighbours_[static_cast<std::size_t>(sample.vessel_id)].add(sample);
+}
+
+NeighbourSnapshot LockstepGate::latest_snapshot() const {
+  NeighbourSnapshot snapshot;
+  for (int id = 1; id <= kMaxVessels && snapshot.count < kMaxNeighbours; ++id) {
+    const NeighbourSample* s = neighbours_[static_cast<std::size_t>(id)].latest();
+    if (s != nullptr) snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *s;
+  }
+  return snapshot;
+}
+
+// The newest own sample that has reached the vessel by the tick (received_ns: when it did).
+SensorSample LockstepGate::own_sample_at_tick(std::int64_t tick_ns) {
+  for (int k = 0; k < own_.size(); ++k) {
+    const OwnSample& candidate = own_.samples[static_cast<std::size_t>(k)];
+    if (candidate.arrival_ns <= tick_ns && (!own_visible_ || candidate.sample.seq > own_visible_->seq)) {
+      own_visible_ = candidate.sample;
+      own_visible_->received_ns = candidate.arrival_ns;
+    }
+  }
+  SensorSample own = sensor_;
+  if (own_visible_) {
+    own = *own_visible_;
+  } else {
+    own.received_ns = tick_ns - 10'000'000'000LL;  // nothing usable yet: stale by construction
+  }
+  own.tick = sensor_.seq;
+  return own;
+}
+
+bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourSnapshot& snapshot) {
+  bool complete = true;
+  const std::uint64_t needed = sensor_.seq > 0 ? sensor_.seq - 1 : 0;
+  const std::int64_t needed_ns = static_cast<std::int64_t>(needed) * period_ns_;  // NavStates reached by then
+  for (int id = 1; id <= mission.vessel_count; ++id) {
+    if (id == vessel_id_) continue;
+    const History<NeighbourSample>& history = neighbours_[static_cast<std::size_t>(id)];
+    bool has_needed = false;
+    for (int k = 0; k < history.size(); ++k) has_needed = has_needed || history.samples[static_cast<std::size_t>(k)].seq == needed;
+    if (!has_needed) {
+      complete = false;
+      continue;
+    }
+    std::optional<NeighbourSample>& seen = visible_[static_cast<std::size_t>(id)];
+    for (int k = 0; k < history.size(); ++k) {
+      const NeighbourSample& candidate = history.samples[static_cast<std::size_t>(k)];
+      if (candidate.received_ns <= needed_ns && (!seen || candidate.seq > seen->seq)) seen = candidate;
+    }
+    if (seen) snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *seen;
+  }
+  return complete;
+}
+
+// The tick's inputs are the own SensorState k and each neighbour's NavState max(k - 1, 0). The
+// tick waits for them to arrive (they are never lost on the wire), then the control law gets the
+// newest sample of each it may use at tick k.
+bool LockstepGate::release(const MissionSnapshot& mission, std::int64_t now_ns, SensorSample& sensor,
+                           NeighbourSnapshot& neighbours) {
+  if (!tick_pending_) return false;
+  const bool running = sensor_.mission_running && mission.valid && mission.state == msg::kMissionRunning;
+  // The plant's first running sample can come before the gateway's running command (two paths):
+  // wait for the command, or the tick would be stepped as waiting and never answered.
+  bool complete = !(sensor_.mission_running && (!mission.valid || mission.state == msg::kMissionWaiting));
+  const std::int64_t tick_ns = static_cast<std::int64_t>(sensor_.seq) * period_ns_;
+  NeighbourSnapshot snapshot;
+  SensorSample own = sensor_;  // while waiting: the sample as it came, fresh at its tick
+  own.tick = sensor_.seq;
+  own.received_ns = tick_ns;
+  if (!running) {
+    snapshot = latest_snapshot();
+  } else {
+    own = own_sample_at_tick(tick_ns);
+    complete = neighbours_at_tick(mission, snapshot) && complete;
+  }
+  if (!complete && now_ns - pending_since_ns_ < timeout_ns_) return false;
+  if (!complete) {
+    ++timeouts_;
+    spdlog::warn("tick {}: {} of {} neighbour states{} after the lockstep timeout", sensor_.seq, snapshot.count,
+                 mission.vessel_count - 1, running ? "" : ", no running mission");
+  }
+  sensor = own;
+  neighbours = snapshot;
+  tick_pending_ = false;
+  return true;
+}
+
+}  // namespace flotilla

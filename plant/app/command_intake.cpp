@@ -1,0 +1,101 @@
+#include "plant/app/command_intake.hpp"
+
+#include <algorithm>
+#include <fstream>
+
+#include "common/results/timing_json.hpp"
+#include "common/rt/mono_clock.hpp"
+
+namespace flotilla::plant {
+
+CommandIntake::CommandIntake(const PlantConfig& config, FleetPlant& plant, PlantComms& comms, SensorActuatorFaults* faults)
+    : plant_(plant), comms_(comms), faults_(faults) {
+  if (config.dds.run_has_network_faults && config.lockstep) {  // on the vessels' commands, at simulated time
+    lockstep_faults_ = std::make_unique<LockstepLinkFaults>(config.faults, kFaultEndpointPlant, config.duration_s,
+                                                            config.control_rate_hz, config.dds.fault_seed);
+    late_commands_.resize(plant_.vessel_count());
+  }
+  last_command_seq_.assign(plant_.vessel_count(), -1);
+  last_applied_seq_.assign(plant_.vessel_count(), -1);
+  latency_.resize(plant_.vessel_count());
+}
+
+void CommandIntake::take_realtime(double now_s) { take(Take::kRealtime, now_s, -1); }
+std::size_t CommandIntake::take_lockstep(long long tick) { return take(Take::kLockstep, plant_.time_s(), tick); }
+void CommandIntake::discard() { take(Take::kDiscard, plant_.time_s(), -1); }
+
+std::size_t CommandIntake::take(Take how, double now_s, long long tick) {
+  std::size_t answered = 0;
+  ReceivedCommand command;
+  for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
+    while (comms_.take_command(i, command)) {
+      if (how == Take::kDiscard || command.vessel_waiting) continue;  // mission over, or not started there
+      const long long seq = command.sensor_seq;
+      if (how == Take::kLockstep && seq != tick) continue;                       // an old tick's command
+      if (how == Take::kRealtime && seq < last_command_seq_[i]) continue;       // out of order
+      latency_[i].on_command(static_cast<std::uint64_t>(seq), command.reception_ns);
+      last_command_seq_[i] = seq;
+      if (how == Take::kLockstep) {
+        ++answered;  // it arrived: the tick may go on, whatever its link does to it
+        if (!through_link(i, command, tick)) continue;
+      }
+      apply(i, seq, command.tau_n, now_s);
+    }
+  }
+  return answered;
+}
+
+bool CommandIntake::through_link(std::size_t i, const ReceivedCommand& command, long long tick) {
+  if (!lockstep_faults_) return true;
+  const std::uint64_t late = lockstep_faults_->late_ticks(fault_endpoint_of_vessel(plant_.vessel(i).id),
+                                                          static_cast<std::uint64_t>(command.sensor_seq));
+  if (late == LockstepLinkFaults::kLost) return false;  // lost: the held command stays
+  if (late == 0) return true;
+  late_commands_[i].push_back(LateCommand{tick + static_cast<long long>(late), command.sensor_seq, command.tau_n});
+  return false;
+}
+
+// The thrust a vessel's command asks for, through the actuator faults, held from now on.
+void CommandIntake::apply(std::size_t i, long long seq, const Vector3& tau, double now_s) {
+  const Vector3 delivered = faults_ ? faults_->deliver(plant_.vessel(i).id, plant_.time_s(), tau) : tau;
+  plant_.apply_command(i, delivered, now_s);
+  last_applied_seq_[i] = std::max(last_applied_seq_[i], seq);
+}
+
+// The newest command of each vessel delayed to this tick, unless a newer one is already applied
+// (a late command does not overtake).
+void CommandIntake::apply_late_commands(long long tick) {
+  for (std::size_t i = 0; i < late_commands_.size(); ++i) {
+    std::vector<LateCommand>& queue = late_commands_[i];
+    const LateCommand* newest = nullptr;
+    for (const LateCommand& c : queue) {
+      if (c.apply_tick <= tick && (newest == nullptr || c.seq > newest->seq)) newest = &c;
+    }
+    if (newest != nullptr && newest->seq > last_applied_seq_[i]) apply(i, newest->seq, newest->tau, plant_.time_s());
+    queue.erase(std::remove_if(queue.begin(), queue.end(), [tick](const LateCommand& c) { return c.apply_tick <= tick; }),
+                queue.end());
+  }
+}
+
+void CommandIntake::on_sample_sent(std::size_t index, std::uint64_t seq) {
+  latency_[index].on_sample_sent(seq, rt::realtime_now_ns());
+}
+
+bool CommandIntake::write_latency_report(const std::string& path, bool lockstep, long rss_kib) {
+  std::ofstream file(path);
+  if (!file) return false;
+  file << "{\"clock\": " << (lockstep ? "\"lockstep\"" : "\"realtime\"") << ", \"rss_kib\": " << rss_kib
+       << ", \"vessels\": [";
+  for (std::size_t i = 0; i < latency_.size(); ++i) {
+    ActuatorLatency& l = latency_[i];
+    l.finish();
+    file << (i ? ",\n  " : "\n  ") << "{\"id\": " << plant_.vessel(i).id << ", \"samples_sent\": " << l.samples_sent()
+         << ", \"answered\": " << l.answered() << ", \"answered_late\": " << l.late()
+         << ", \"unanswered\": " << l.unanswered()
+         << ", \"sensor_to_actuator_us\": " << histogram_json(l.histogram()) << "}";
+  }
+  file << "]}\n";
+  return static_cast<bool>(file);
+}
+
+}  // namespace flotilla::plant

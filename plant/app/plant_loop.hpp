@@ -1,0 +1,66 @@
+// The plant's loop: read (commands, CommandIntake), update (step the water, FleetPlant), write
+// (SensorState and PlantTruth, PlantComms), on one of two clocks:
+//   real time: the wall clock paces the fine steps (absolute deadlines); every `substeps` steps it
+//              writes SensorState k and PlantTruth k; commands are taken every step. A stall longer
+//              than two control periods is not caught up: the water pauses.
+//   lockstep:  writes SensorState k, waits for every vessel's command answering k (or the
+//              timeout), writes PlantTruth k, integrates the tick.
+// Before the mission it writes the initial state at 10 Hz; after the last tick it idles until the
+// gateway stops the mission. Runs on the calling thread; `stop` (set by a signal) ends every phase.
+#pragma once
+
+#include <csignal>
+#include <memory>
+#include <string>
+
+#include "harness/sensor_actuator_faults.hpp"
+#include "plant/app/command_intake.hpp"
+#include "plant/comms/plant_comms.hpp"
+#include "plant/simulation/fleet_plant.hpp"
+#include "plant/simulation/plant_config.hpp"
+
+namespace flotilla::plant {
+
+// Real time with a checkpoint file: resumes `plant` from a valid one at `path` (a restarted
+// plant) and says so in the log; a missing file is a fresh start, a damaged one a warning.
+void resume_from_checkpoint(FleetPlant& plant, const std::string& path);
+
+class PlantLoop {
+ public:
+  // `config` must outlive the loop.
+  PlantLoop(const PlantConfig& config, FleetPlant& plant, PlantComms& comms, const volatile std::sig_atomic_t& stop);
+
+  // Real time: writes the water to `path` every kCheckpointTicks control ticks (empty: never).
+  void write_checkpoints_to(const std::string& path) { checkpoint_path_ = path; }
+
+  // Writes the initial state until the gateway starts the mission. False if stopped first.
+  bool wait_for_mission();
+  void run_realtime();
+  void run_lockstep();
+  // After the last tick: idle until the gateway stops the mission or a signal arrives.
+  void idle_until_stopped();
+
+  CommandIntake& intake() { return intake_; }
+
+ private:
+  static constexpr long long kCheckpointTicks = 10;  // 10 Hz at the paper's 100 Hz
+
+  bool running() const { return !stop_ && mission_ != MissionState::kStopped; }
+  void write_sensors(bool running);
+  void write_truth();
+  void write_checkpoint();
+  // Lockstep: waits for the commands answering `tick`; false if it timed out.
+  bool await_commands(long long tick, double timeout_s);
+
+  const PlantConfig& config_;
+  FleetPlant& plant_;
+  PlantComms& comms_;
+  const volatile std::sig_atomic_t& stop_;
+  std::unique_ptr<SensorActuatorFaults> sensor_faults_;  // the slice's sensor and actuator faults, if any
+  CommandIntake intake_;
+  MissionState mission_ = MissionState::kWaiting;
+  std::string checkpoint_path_;
+  bool checkpoint_warned_ = false;
+};
+
+}  // namespace flotilla::plant

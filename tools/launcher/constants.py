@@ -1,0 +1,57 @@
+"""The fleet's numbering as the launcher uses it: the largest DDS domain id, the participant ids
+(plant, gateway, vessel i), a domain's port range. Read through fleet_constants.py from
+<bin dir>/fleet_constants.json, which the build writes from common/fleet_capacity.hpp.
+
+A bin dir without that file (a build that predates the target flotilla-fleet-constants) gets
+FALLBACK, the values of common/fleet_capacity.hpp when this was written; a file that is there but
+unreadable or lacks a key is a usage error. Nothing else in the launcher holds a number of the
+fleet's numbering.
+"""
+
+import os
+
+from launcher import fleet_constants, paths
+from launcher.common import UsageError
+
+FALLBACK = {
+    "max_domain_id": 232, "plant_participant_id": 0, "gateway_participant_id": 1,
+    "vessel_participant_id_offset": 1, "port_base": 7400, "domain_id_gain": 250,
+}
+
+_cache = {}
+
+
+def constants():
+    """The constants of the current bin dir (FALLBACK's keys at least), loaded once per bin dir."""
+    where = paths.bin_dir()
+    if where not in _cache:
+        if not os.path.exists(os.path.join(where, fleet_constants.FILE_NAME)):
+            _cache[where] = dict(FALLBACK)
+        else:
+            try:
+                _cache[where] = fleet_constants.load(where)
+            except fleet_constants.FleetConstantsError as e:  # there, but unreadable or stale
+                raise UsageError(str(e)) from None
+    return _cache[where]
+
+
+def max_domain_id():
+    return int(constants()["max_domain_id"])
+
+
+def gateway_participant_id():
+    return int(constants()["gateway_participant_id"])
+
+
+def participant_ids(vessel_ids):
+    """{host label: participant id} of the fleet: plant, gateway, "vessel i" (the network
+    namespaces number their hosts by these, as common/dds/participant.cpp does)."""
+    c = constants()
+    ids = {"plant": int(c["plant_participant_id"]), "gateway": int(c["gateway_participant_id"])}
+    ids.update({f"vessel {int(v)}": fleet_constants.vessel_participant_id(c, int(v)) for v in vessel_ids})
+    return ids
+
+
+def domain_port_range(domain):
+    """[first, end) of the ports of DDS domain `domain` (Fast DDS' default port mapping)."""
+    return fleet_constants.domain_port_range(constants(), domain)

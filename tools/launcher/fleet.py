@@ -1,0 +1,243 @@
+"""The fleet's OS processes: their command lines, starting each (its log, the gateway teed to the
+console), its end and verdict, stopping them all (SIGTERM, then SIGKILL), processes.json."""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+from launcher import paths
+from launcher.common import describe_end, run_err, signal_name, write_json
+
+RUN_POLL_S = 0.05          # supervision period
+RUN_STOP_GRACE_S = 5.0     # SIGTERM -> SIGKILL
+STATUS_FILE = "gateway_status.jsonl"  # the gateway's --status-out, in DIR
+STATUS_OPTION = "--status-out"
+
+_PR_SET_PDEATHSIG = 1
+_libc = None
+
+
+def load_libc():
+    """libc for prctl, once (None if it cannot be loaded: children then do not die with us)."""
+    global _libc
+    if _libc is None:
+        try:
+            import ctypes
+            _libc = ctypes.CDLL(None, use_errno=True)
+        except (OSError, ImportError):
+            _libc = None
+    return _libc
+
+
+def _child_preexec(launcher_pid):
+    """In the forked child, before exec: die with the launcher (no orphans even if the
+    launcher itself is SIGKILLed). Linux prctl(PR_SET_PDEATHSIG)."""
+    if _libc is not None:
+        _libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    if os.getppid() != launcher_pid:  # the launcher died before prctl took effect
+        os._exit(127)
+
+
+class FleetChild:
+    """One OS process of the fleet, its log and its verdict."""
+
+    def __init__(self, role, vessel_id, argv, log_path):
+        self.role = role
+        self.vessel_id = vessel_id
+        self.argv = argv
+        self.log = log_path
+        self.popen = None
+        self.started_s = None
+        self.ended_s = None
+        self.ended_mono = None
+        self.returncode = None
+        self.died = False            # verdict reached: died (reported on stderr)
+        self.stopped_by_launcher = None  # None, "SIGTERM" or "SIGKILL"
+        self.stop_note = None
+        self.tee_thread = None
+        self.killed_by_fault = False  # SIGKILLed on purpose by the fault timeline
+        self.frozen = False           # SIGSTOPped by the fault timeline
+
+    @property
+    def label(self):
+        return f"vessel {self.vessel_id}" if self.role == "vessel" else self.role
+
+    @property
+    def pid(self):
+        return self.popen.pid if self.popen else None
+
+    def start(self, tee):
+        open(self.log, "wb").close()  # truncate; all writers below append (O_APPEND)
+        log_f = open(self.log, "ab", buffering=0)
+        try:
+            self.popen = subprocess.Popen(
+                self.argv, stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE if tee else log_f,
+                stderr=log_f if tee else subprocess.STDOUT,
+                close_fds=True, start_new_session=False,
+                preexec_fn=lambda pid=os.getpid(): _child_preexec(pid))
+        finally:
+            log_f.close()  # the child holds its own copy
+        self.started_s = time.time()
+        if tee:
+            self.tee_thread = threading.Thread(target=self._tee, name=f"tee-{self.role}",
+                                               daemon=True)
+            self.tee_thread.start()
+
+    def _tee(self):
+        """Copy the child's stdout lines to its log and, live, to the console."""
+        console = sys.stdout.buffer
+        with open(self.log, "ab", buffering=0) as log_f:
+            for line in iter(self.popen.stdout.readline, b""):
+                log_f.write(line)
+                if console is not None:
+                    try:
+                        console.write(line)
+                        console.flush()
+                    except (OSError, ValueError):  # console gone (closed pipe): keep logging
+                        console = None
+        self.popen.stdout.close()
+
+    def poll(self):
+        """True if the process ended just now (and has been reaped)."""
+        if self.returncode is not None:
+            return False
+        rc = self.popen.poll()
+        if rc is None:
+            return False
+        self.returncode = rc
+        self.ended_s = time.time()
+        self.ended_mono = time.monotonic()
+        return True
+
+    def signal(self, signum):
+        if self.returncode is None:
+            try:
+                os.kill(self.popen.pid, signum)
+            except ProcessLookupError:
+                pass
+
+    def status(self):
+        if self.returncode is None:
+            return "running"
+        if self.killed_by_fault:
+            return "killed by fault"
+        return "died" if self.died else "exited"
+
+    def record(self):
+        rc = self.returncode
+        return {
+            "role": self.role, "vessel_id": self.vessel_id, "pid": self.pid, "argv": self.argv,
+            "log": self.log,
+            "started_s": round(self.started_s, 3) if self.started_s is not None else None,
+            "ended_s": round(self.ended_s, 3) if self.ended_s is not None else None,
+            "exit_code": rc if rc is not None and rc >= 0 else None,
+            "signal": signal_name(-rc) if rc is not None and rc < 0 else None,
+            "status": self.status(),
+        }
+
+    def report_death(self, why=None):
+        self.died = True
+        text = f"flotilla run: {self.label} (pid {self.pid}) died: {describe_end(self.returncode)}"
+        print(text + (f" ({why})" if why else ""), file=sys.stderr, flush=True)
+
+
+def write_processes_json(path, children):
+    write_json(path, [c.record() for c in children if c.popen is not None])
+
+
+def fleet_children(args, info, overrides, out_dir, timing_dir=None):
+    """The fleet's processes, the gateway last; with timing_dir, the plant and every vessel write
+    their timing report there (plant.json, vessel-<id>.json) when they stop. The gateway writes its
+    status records (the launcher's mission clock) to DIR/gateway_status.jsonl."""
+    plant, vessel, gateway = (paths.find_binary(b) for b in
+                              (paths.PLANT_BINARY, paths.VESSEL_BINARY, paths.GATEWAY_BINARY))
+
+    def timing(name):
+        return ["--timing-out", os.path.join(timing_dir, name)] if timing_dir else []
+
+    def checkpoint(name):
+        return ["--checkpoint", os.path.join(out_dir, "checkpoints", name)]
+
+    def record(vid):  # the vessel's tick record (firmware.record_ticks), for tools/flotilla replay
+        return ["--record", os.path.join(out_dir, "records", f"vessel-{vid}.flrc")]
+    common = ["--clock", args.clock, "--domain", str(args.domain),
+              "--transport", args.transport]
+    sets = [x for kv in overrides for x in ("--set", kv)]
+    logs = os.path.join(out_dir, "logs")
+    children = [FleetChild("plant", None,
+                           [plant, "--scenario", args.scenario] + common + sets
+                           + timing("plant.json") + checkpoint("plant.ckpt"),
+                           os.path.join(logs, "plant.log"))]
+    for vid in (int(v) for v in info["vessel_ids"]):
+        children.append(FleetChild(
+            "vessel", vid,
+            [vessel, "--scenario", args.scenario, "--vessel-id", str(vid)] + common + sets
+            + timing(f"vessel-{vid}.json") + checkpoint(f"vessel-{vid}.ckpt") + record(vid),
+            os.path.join(logs, f"vessel-{vid}.log")))
+    status = [STATUS_OPTION, os.path.join(out_dir, STATUS_FILE)]
+    children.append(FleetChild("gateway", None,
+                               [gateway, "--scenario", args.scenario, "--out", out_dir]
+                               + common + sets
+                               + ["--journal", os.path.join(out_dir, "checkpoints", "gateway.journal")]
+                               + status,
+                               os.path.join(logs, "gateway.log")))
+    return children
+
+
+def stop_fleet(children, state):
+    """SIGTERM every live child, wait up to RUN_STOP_GRACE_S (a further signal to the launcher
+    cuts the wait short), SIGKILL the stragglers, reap all."""
+    live = [c for c in children if c.popen is not None and c.returncode is None]
+    for c in live:
+        if c.frozen:  # a stopped process cannot act on SIGTERM
+            c.signal(signal.SIGCONT)
+        c.stopped_by_launcher = "SIGTERM"
+        c.signal(signal.SIGTERM)
+    signals_at_start = state["count"]
+    deadline = time.monotonic() + RUN_STOP_GRACE_S
+    while time.monotonic() < deadline and state["count"] == signals_at_start:
+        for c in live:
+            c.poll()
+        live = [c for c in live if c.returncode is None]
+        if not live:
+            break
+        time.sleep(RUN_POLL_S)
+    cut_short = state["count"] != signals_at_start
+    for c in live:
+        if c.returncode is None and c.popen.poll() is None:
+            c.stopped_by_launcher = "SIGKILL"
+            c.stop_note = ("still running at a further interrupt after SIGTERM" if cut_short
+                           else f"did not stop within {RUN_STOP_GRACE_S:g} s of SIGTERM")
+            run_err(f"{c.label} (pid {c.pid}) {c.stop_note}; killing it")
+            c.signal(signal.SIGKILL)
+    reap(children)
+
+
+def reap(children):
+    """Wait for every started child (SIGKILL always ends one; no zombie) and its tee."""
+    for c in children:
+        if c.popen is not None and c.returncode is None:
+            c.popen.wait()
+            c.poll()
+    for c in children:
+        if c.tee_thread is not None:
+            c.tee_thread.join(timeout=2.0)
+
+
+def judge_after_stop(children, gateway):
+    """Verdicts for the fleet processes once all are reaped: a process still running when the
+    gateway ended must exit 0 on the launcher's SIGTERM."""
+    for c in children:
+        if c is gateway or c.popen is None or c.died or c.killed_by_fault:
+            continue
+        if c.returncode != 0:
+            why = None
+            if c.stopped_by_launcher == "SIGKILL":
+                why = c.stop_note
+            elif c.stopped_by_launcher == "SIGTERM":
+                why = "did not exit cleanly on SIGTERM"
+            c.report_death(why)

@@ -1,0 +1,67 @@
+"""The fleet's capacities and network numbering, as the C++ side defines them.
+
+common/fleet_capacity.hpp is the one definition; the build writes it as JSON into
+<bin_dir>/fleet_constants.json (tools/fleet_constants/, target flotilla-fleet-constants).
+load(bin_dir) returns that JSON as a dict, with a few derived helpers' inputs checked; the
+functions below compute what the C++ side computes (participant ids, ports, addresses).
+"""
+
+import json
+import os
+
+FILE_NAME = "fleet_constants.json"
+
+REQUIRED_KEYS = (
+    "max_vessels", "max_neighbours", "max_formation_phases",
+    "plant_participant_id", "gateway_participant_id", "vessel_participant_id_offset",
+    "first_tool_participant_id", "max_participants", "max_domain_id",
+    "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
+    "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",
+    "namespace_prefix_length",
+)
+
+
+class FleetConstantsError(RuntimeError):
+    pass
+
+
+def load(bin_dir):
+    """The constants of <bin_dir>/fleet_constants.json as a dict; FleetConstantsError if the file
+    is missing (build target flotilla-fleet-constants) or lacks a key."""
+    path = os.path.join(os.fspath(bin_dir), FILE_NAME)
+    try:
+        with open(path, encoding="utf-8") as f:
+            constants = json.load(f)
+    except FileNotFoundError as e:
+        raise FleetConstantsError(f"{path} not found: build the target flotilla-fleet-constants") from e
+    except (OSError, ValueError) as e:
+        raise FleetConstantsError(f"{path}: {e}") from e
+    missing = [k for k in REQUIRED_KEYS if k not in constants]
+    if missing:
+        raise FleetConstantsError(f"{path} lacks {', '.join(missing)}: rebuild flotilla-fleet-constants")
+    return constants
+
+
+def vessel_participant_id(constants, vessel_id):
+    return constants["vessel_participant_id_offset"] + int(vessel_id)
+
+
+def discovery_port(constants, domain, participant_id):
+    c = constants
+    return (c["port_base"] + c["domain_id_gain"] * int(domain) + c["discovery_unicast_offset"]
+            + c["participant_id_gain"] * int(participant_id))
+
+
+def domain_port_range(constants, domain):
+    """[first, end) of the ports of DDS domain `domain`."""
+    first = constants["port_base"] + constants["domain_id_gain"] * int(domain)
+    return first, first + constants["domain_id_gain"]
+
+
+def namespace_address_prefix(constants):
+    return f"{constants['namespace_octet0']}.{constants['namespace_octet1']}"
+
+
+def namespace_host_address(constants, domain, participant_id):
+    """common/dds/participant.cpp namespace_host_address."""
+    return f"{namespace_address_prefix(constants)}.{int(domain)}.{constants['namespace_host_offset'] + int(participant_id)}"
