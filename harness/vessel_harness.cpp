@@ -14,7 +14,9 @@ namespace {
 
 class SimulationVesselHarness final : public VesselHarness {
  public:
-  explicit SimulationVesselHarness(const VesselHarnessConfig& config) : config_(config) {
+  // The fault schedules hold a reference to the timeline: config_'s, which lives as long as they do.
+  explicit SimulationVesselHarness(const VesselHarnessConfig& given) : config_(given) {
+    const VesselHarnessConfig& config = config_;
     const std::int32_t endpoint = fault_endpoint_of_vessel(config.vessel_id);
     if (config.lockstep) {
       std::unique_ptr<LockstepLinkFaults> faults;

@@ -13,6 +13,7 @@
 #include "model/actuators.hpp"
 #include "model/disturbance.hpp"
 #include "model/vessel_dynamics.hpp"
+#include "plant/simulation/plant_config.hpp"
 
 namespace flotilla {
 
@@ -63,14 +64,7 @@ struct FirmwareSpec {
   std::string durable_writes = "writer_thread";
 };
 
-struct SensorNoiseSpec {
-  std::uint32_t seed = 1;
-  double position_std_m = 0.0;
-  double heading_std_rad = 0.0;
-  double velocity_std_mps = 0.0;
-  double yaw_rate_std_radps = 0.0;
-  bool enabled() const { return position_std_m > 0 || heading_std_rad > 0 || velocity_std_mps > 0 || yaw_rate_std_radps > 0; }
-};
+using SensorNoiseSpec = PlantSensorNoise;  // plant.sensor_noise, as the plant's slice holds it
 
 struct PlantSpec {
   RealtimeSpec realtime{true, 70, 60, -1, -1, 256.0, 0};  // the plant's loop thread (the water must not be starved)

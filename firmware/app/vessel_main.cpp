@@ -87,6 +87,37 @@ void log_summary(const VesselExecutive& executive, const ControlThreadReport& re
                r.out_of_order.load());
 }
 
+// Signals go to the main thread only (sigwait); every other thread blocks them.
+sigset_t block_stop_signals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  return signals;
+}
+
+// The four threads until SIGINT or SIGTERM, then an orderly stop (the writer drains last).
+void run_until_signalled(const sigset_t& signals, VesselComms& comms, ControlLoop& loop, VesselMailboxes& mailboxes,
+                         DurableWriter& writer, bool memory_locked) {
+  std::atomic<bool> keep_running{true};
+  std::thread receive([&] { comms.receive_loop(keep_running); });
+  std::thread transmit([&] { comms.transmit_loop(keep_running); });
+  // Created after the participant, so that Fast DDS's threads keep the comms priority.
+  std::thread control([&] { loop.run(keep_running, memory_locked); });
+  int received = 0;
+  sigwait(&signals, &received);
+  spdlog::info("signal {}: stopping", received);
+  keep_running = false;
+  comms.wake();
+  mailboxes.tick_ready.post();
+  mailboxes.report_ready.post();
+  control.join();
+  receive.join();
+  transmit.join();
+  writer.stop();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -101,13 +132,7 @@ int main(int argc, char** argv) {
   const std::string durable_writes = options->scenario.firmware.durable_writes;
   options.reset();  // the scenario is not needed any more: the vessel runs on its slice
 
-  // Signals go to the main thread only (sigwait); every other thread blocks them.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-
+  const sigset_t signals = block_stop_signals();
   rt::RealtimeGrant memory_grant;
   rt::lock_process_memory(config.loop.realtime, memory_grant);
   for (const auto& warning : memory_grant.warnings) spdlog::warn("{}", warning);
@@ -138,26 +163,11 @@ int main(int argc, char** argv) {
                                             l.max_sample_wait_ns, l.realtime, l.warmup_cycles);
   loop->record_ticks(!config.record_path.empty());
 
-  std::atomic<bool> keep_running{true};
-  std::thread receive([&] { comms.receive_loop(keep_running); });
-  std::thread transmit([&] { comms.transmit_loop(keep_running); });
-  // Created after the participant, so that Fast DDS's threads keep the comms priority.
-  std::thread control([&] { loop->run(keep_running, memory_grant.memory_locked); });
   spdlog::info("up: {} clock, {:g} Hz control, transport {}, domain {}, simulation harness {}{}",
                l.lockstep ? "lockstep" : "realtime", 1e9 / static_cast<double>(l.period_ns), config.comms.transport,
                config.comms.domain_id, vessel_has_harness() ? "built in" : "absent", harness ? "" : " (unused)");
 
-  int received = 0;
-  sigwait(&signals, &received);
-  spdlog::info("signal {}: stopping", received);
-  keep_running = false;
-  comms.wake();
-  mailboxes->tick_ready.post();
-  mailboxes->report_ready.post();
-  control.join();
-  receive.join();
-  transmit.join();
-  writer.stop();
+  run_until_signalled(signals, comms, *loop, *mailboxes, writer, memory_grant.memory_locked);
   const ControlThreadReport& report = loop->report();
   log_summary(*executive, report, comms, writer, config.executive);
   const VesselCommsTiming comms_timing{&comms.command_sent_latency(), &comms.transmit_cycle(), durable_writes};

@@ -96,6 +96,53 @@ void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, 
   }
 }
 
+// The law's command on a fresh sample (the diagnostics into the report).
+Vector3 VesselExecutive::fly(const SensorSample& sensor, const MissionSnapshot& mission, double t_s,
+                             StepReport& report) noexcept {
+  if (stepped_ && flying_ && sensor.seq == last_stepped_seq_) {
+    report.diagnostics = last_diagnostics_;
+    return last_tau_n_;  // no new measurement since the last step: hold, do not integrate again
+  }
+  // A gap (failsafe, a hold, the mission's start) is a new start for the law: a shaped
+  // reference from where the vessel is, and one period. So is a sequence that went backwards
+  // (a restarted plant). Otherwise the ticks since the last step, at most 5.
+  if (!flying_) controller_.request_reentry();
+  const double ticks = flying_ && stepped_ && sensor.seq > last_stepped_seq_
+                           ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
+  const double dt_s = std::clamp(ticks, 1.0, 5.0) * config_.control_period_s;
+  ControllerInput input;
+  input.t_s = t_s;
+  input.vessel_id = config_.vessel_id;
+  input.eta = sensor.eta;
+  input.nu = sensor.nu;
+  input.offset_m = mission.formation.offset(config_.vessel_id, t_s);
+  input.reference = reference_for_offset(evaluate_reference(mission.reference, t_s), input.offset_m);
+  input.neighbours = &table_;
+  const ControllerOutput out = controller_.step(input, dt_s);
+  if (out.diagnostics.saturated_axes != 0) ++saturated_steps_;
+  report.diagnostics = out.diagnostics;
+  last_diagnostics_ = out.diagnostics;
+  stepped_ = true;
+  last_stepped_seq_ = sensor.seq;
+  return out.tau_n;
+}
+
+// What the thrusters get in `mode`: the law's tau, or in failsafe zero thrust or the held last
+// command. stale_ns: how old the own sample is when it is stale (0 when fresh).
+Vector3 VesselExecutive::command_in_mode(VesselMode mode, const Vector3& tau, std::uint32_t reasons,
+                                         std::int64_t stale_ns) noexcept {
+  if (mode != VesselMode::kFailsafe) {
+    last_nominal_tau_n_ = tau;
+    hold_expired_ = false;
+    return tau;
+  }
+  // The hold lasts hold_last_command_ns of staleness, and through the recovery after it if it had
+  // not expired by then.
+  if (stale_ns > 0 && stale_ns - config_.sensor_timeout_ns > config_.hold_last_command_ns) hold_expired_ = true;
+  const bool hold = config_.hold_last_command && !hold_expired_ && !(reasons & reason_bit(ModeReason::kControllerFault));
+  return hold ? last_nominal_tau_n_ : Vector3::Zero();
+}
+
 StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnapshot& neighbours,
                                  const MissionSnapshot& mission, std::int64_t now_ns) noexcept {
   StepReport report;
@@ -117,10 +164,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   if (!running) {
     flying_ = false;
     enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), step_t_s);
-    report.mode = mode_;
-    report.mode_reasons = reasons_;
-    report.theta_hat = controller_.theta_hat();
-    return report;
+    return finish(report);
   }
 
   decide_checkpoint(t_s);
@@ -133,33 +177,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
 
   Vector3 tau = Vector3::Zero();
   if (sensor_ok) {
-    if (stepped_ && flying_ && sensor.seq == last_stepped_seq_) {
-      tau = last_tau_n_;  // no new measurement since the last step: hold, do not integrate again
-      report.diagnostics = last_diagnostics_;
-    } else {
-      // A gap (failsafe, a hold, the mission's start) is a new start for the law: a shaped
-      // reference from where the vessel is, and one period. So is a sequence that went backwards
-      // (a restarted plant). Otherwise the ticks since the last step, at most 5.
-      if (!flying_) controller_.request_reentry();
-      const double ticks = flying_ && stepped_ && sensor.seq > last_stepped_seq_
-                               ? static_cast<double>(sensor.seq - last_stepped_seq_) : 1.0;
-      const double dt_s = std::clamp(ticks, 1.0, 5.0) * config_.control_period_s;
-      ControllerInput input;
-      input.t_s = t_s;
-      input.vessel_id = config_.vessel_id;
-      input.eta = sensor.eta;
-      input.nu = sensor.nu;
-      input.offset_m = mission.formation.offset(config_.vessel_id, t_s);
-      input.reference = reference_for_offset(evaluate_reference(mission.reference, t_s), input.offset_m);
-      input.neighbours = &table_;
-      const ControllerOutput out = controller_.step(input, dt_s);
-      tau = out.tau_n;
-      if (out.diagnostics.saturated_axes != 0) ++saturated_steps_;
-      report.diagnostics = out.diagnostics;
-      last_diagnostics_ = out.diagnostics;
-      stepped_ = true;
-      last_stepped_seq_ = sensor.seq;
-    }
+    tau = fly(sensor, mission, t_s, report);
     if (report.diagnostics.faults & kFatalControllerFaults) reasons |= reason_bit(ModeReason::kControllerFault);
   }
   if (!tau.allFinite()) {  // never reached (the law zeroes a non-finite output); never published either
@@ -174,20 +192,14 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   const VesselMode mode = (reasons & kFailsafeReasons) ? VesselMode::kFailsafe
                                                        : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
   flying_ = mode != VesselMode::kFailsafe;
-  if (mode != VesselMode::kFailsafe) {
-    last_nominal_tau_n_ = tau;
-    hold_expired_ = false;
-  } else {
-    // The hold lasts hold_last_command_ns of staleness, and through the recovery after it if
-    // it had not expired by then.
-    if (sensor_stale && now_ns - sensor.received_ns - config_.sensor_timeout_ns > config_.hold_last_command_ns)
-      hold_expired_ = true;
-    const bool hold = config_.hold_last_command && !hold_expired_ && !(reasons & reason_bit(ModeReason::kControllerFault));
-    tau = hold ? last_nominal_tau_n_ : Vector3::Zero();
-  }
+  tau = command_in_mode(mode, tau, reasons, sensor_stale ? now_ns - sensor.received_ns : 0);
   enter(mode, reasons, step_t_s);
   report.publish_command = true;
   report.tau_n = tau;
+  return finish(report);
+}
+
+StepReport& VesselExecutive::finish(StepReport& report) const noexcept {
   report.mode = mode_;
   report.mode_reasons = reasons_;
   report.theta_hat = controller_.theta_hat();

@@ -63,6 +63,9 @@ class VesselExecutive {
   void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, double t_s,
                             std::int64_t now_ns, bool running, StepReport& report) noexcept;
   void decide_checkpoint(double t_s) noexcept;
+  StepReport& finish(StepReport& report) const noexcept;  // the mode, reasons and estimate into it
+  Vector3 fly(const SensorSample& sensor, const MissionSnapshot& mission, double t_s, StepReport& report) noexcept;
+  Vector3 command_in_mode(VesselMode mode, const Vector3& tau, std::uint32_t reasons, std::int64_t stale_ns) noexcept;
   // True when the own sensor link has been healthy for sensor_recovery_ns (or was never lost).
   bool sensor_recovered(bool stale, std::int64_t now_ns) noexcept;
 

@@ -48,6 +48,20 @@ faults:
 """
 
 
+def assert_replays(test, run_dir, vessels):
+    """Each vessel's tick records (every life of it) replayed bit for bit (tools/flotilla replay)."""
+    for v in vessels:
+        out = os.path.join(run_dir, f"replay-{v}")
+        result = subprocess.run([FLOTILLA, "replay", run_dir, "--vessel", str(v), "--out", out],
+                                capture_output=True, text=True, timeout=300)
+        test.assertEqual(result.returncode, 0, describe(result))
+        with open(os.path.join(out, "replay.json")) as f:
+            replay = json.load(f)
+        test.assertGreater(replay["ticks"], 0)
+        test.assertEqual((replay["ticks_matched"], replay["first_difference"]), (replay["ticks"], None), replay)
+        print(f"  {os.path.basename(run_dir)}: vessel {v} replayed, {replay['ticks']} ticks in "
+              f"{len(replay['segments'])} record(s) bit-equal", file=sys.stderr)
+
 
 class NetworkFaultsOnARealFleet(unittest.TestCase):
     @classmethod
@@ -97,6 +111,9 @@ class NetworkFaultsOnARealFleet(unittest.TestCase):
             # and it was not degraded outside the partition (20% loss alone must not trip it)
             before = [r for r in mine if r["to_mode"] == "degraded" and float(r["t_s"]) < start]
             self.assertEqual(before, [], f"vessel {vessel} degraded before the partition: {mine}")
+
+    def test_5_every_vessel_replays_bit_for_bit_through_its_degraded_modes(self):
+        assert_replays(self, self.out, [1, 2, 3, 4])
 
 
     def test_4_real_time_faults_in_lockstep_are_refused_before_anything_starts(self):
@@ -263,6 +280,10 @@ cases:
         self.assertIn("| partition | pass |", md)
         self.assertIn("| impossible | **FAIL** |", md)
         self.assertGreater(os.path.getsize(os.path.join(out, "partition", "timeline.png")), 1000)
+        # real time: the partition (degraded), the killed vessel's two lives, every vessel's failsafe
+        assert_replays(self, os.path.join(out, "partition"), [1, 2, 3, 4])
+        assert_replays(self, os.path.join(out, "kill_and_restart"), [2])
+        assert_replays(self, os.path.join(out, "plant_killed"), [1, 2, 3, 4])
 
     def test_c_a_lockstep_campaign_gives_asserted_verdicts_and_repeats_exactly(self):
         campaign = os.path.join(WORK, "lockstep-campaign.yaml")
@@ -345,6 +366,8 @@ cases:
         self.assertGreaterEqual(verdicts["sensor_dropout"]["back_to_nominal_s"], 0.19)
         with open(os.path.join(WORK, "lockstep-campaign-133", "partition", "logs", "vessel-1.log")) as f:
             self.assertIn("applied at simulated time", f.read())
+        assert_replays(self, os.path.join(WORK, "lockstep-campaign-133", "partition"), [1, 2, 3, 4])
+        assert_replays(self, os.path.join(WORK, "lockstep-campaign-133", "sensor_dropout"), [1, 2, 3, 4])
         broken = verdicts["bias_breaks_tracking"]
         self.assertFalse(broken["pass"], broken)
         self.assertGreater(broken["max_error_after_convergence_m"], 0.05, broken)

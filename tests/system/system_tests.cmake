@@ -102,3 +102,12 @@ set_tests_properties(flotilla_flight_build_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 1200
   RUN_SERIAL TRUE)
+
+# The control core on a bare-metal Cortex-M7 in QEMU (port/cortex-m7): toolchain and emulator
+# installed by the test if missing, a fleet record replayed bit for bit, the footprint report.
+add_test(NAME flotilla_port_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/port_test.py)
+set_tests_properties(flotilla_port_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 2400
+  RUN_SERIAL TRUE)

@@ -40,6 +40,45 @@ void tick_inputs(const std::vector<NeighbourSample>& published, std::size_t i, c
   }
 }
 
+// The vessels' computers of the fleet, stepped as the lockstep fleet steps them.
+struct FleetComputers {
+  std::vector<std::unique_ptr<VesselExecutive>> executives;
+  std::vector<NeighbourSample> published;  // each vessel's NavState of the previous tick
+  MissionSnapshot mission;
+  std::int64_t period_ns = 0;
+  std::unique_ptr<SensorSample> sensor = std::make_unique<SensorSample>();
+  std::unique_ptr<NeighbourSnapshot> neighbours = std::make_unique<NeighbourSnapshot>();
+
+  explicit FleetComputers(const Scenario& scenario) : mission(mission_of(scenario)) {
+    for (const VesselSpec& spec : scenario.vessels) {
+      const VesselConfig config = vessel_config(scenario, spec.id, ClockMode::kLockstep);
+      period_ns = config.loop.period_ns;
+      executives.push_back(std::make_unique<VesselExecutive>(config.executive));
+      published.push_back(NeighbourSample{spec.id, 0, 0.0, 0, spec.initial_pose, spec.initial_velocity});
+    }
+  }
+
+  // One control tick of every vessel: their commands into the thrusters.
+  void tick(std::uint64_t tick, double t_s, const std::vector<VesselState>& states, std::vector<ActuatorState>& actuators,
+            std::vector<VesselLyapunovInput>& lyapunov_inputs, OfflineRunStats& stats) {
+    std::vector<NeighbourSample> next(executives.size());
+    const std::int64_t now_ns = static_cast<std::int64_t>(tick) * period_ns;
+    for (std::size_t i = 0; i < executives.size(); ++i) {
+      tick_inputs(published, i, states[i], tick, t_s, period_ns, *sensor, *neighbours);
+      const ParameterVector theta_before = executives[i]->controller().theta_hat();
+      const StepReport report = executives[i]->step(*sensor, *neighbours, mission, now_ns);
+      actuators[i].command(report.tau_n);
+      stats.theta_hat_max_norm = std::max(stats.theta_hat_max_norm, report.theta_hat.norm());
+      if (report.diagnostics.saturated_axes != 0) ++stats.saturated_steps;
+      if (report.diagnostics.faults != 0) ++stats.controller_fault_ticks;
+      lyapunov_inputs[i] = VesselLyapunovInput{report.diagnostics, theta_before};
+      next[i] = NeighbourSample{published[i].vessel_id, tick, report.stamp_s, now_ns, report.eta, report.nu};
+    }
+    published = next;
+    ++stats.steps;
+  }
+};
+
 }  // namespace
 
 OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, const ProgressFn& progress) {
@@ -53,55 +92,23 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
 
   const VesselDynamics dynamics(scenario.vessel_model, scenario.disturbance);
   const ParameterVector theta_true = parameter_vector(scenario.vessel_model);
-  const MissionSnapshot mission = mission_of(scenario);
-  std::vector<VesselState> states(count);
-  std::vector<std::unique_ptr<VesselExecutive>> executives;
-  std::vector<NeighbourSample> published(count);  // each vessel's NavState of the previous tick
+  FleetComputers computers(scenario);
+  std::vector<VesselState> states;
+  for (const VesselSpec& spec : scenario.vessels) states.push_back(VesselState{spec.initial_pose, spec.initial_velocity});
   // The plant's thrusters (plant.actuators), stepped as FleetPlant steps them.
   std::vector<ActuatorState> actuators(count, ActuatorState(scenario.plant.actuators));
   std::vector<Vector2> positions(count);
   std::vector<VesselLyapunovInput> lyapunov_inputs(count);
-  std::int64_t period_ns = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const VesselSpec& spec = scenario.vessels[i];
-    states[i] = VesselState{spec.initial_pose, spec.initial_velocity};
-    const VesselConfig config = vessel_config(scenario, spec.id, ClockMode::kLockstep);
-    period_ns = config.loop.period_ns;
-    executives.push_back(std::make_unique<VesselExecutive>(config.executive));
-    published[i] = NeighbourSample{spec.id, 0, 0.0, 0, spec.initial_pose, spec.initial_velocity};
-  }
-
   OfflineRunStats stats;
-  auto sensor = std::make_unique<SensorSample>();
-  auto neighbours = std::make_unique<NeighbourSnapshot>();
   for (long long n = 0;; ++n) {
     const double t_s = static_cast<double>(n) / step_hz;
     for (std::size_t i = 0; i < count; ++i) positions[i] = states[i].eta.head<2>();
     recorder.track_separation(positions);
-
     if (n % substeps == 0 && n < total_steps) {  // a control tick
-      const std::uint64_t tick = static_cast<std::uint64_t>(n / substeps);
-      const bool record_lyapunov = n % lyapunov_every == 0;
-      std::vector<NeighbourSample> next(count);
-      for (std::size_t i = 0; i < count; ++i) {
-        tick_inputs(published, i, states[i], tick, t_s, period_ns, *sensor, *neighbours);
-        const ParameterVector theta_before = executives[i]->controller().theta_hat();
-        const StepReport report = executives[i]->step(*sensor, *neighbours, mission, static_cast<std::int64_t>(tick) * period_ns);
-        actuators[i].command(report.tau_n);
-        stats.theta_hat_max_norm = std::max(stats.theta_hat_max_norm, report.theta_hat.norm());
-        if (report.diagnostics.saturated_axes != 0) ++stats.saturated_steps;
-        if (report.diagnostics.faults != 0) ++stats.controller_fault_ticks;
-        if (record_lyapunov) lyapunov_inputs[i] = VesselLyapunovInput{report.diagnostics, theta_before};
-        next[i] = NeighbourSample{scenario.vessels[i].id, tick, report.stamp_s, static_cast<std::int64_t>(tick) * period_ns,
-                                  report.eta, report.nu};
-      }
-      published = next;
-      if (record_lyapunov) {
+      computers.tick(static_cast<std::uint64_t>(n / substeps), t_s, states, actuators, lyapunov_inputs, stats);
+      if (n % lyapunov_every == 0)
         recorder.add_lyapunov(t_s, fleet_lyapunov(lyapunov_inputs, scenario.firmware.controller, dynamics.mass(), theta_true, t_s));
-      }
-      ++stats.steps;
     }
-
     if (n % sample_every == 0 || n == total_steps) {
       const ReferenceState origin = evaluate_reference(scenario.reference, t_s);
       for (std::size_t i = 0; i < count; ++i) {
@@ -113,7 +120,6 @@ OfflineRunStats run_sampled(const Scenario& scenario, RunRecorder& recorder, con
     }
     if (progress && n % progress_every == 0) progress(t_s);
     if (n == total_steps) break;
-
     for (std::size_t i = 0; i < count; ++i)
       states[i] = dynamics.rk4_step(t_s, 1.0 / step_hz, states[i], actuators[i].step(1.0 / step_hz));
     ++stats.rhs_calls;
