@@ -1,4 +1,4 @@
-// Tests of the network fault injection (common/dds/fault_injection):
+// Tests of the network fault injection (harness/):
 //   FaultTransportModel*  the per-link fault model: statistics over many messages with fixed seeds
 //                         against their settings (and the theory of the Gilbert-Elliott chain),
 //                         repeatability, validation, no heap use per message;

@@ -1,4 +1,4 @@
-# Tests of the network fault injection (common/dds/fault_injection): the per-link fault model, the
+# Tests of the network fault injection (harness/): the per-link fault model, the
 # fault table, the transport's queue on a real socket and two real participants end to end.
 # Included from tests/CMakeLists.txt. End-to-end cases use DDS domains 150..159.
 include(GoogleTest)
