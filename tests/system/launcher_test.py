@@ -206,9 +206,10 @@ class FleetConstants(unittest.TestCase):
                 f.write(doc if isinstance(doc, str) else json.dumps(doc))
         os.environ["FLOTILLA_BIN_DIR"] = d
 
-    def test_the_build_file_is_used_when_there_and_the_fallback_without_it(self):
+    def test_the_build_file_is_used_when_there_and_its_absence_is_a_usage_error(self):
         self.use("no-constants", None)
-        self.assertEqual(constants.max_domain_id(), constants.FALLBACK["max_domain_id"])
+        with self.assertRaises(UsageError):
+            constants.max_domain_id()
         doc = {k: 0 for k in fleet_constants.REQUIRED_KEYS}
         doc.update(max_domain_id=100, plant_participant_id=0, gateway_participant_id=5,
                    vessel_participant_id_offset=10, port_base=9000, domain_id_gain=100)

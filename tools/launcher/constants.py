@@ -2,10 +2,8 @@
 (plant, gateway, vessel i), a domain's port range. Read through fleet_constants.py from
 <bin dir>/fleet_constants.json, which the build writes from common/fleet_capacity.hpp.
 
-A bin dir without that file (a build that predates the target flotilla-fleet-constants) gets
-FALLBACK, the values of common/fleet_capacity.hpp when this was written; a file that is there but
-unreadable or lacks a key is a usage error. Nothing else in the launcher holds a number of the
-fleet's numbering.
+A bin dir without that file, or with one unreadable or lacking a key, is a usage error (build
+first). Nothing in the launcher holds a number of the fleet's numbering.
 """
 
 import os
@@ -13,20 +11,15 @@ import os
 from launcher import fleet_constants, paths
 from launcher.common import UsageError
 
-FALLBACK = {
-    "max_domain_id": 232, "plant_participant_id": 0, "gateway_participant_id": 1,
-    "vessel_participant_id_offset": 1, "port_base": 7400, "domain_id_gain": 250,
-}
-
 _cache = {}
 
 
 def constants():
-    """The constants of the current bin dir (FALLBACK's keys at least), loaded once per bin dir."""
+    """The constants of the current bin dir, loaded once per bin dir."""
     where = paths.bin_dir()
     if where not in _cache:
         if not os.path.exists(os.path.join(where, fleet_constants.FILE_NAME)):
-            _cache[where] = dict(FALLBACK)
+            raise UsageError(f"{os.path.join(where, fleet_constants.FILE_NAME)} not found; build first: {paths.BUILD_HINT}")
         else:
             try:
                 _cache[where] = fleet_constants.load(where)
