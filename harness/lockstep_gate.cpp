@@ -15,7 +15,9 @@ LockstepGate::LockstepGate(std::int32_t vessel_id, std::int64_t period_ns, std::
 std::int64_t LockstepGate::arrival_ns(std::int32_t source, std::uint64_t seq) const {
   const std::uint64_t late = faults_ ? faults_->late_ticks(source, seq) : 0;
   if (late == LockstepLinkFaults::kLost) return std::numeric_limits<std::int64_t>::max();
-  return static_cast<std::int64_t>(seq + late) * period_ns_;
+  const std::uint64_t tick = seq > std::numeric_limits<std::uint64_t>::max() - late ? std::numeric_limits<std::uint64_t>::max()
+                                                                                    : seq + late;
+  return ticks_to_ns(tick, period_ns_);
 }
 
 void LockstepGate::on_sensor(const SensorSample& sample, bool new_tick, std::int64_t now_ns) {
@@ -60,7 +62,7 @@ SensorSample LockstepGate::own_sample_at_tick(std::int64_t tick_ns) {
 bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourSnapshot& snapshot) {
   bool complete = true;
   const std::uint64_t needed = sensor_.seq > 0 ? sensor_.seq - 1 : 0;
-  const std::int64_t needed_ns = static_cast<std::int64_t>(needed) * period_ns_;  // NavStates reached by then
+  const std::int64_t needed_ns = ticks_to_ns(needed, period_ns_);  // NavStates reached by then
   for (int id = 1; id <= mission.vessel_count; ++id) {
     if (id == vessel_id_) continue;
     const History<NeighbourSample>& history = neighbours_[static_cast<std::size_t>(id)];
@@ -90,7 +92,7 @@ bool LockstepGate::release(const MissionSnapshot& mission, std::int64_t now_ns, 
   // The plant's first running sample can come before the gateway's running command (two paths):
   // wait for the command, or the tick would be stepped as waiting and never answered.
   bool complete = !(sensor_.mission_running && (!mission.valid || mission.state == msg::kMissionWaiting));
-  const std::int64_t tick_ns = static_cast<std::int64_t>(sensor_.seq) * period_ns_;
+  const std::int64_t tick_ns = ticks_to_ns(sensor_.seq, period_ns_);
   NeighbourSnapshot snapshot;
   SensorSample own = sensor_;  // while waiting: the sample as it came, fresh at its tick
   own.tick = sensor_.seq;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace flotilla {
 
@@ -49,7 +50,9 @@ std::uint64_t LockstepLinkFaults::late_ticks(std::int32_t source, std::uint64_t 
   }
   if (mask == 0) return 0;
 
-  const std::int64_t sent_ns = static_cast<std::int64_t>(seq) * period_ns_;
+  // Saturating, never a signed overflow (a forged sequence is bounded by validation first).
+  const auto max_seq = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max() / period_ns_);
+  const std::int64_t sent_ns = seq > max_seq ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(seq) * period_ns_;
   const dds::faults::LinkDecision decision = link.model.decide(sent_ns);
   if (decision.copies == 0) {
     ++lost_;

@@ -3,7 +3,7 @@
 #   flotilla_plant_comms       Fast DDS: the plant's participant, readers, writers, conversions
 #   flotilla-plant             the process (app/): options, slice, loop, main()
 add_library(flotilla_plant_simulation simulation/fleet_plant.cpp simulation/actuator_latency.cpp
-  simulation/plant_checkpoint.cpp)
+  simulation/plant_checkpoint.cpp simulation/command_screen.cpp)
 target_include_directories(flotilla_plant_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 # PlantConfig holds the timeline's plant entries (harness/fault_timeline.hpp, pure data).
 target_link_libraries(flotilla_plant_simulation PUBLIC flotilla_model flotilla_fault_model

@@ -13,6 +13,9 @@ void RejectCounters::count(RejectReason reason) noexcept {
     case RejectReason::kBadStamp: bad_stamp.fetch_add(1, std::memory_order_relaxed); break;
     case RejectReason::kImpossible: impossible.fetch_add(1, std::memory_order_relaxed); break;
     case RejectReason::kOutOfOrder: out_of_order.fetch_add(1, std::memory_order_relaxed); break;
+    case RejectReason::kRepeated: repeated.fetch_add(1, std::memory_order_relaxed); break;
+    case RejectReason::kOutsideWindow: outside_window.fetch_add(1, std::memory_order_relaxed); break;
+    case RejectReason::kMissionRefused: mission_refused.fetch_add(1, std::memory_order_relaxed); break;
   }
 }
 
@@ -98,6 +101,9 @@ void fill_telemetry(msg::Telemetry& telemetry, const StepReport& report, const L
   telemetry.rejected_bad_stamp(rejects.bad_stamp.load());
   telemetry.rejected_impossible(rejects.impossible.load());
   telemetry.rejected_out_of_order(rejects.out_of_order.load());
+  telemetry.rejected_repeated(rejects.repeated.load());
+  telemetry.rejected_outside_window(rejects.outside_window.load());
+  telemetry.rejected_mission_refused(rejects.mission_refused.load());
   telemetry.accepted_samples(rejects.accepted.load());
   telemetry.tau({report.tau_n(0), report.tau_n(1), report.tau_n(2)});
   const ControllerDiagnostics& diag = report.diagnostics;

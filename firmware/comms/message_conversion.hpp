@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <type_traits>
 
 #include "firmware/comms/sample_validation.hpp"
 #include "firmware/executive/mailboxes.hpp"
@@ -15,6 +16,7 @@ namespace flotilla {
 
 struct RejectCounters {
   std::atomic<std::uint64_t> non_finite{0}, bad_id{0}, bad_stamp{0}, impossible{0}, out_of_order{0}, accepted{0};
+  std::atomic<std::uint64_t> repeated{0}, outside_window{0}, mission_refused{0};
   void count(RejectReason reason) noexcept;
 };
 
@@ -26,7 +28,17 @@ StateFields state_fields(const Msg& m) {
   f.stamp_s = m.stamp_s();
   f.eta = m.eta();
   f.nu = m.nu();
+  if constexpr (std::is_same_v<Msg, msg::SensorState>) {
+    f.running = m.mission_running();
+  } else {
+    f.running = m.mode() != msg::kModeWaiting;
+  }
   return f;
+}
+
+// The parts of a FormationCommand that decide whether it may replace the mission in force.
+inline MissionClaim mission_claim(const MissionSnapshot& m) {
+  return MissionClaim{m.valid, m.epoch, m.state, m.vessel_count, m.duration_s};
 }
 
 inline Pose to_pose(const std::array<double, 3>& a) { return Pose(a[0], a[1], a[2]); }

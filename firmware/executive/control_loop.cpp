@@ -35,7 +35,7 @@ void ControlLoop::step_once(std::int64_t now_ns) noexcept {
   mailboxes_.neighbours.read(neighbours_);
   mailboxes_.mission.read(mission_);
   // Lockstep's clock is the tick's mission time: the neighbours' samples are aged in it (comms).
-  if (lockstep_) now_ns = static_cast<std::int64_t>(std::max(sensor_.tick, sensor_.seq)) * period_ns_;
+  if (lockstep_) now_ns = ticks_to_ns(std::max(sensor_.tick, sensor_.seq), period_ns_);
   const StepReport report = executive_.step(sensor_, neighbours_, mission_, now_ns);
   mailboxes_.report.write(report);
   mailboxes_.report_ready.post();

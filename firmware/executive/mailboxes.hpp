@@ -4,12 +4,21 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "common/rt/latest_value.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
 
 namespace flotilla {
+
+// Ticks to nanoseconds, saturating at INT64_MAX instead of a signed overflow (validation bounds
+// every seq to the mission first; this keeps any other path defined).
+constexpr std::int64_t ticks_to_ns(std::uint64_t ticks, std::int64_t period_ns) noexcept {
+  if (period_ns <= 0) return 0;
+  const auto max_ticks = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max() / period_ns);
+  return ticks > max_ticks ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(ticks) * period_ns;
+}
 
 enum class VesselMode : std::uint8_t { kWaiting = 0, kNominal = 1, kDegraded = 2, kFailsafe = 3 };
 const char* vessel_mode_name(VesselMode mode) noexcept;
@@ -89,7 +98,7 @@ struct StepReport {
 };
 
 struct ModeTransitionEvent {
-  double stamp_s = 0.0;
+  double stamp_s = 0.0;  // the vessel's clock at the step that changed mode (mission time, s)
   VesselMode from = VesselMode::kWaiting;
   VesselMode to = VesselMode::kWaiting;
   std::uint32_t reasons = 0;

@@ -41,13 +41,14 @@ std::string telemetry_csv_row(const TelemetryRecord& r) {
   char line[512];
   std::snprintf(line, sizeof(line),
                 "%.6f,%" PRId32 ",%s,%" PRIu64 ",%" PRIu64 ",%.3f,%.3f,%.3f,%u,%" PRIu64 ",%" PRIu64 ",%" PRIu64
-                ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu32 ",%d,%d,%u,%" PRIu64 ",%" PRIu32 ",%.3f,%.6g\n",
+                ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu32 ",%d,%d,%u,%" PRIu64 ",%" PRIu32 ",%.3f,%.6g,%" PRIu64
+                ",%" PRIu64 ",%" PRIu64 "\n",
                 r.stamp_s, r.vessel_id, mode_name(r.mode).c_str(), r.cycles, r.overruns, r.wakeup_latency_max_us,
                 r.compute_mean_us, r.compute_max_us, static_cast<unsigned>(r.neighbour_count), r.rejected_non_finite,
                 r.rejected_bad_id, r.rejected_bad_stamp, r.rejected_impossible, r.rejected_out_of_order,
                 r.accepted_samples, r.controller_faults, static_cast<int>(r.rt_fifo_priority), (r.rt_granted & 1) ? 1 : 0,
                 static_cast<unsigned>(r.obstacle_count), r.saturated_steps, r.reentries, r.reentry_left_s,
-                r.theta_hat_norm);
+                r.theta_hat_norm, r.rejected_repeated, r.rejected_outside_window, r.rejected_mission_refused);
   return line;
 }
 

@@ -46,6 +46,9 @@ struct TelemetryRecord {
   std::uint64_t rejected_bad_stamp = 0;
   std::uint64_t rejected_impossible = 0;
   std::uint64_t rejected_out_of_order = 0;
+  std::uint64_t rejected_repeated = 0;         // the last accepted sequence again
+  std::uint64_t rejected_outside_window = 0;   // outside the vessel's clock window, or beyond the mission
+  std::uint64_t rejected_mission_refused = 0;  // FormationCommands refused (epoch reused, count or duration contradicted)
   std::uint64_t accepted_samples = 0;
   std::uint32_t controller_faults = 0;
   std::uint8_t rt_granted = 0;        // the control thread's real-time grant bits (idl Telemetry)
@@ -56,7 +59,8 @@ struct TelemetryRecord {
   double theta_hat_norm = 0.0;        // |Theta_hat|: wind-up shows here
 
   std::uint64_t rejected_total() const {
-    return rejected_non_finite + rejected_bad_id + rejected_bad_stamp + rejected_impossible + rejected_out_of_order;
+    return rejected_non_finite + rejected_bad_id + rejected_bad_stamp + rejected_impossible + rejected_out_of_order +
+           rejected_repeated + rejected_outside_window + rejected_mission_refused;
   }
 };
 
@@ -75,7 +79,7 @@ inline constexpr const char* kTelemetryHeader =
     "t_s,vessel,mode,cycles,overruns,wakeup_latency_max_us,compute_mean_us,compute_max_us,neighbour_count,"
     "rejected_non_finite,rejected_bad_id,rejected_bad_stamp,rejected_impossible,rejected_out_of_order,"
     "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked,obstacle_count,saturated_steps,reentries,"
-    "reentry_left_s,theta_hat_norm";
+    "reentry_left_s,theta_hat_norm,rejected_repeated,rejected_outside_window,rejected_mission_refused";
 inline constexpr const char* kModesHeader = "t_s,vessel,from_mode,to_mode,reason";
 
 // A telemetry.csv line (with the newline) for one sample.

@@ -3,13 +3,15 @@
 #include <algorithm>
 #include <fstream>
 
+#include <spdlog/spdlog.h>
+
 #include "common/results/timing_json.hpp"
 #include "common/rt/mono_clock.hpp"
 
 namespace flotilla::plant {
 
 CommandIntake::CommandIntake(const PlantConfig& config, FleetPlant& plant, PlantComms& comms, SensorActuatorFaults* faults)
-    : plant_(plant), comms_(comms), faults_(faults) {
+    : plant_(plant), comms_(comms), faults_(faults), lockstep_(config.lockstep) {
   if (config.dds.run_has_network_faults && config.lockstep) {  // on the vessels' commands, at simulated time
     lockstep_faults_ = std::make_unique<LockstepLinkFaults>(config.faults, kFaultEndpointPlant, config.duration_s,
                                                             config.control_rate_hz, config.dds.fault_seed);
@@ -18,6 +20,9 @@ CommandIntake::CommandIntake(const PlantConfig& config, FleetPlant& plant, Plant
   last_command_seq_.assign(plant_.vessel_count(), -1);
   last_applied_seq_.assign(plant_.vessel_count(), -1);
   latency_.resize(plant_.vessel_count());
+  sent_.resize(plant_.vessel_count());
+  rejects_.resize(plant_.vessel_count());
+  saturation_logged_.assign(plant_.vessel_count(), false);
 }
 
 void CommandIntake::take_realtime(double now_s) { take(Take::kRealtime, now_s, -1); }
@@ -29,10 +34,18 @@ std::size_t CommandIntake::take(Take how, double now_s, long long tick) {
   ReceivedCommand command;
   for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
     while (comms_.take_command(i, command)) {
+      if (command.verdict != RejectReason::kAccepted) {  // another vessel's id, or non-finite thrust
+        refuse(i, command.verdict, command.sensor_seq);
+        continue;
+      }
       if (how == Take::kDiscard || command.vessel_waiting) continue;  // mission over, or not started there
       const long long seq = command.sensor_seq;
-      if (how == Take::kLockstep && seq != tick) continue;                       // an old tick's command
-      if (how == Take::kRealtime && seq < last_command_seq_[i]) continue;       // out of order
+      // Not a sample sent to this vessel (lately), an old tick's (lockstep), or out of order.
+      const RejectReason screened = screen_command(sent_[i], seq, how == Take::kLockstep, tick, last_command_seq_[i]);
+      if (screened != RejectReason::kAccepted) {
+        refuse(i, screened, seq);
+        continue;
+      }
       latency_[i].on_command(static_cast<std::uint64_t>(seq), command.reception_ns);
       last_command_seq_[i] = seq;
       if (how == Take::kLockstep) {
@@ -60,6 +73,33 @@ void CommandIntake::apply(std::size_t i, long long seq, const Vector3& tau, doub
   const Vector3 delivered = faults_ ? faults_->deliver(plant_.vessel(i).id, plant_.time_s(), tau) : tau;
   plant_.apply_command(i, delivered, now_s);
   last_applied_seq_[i] = std::max(last_applied_seq_[i], seq);
+  if (plant_.vessel(i).saturated_axes != 0 && !saturation_logged_[i]) {
+    saturation_logged_[i] = true;
+    spdlog::warn("vessel {}: a command asked [{:g}, {:g}, {:g}] (tick {}), more than plant.actuators: saturated (axes "
+                 "0x{:x}); logged once, counted in PlantTruth.commands_saturated",
+                 plant_.vessel(i).id, tau(0), tau(1), tau(2), seq, plant_.vessel(i).saturated_axes);
+  }
+}
+
+void CommandIntake::refuse(std::size_t i, RejectReason reason, long long sensor_seq) {
+  if (!rejects_[i].count(reason)) return;
+  spdlog::warn("vessel {}: command refused ({}, answering sensor_seq {}{}); further refusals of this cause are counted, "
+               "summed up at the end",
+               plant_.vessel(i).id, reject_reason_name(reason), sensor_seq,
+               reason == RejectReason::kOutsideWindow ? ": not a sample sent to it lately" : "");
+}
+
+void CommandIntake::log_rejections() const {
+  for (std::size_t i = 0; i < rejects_.size(); ++i) {
+    const RejectTally& t = rejects_[i];
+    const PlantVessel& v = plant_.vessel(i);
+    if (t.rejected() == 0 && v.commands_saturated == 0) continue;
+    spdlog::info("vessel {}: commands refused {} (bad_id {}, non_finite {}, outside_window {}, out_of_order {}, "
+                 "repeated {}); saturated {} of {} applied",
+                 v.id, t.rejected(), t.of(RejectReason::kBadId), t.of(RejectReason::kNonFinite),
+                 t.of(RejectReason::kOutsideWindow), t.of(RejectReason::kOutOfOrder), t.of(RejectReason::kRepeated),
+                 v.commands_saturated, v.commands_received);
+  }
 }
 
 // The newest command of each vessel delayed to this tick, unless a newer one is already applied
@@ -78,6 +118,7 @@ void CommandIntake::apply_late_commands(long long tick) {
 }
 
 void CommandIntake::on_sample_sent(std::size_t index, std::uint64_t seq) {
+  sent_[index].on_sent(seq);
   latency_[index].on_sample_sent(seq, rt::realtime_now_ns());
 }
 

@@ -5,6 +5,13 @@
 //              plant, each judged by its link at simulated time (harness/lockstep_link_faults.hpp):
 //              lost (the held command stays) or applied that many ticks later, unless a newer one is
 //              applied by then.
+// Before that, each command is screened (plant/simulation/command_screen.hpp): the id and a finite
+// thrust (PlantComms), then the sensor_seq it answers must be one this plant sent to that vessel
+// among the last SentSamples::kWindow ticks, and not older than the last taken (real time) or
+// the tick's (lockstep). Refusals are counted per vessel and cause, logged the first time each
+// cause happens for a vessel, and summed up at the end (log_rejections). A command asking more
+// than plant.actuators is saturated by the vessel's actuators, counted in
+// PlantTruth.commands_saturated, and logged once per vessel.
 // Commands of vessels still waiting, and any after the mission, are taken and dropped. Also keeps
 // each vessel's sensor-to-actuator latency (ActuatorLatency) and writes it as JSON.
 #pragma once
@@ -18,6 +25,7 @@
 #include "harness/sensor_actuator_faults.hpp"
 #include "plant/comms/plant_comms.hpp"
 #include "plant/simulation/actuator_latency.hpp"
+#include "plant/simulation/command_screen.hpp"
 #include "plant/simulation/fleet_plant.hpp"
 #include "plant/simulation/plant_config.hpp"
 
@@ -44,6 +52,10 @@ class CommandIntake {
   const LockstepLinkFaults* lockstep_faults() const { return lockstep_faults_.get(); }
   // Sensor-to-actuator latency per vessel as JSON (tools/flotilla timing reads it).
   bool write_latency_report(const std::string& path, bool lockstep, long rss_kib);
+  // Refused commands of vessel `index`, by cause.
+  const RejectTally& rejects(std::size_t index) const { return rejects_[index]; }
+  // At the end: one log line per vessel with refused or saturated commands.
+  void log_rejections() const;
 
  private:
   enum class Take { kRealtime, kLockstep, kDiscard };
@@ -56,6 +68,8 @@ class CommandIntake {
   // True if the command is to be applied now (lockstep: not lost or delayed by its link).
   bool through_link(std::size_t index, const ReceivedCommand& command, long long tick);
   void apply(std::size_t index, long long seq, const Vector3& tau, double now_s);
+  // Counts a refused command of vessel `index`; the first of each cause is logged.
+  void refuse(std::size_t index, RejectReason reason, long long sensor_seq);
 
   FleetPlant& plant_;
   PlantComms& comms_;
@@ -65,6 +79,10 @@ class CommandIntake {
   std::vector<long long> last_command_seq_;
   std::vector<long long> last_applied_seq_;
   std::vector<ActuatorLatency> latency_;
+  bool lockstep_;
+  std::vector<SentSamples> sent_;       // per vessel
+  std::vector<RejectTally> rejects_;    // per vessel
+  std::vector<bool> saturation_logged_; // per vessel
 };
 
 }  // namespace flotilla::plant

@@ -12,6 +12,10 @@ endfunction()
 # The allocation counter replaces operator new and malloc in this binary (no-heap test).
 flotilla_firmware_test(executive_test flotilla_executive flotilla_allocation_counter)
 flotilla_firmware_test(sample_validation_test flotilla_sample_validation)
+# Forgeries a receiver must reject (huge or repeated seq, outside the clock window, FormationCommands).
+flotilla_firmware_test(forgery_validation_test flotilla_sample_validation)
+# The plant's screening of ActuatorCommands (answered sensor_seq among those sent).
+flotilla_firmware_test(plant_command_screen_test flotilla_plant_simulation)
 flotilla_firmware_test(mailbox_test Threads::Threads)
 target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)

@@ -93,8 +93,11 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   r.reentries = 2;
   r.reentry_left_s = 4.25;
   r.theta_hat_norm = 7.5;
+  r.rejected_repeated = 5;
+  r.rejected_outside_window = 6;
+  r.rejected_mission_refused = 7;
   EXPECT_TRUE(log.add(r));
-  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2,12,2,4.250,7.5\n");
+  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2,12,2,4.250,7.5,5,6,7\n");
   EXPECT_EQ(std::string(kTelemetryHeader).find("t_s,vessel,mode,cycles,overruns,"), 0u);
   EXPECT_EQ(mode_name(0), "waiting");
   EXPECT_EQ(mode_name(3), "failsafe");

@@ -13,8 +13,7 @@ namespace flotilla {
 
 // Readable names in failure messages.
 void PrintTo(RejectReason reason, std::ostream* os) {
-  static const char* const kNames[] = {"kAccepted", "kNonFinite", "kBadId", "kBadStamp", "kImpossible", "kOutOfOrder"};
-  *os << kNames[static_cast<int>(reason)];
+  *os << reject_reason_name(reason);
 }
 
 namespace {
@@ -163,10 +162,10 @@ TEST(ValidateSensorState, AnOlderSeqIsOutOfOrderWhileTheMissionRuns) {
   newer.seq = 1001;
   newer.stamp_s = 10.01;
 
-  // WHEN validated during a running mission THEN the older one is out of order; a repeat of the
-  // last seq (the executive holds on it) and a newer one pass
+  // WHEN validated during a running mission THEN the older one is out of order, a repeat of the
+  // last seq is rejected as a repeat (it must not refresh freshness), and a newer one passes
   EXPECT_EQ(validate_sensor_state(older, kSender, true, 1000, kLimits), RejectReason::kOutOfOrder);
-  EXPECT_EQ(validate_sensor_state(same, kSender, true, 1000, kLimits), RejectReason::kAccepted);
+  EXPECT_EQ(validate_sensor_state(same, kSender, true, 1000, kLimits), RejectReason::kRepeated);
   EXPECT_EQ(validate_sensor_state(newer, kSender, true, 1000, kLimits), RejectReason::kAccepted);
   // AND before the mission runs the order is not enforced (the plant may restart its ticks)
   EXPECT_EQ(validate_sensor_state(older, kSender, false, 1000, kLimits), RejectReason::kAccepted);
@@ -217,12 +216,15 @@ TEST(ValidateNavState, TheStampMustBeNearOurOwnTime) {
   const Case cases[] = {
       {"same time", 1000, 10.0, kOwnTimeS, RejectReason::kAccepted},
       {"exactly max lead ahead", 1100, 11.0, kOwnTimeS, RejectReason::kAccepted},
-      {"one tick beyond max lead", 1101, 11.01, kOwnTimeS, RejectReason::kBadStamp},
-      {"far ahead", 5000, 50.0, kOwnTimeS, RejectReason::kBadStamp},
+      {"one tick beyond max lead", 1101, 11.01, kOwnTimeS, RejectReason::kOutsideWindow},
+      {"far ahead", 5000, 50.0, kOwnTimeS, RejectReason::kOutsideWindow},
       {"exactly max lag behind", 900, 9.0, kOwnTimeS, RejectReason::kAccepted},
-      {"one tick beyond max lag", 899, 8.99, kOwnTimeS, RejectReason::kBadStamp},
-      {"far behind", 0, 0.0, kOwnTimeS, RejectReason::kBadStamp},
+      {"one tick beyond max lag", 899, 8.99, kOwnTimeS, RejectReason::kOutsideWindow},
+      {"far behind", 0, 0.0, kOwnTimeS, RejectReason::kOutsideWindow},
       {"far ahead, but no own time yet", 5000, 50.0, -1.0, RejectReason::kAccepted},
+      // without a clock: within the longest mission (86400 s) plus the margin (10 s)
+      {"no own time, at the longest mission plus margin", 8641000, 86410.0, -1.0, RejectReason::kAccepted},
+      {"no own time, beyond the longest mission plus margin", 8641001, 86410.01, -1.0, RejectReason::kOutsideWindow},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
@@ -245,9 +247,10 @@ TEST(ValidateNavState, AnOlderSeqOfThatNeighbourIsOutOfOrder) {
   newer.seq = 1001;
   newer.stamp_s = 10.01;
 
-  // WHEN its samples are validated THEN an older one is out of order, a repeat or newer one passes
+  // WHEN its samples are validated THEN an older one is out of order, a repeat is rejected as a
+  // repeat (a neighbour whose seq stops advancing must go silent), a newer one passes
   EXPECT_EQ(validate_nav_state(older, kReceiver, kMissionVessels, kOwnTimeS, 1000, kLimits), RejectReason::kOutOfOrder);
-  EXPECT_EQ(validate_nav_state(same, kReceiver, kMissionVessels, kOwnTimeS, 1000, kLimits), RejectReason::kAccepted);
+  EXPECT_EQ(validate_nav_state(same, kReceiver, kMissionVessels, kOwnTimeS, 1000, kLimits), RejectReason::kRepeated);
   EXPECT_EQ(validate_nav_state(newer, kReceiver, kMissionVessels, kOwnTimeS, 1000, kLimits), RejectReason::kAccepted);
   // AND before mission (vessel_count 0, no own time) the order is still enforced
   EXPECT_EQ(validate_nav_state(older, kReceiver, 0, -1.0, 1000, kLimits), RejectReason::kOutOfOrder);
