@@ -6,7 +6,7 @@
 # The fault model, pure (no Fast DDS, no yaml-cpp, no spdlog): the scenario's fault timeline, the
 # per-link fault model and table, the schedules at wall and at simulated time.
 add_library(flotilla_fault_model
-  link_faults.cpp fault_table.cpp network_fault_schedule.cpp lockstep_link_faults.cpp)
+  link_faults.cpp fault_table.cpp network_fault_schedule.cpp lockstep_link_faults.cpp fault_record.cpp)
 target_include_directories(flotilla_fault_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_fault_model PRIVATE flotilla_warnings)
 flotilla_forbid_links(flotilla_fault_model fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/rt/mono_clock.hpp"
+#include "harness/fault_record.hpp"
 #include "harness/fault_transport.hpp"
 #include "harness/lockstep_gate.hpp"
 #include "harness/network_fault_schedule.hpp"
@@ -15,7 +16,10 @@ namespace {
 class SimulationVesselHarness final : public VesselHarness {
  public:
   // The fault schedules hold a reference to the timeline: config_'s, which lives as long as they do.
-  explicit SimulationVesselHarness(const VesselHarnessConfig& given) : config_(given) {
+  explicit SimulationVesselHarness(const VesselHarnessConfig& given)
+      : config_(given),
+        outgoing_(config_.faults, fault_endpoint_of_vessel(config_.vessel_id), config_.duration_s),
+        record_(config_.faults, "vessel-" + std::to_string(config_.vessel_id), config_.fault_record_path) {
     const VesselHarnessConfig& config = config_;
     const std::int32_t endpoint = fault_endpoint_of_vessel(config.vessel_id);
     if (config.lockstep) {
@@ -44,6 +48,11 @@ class SimulationVesselHarness final : public VesselHarness {
 
   void on_sensor(const SensorSample& sample, bool new_tick) override {
     if (schedule_ && sample.mission_running) schedule_->apply(sample.stamp_s, *table_);
+    // When this vessel's outgoing links are faulted, at its mission time: in real time the transport
+    // applies the faults from this sample on; in lockstep the receivers judge its samples sent from
+    // this tick on (namespaces: nftables applies them, on the launcher's clock).
+    if (sample.mission_running && (new_tick || !lockstep()) && !config_.network_namespaces)
+      record_.update(outgoing_.active_mask(sample.stamp_s), sample.stamp_s);
     if (gate_) gate_->on_sensor(sample, new_tick, sample.received_ns);
   }
 
@@ -69,6 +78,8 @@ class SimulationVesselHarness final : public VesselHarness {
 
  private:
   VesselHarnessConfig config_;
+  NetworkFaultSchedule outgoing_;  // for the record only
+  FaultRecord record_;
   std::unique_ptr<LockstepGate> gate_;
   std::shared_ptr<dds::faults::FaultTable> table_;
   std::unique_ptr<NetworkFaultSchedule> schedule_;

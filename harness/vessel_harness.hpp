@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "firmware/comms/vessel_harness.hpp"
 #include "harness/fault_timeline.hpp"
@@ -22,6 +23,9 @@ struct VesselHarnessConfig {
   std::int64_t period_ns = 10'000'000;
   std::uint64_t fault_seed = 1;
   double lockstep_timeout_ms = 5000.0;
+  // JSON lines of when the network faults on this vessel's outgoing links started and ended at its
+  // mission time (harness/fault_record.hpp); empty: none.
+  std::string fault_record_path;
 };
 
 std::unique_ptr<VesselHarness> make_vessel_harness(const VesselHarnessConfig& config);

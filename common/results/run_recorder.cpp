@@ -23,7 +23,13 @@ std::string format_metric_value(const Metric& metric) {
   return out + "]";
 }
 
-Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false}; }
+Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false, {}}; }
+// A metric over a window: its value, or none (null) when the window held no data.
+Metric windowed(const std::string& name, double value, std::size_t count, const std::string& window,
+                double window_start_s = 0.0) {
+  if (count == 0) return Metric{name, {}, false, "no data in its window (" + window + ")", window_start_s};
+  return scalar(name, value);
+}
 
 // The larger of two values; NaN (a diverged run) wins, so that it reaches the report.
 double worst_max(double current, double candidate) {
@@ -68,6 +74,8 @@ std::vector<Metric> RunRecorder::metrics() const {
   double min_pair = separation_seen_ ? min_separation_m_ : std::numeric_limits<double>::infinity();
   const double thresholds_s[] = {10.0, 30.0, 60.0};
   double max_pos_after[3] = {0.0, 0.0, 0.0};
+  std::size_t count_after[3] = {0, 0, 0};  // rows in each window
+  std::size_t pairs = 0, pairs_after_10 = 0;
   double max_heading_after_10 = 0.0, max_formation_after_10 = 0.0;
   for (const Sample& sample : samples) {
     for (std::size_t a = 0; a < sample.rows.size(); ++a) {
@@ -75,14 +83,19 @@ std::vector<Metric> RunRecorder::metrics() const {
       const double pos_error = (ri.eta.head<2>() - ri.eta_d.head<2>()).norm();
       const double heading_error = std::abs(wrap_angle_rad(ri.eta(2) - ri.eta_d(2)));
       for (int k = 0; k < 3; ++k) {
-        if (sample.t_s >= thresholds_s[k]) max_pos_after[k] = worst_max(max_pos_after[k], pos_error);
+        if (sample.t_s >= thresholds_s[k]) {
+          max_pos_after[k] = worst_max(max_pos_after[k], pos_error);
+          ++count_after[k];
+        }
       }
       if (sample.t_s >= 10.0) max_heading_after_10 = worst_max(max_heading_after_10, heading_error);
       for (std::size_t b = a + 1; b < sample.rows.size(); ++b) {
         const TrajectoryRow& rj = *sample.rows[b];
         const Vector2 relative = ri.eta.head<2>() - rj.eta.head<2>();
         min_pair = worst_min(min_pair, relative.norm());
+        ++pairs;
         if (sample.t_s >= 10.0) {
+          ++pairs_after_10;
           const Vector2 desired = formation_.offset(ri.vessel, sample.t_s) - formation_.offset(rj.vessel, sample.t_s);
           max_formation_after_10 = worst_max(max_formation_after_10, (relative - desired).norm());
         }
@@ -107,22 +120,27 @@ std::vector<Metric> RunRecorder::metrics() const {
   }
 
   std::vector<Metric> out;
-  out.push_back(scalar("min_pairwise_distance_m", min_pair));
-  out.push_back(scalar("max_pos_error_after_10s_m", max_pos_after[0]));
-  out.push_back(scalar("max_pos_error_after_30s_m", max_pos_after[1]));
-  out.push_back(scalar("max_pos_error_after_60s_m", max_pos_after[2]));
-  out.push_back(scalar("max_heading_error_after_10s_rad", max_heading_after_10));
-  out.push_back(scalar("final_pos_error_m", final_pos_error));
-  out.push_back(scalar("max_formation_error_after_10s_m", max_formation_after_10));
-  out.push_back(Metric{"final_distances_from_vessel1_m", final_distances, true});
+  out.push_back(windowed("min_pairwise_distance_m", min_pair, pairs + (separation_seen_ ? 1 : 0),
+                         "no two vessels at one sample time"));
+  out.push_back(windowed("max_pos_error_after_10s_m", max_pos_after[0], count_after[0], "no sample at or after 10 s", 10.0));
+  out.push_back(windowed("max_pos_error_after_30s_m", max_pos_after[1], count_after[1], "no sample at or after 30 s", 30.0));
+  out.push_back(windowed("max_pos_error_after_60s_m", max_pos_after[2], count_after[2], "no sample at or after 60 s", 60.0));
+  out.push_back(windowed("max_heading_error_after_10s_rad", max_heading_after_10, count_after[0],
+                         "no sample at or after 10 s", 10.0));
+  out.push_back(windowed("final_pos_error_m", final_pos_error, samples.size(), "no sample"));
+  out.push_back(windowed("max_formation_error_after_10s_m", max_formation_after_10, pairs_after_10,
+                         "no two vessels at one sample time at or after 10 s", 10.0));
+  out.push_back(Metric{"final_distances_from_vessel1_m", final_distances, true,
+                       final_distances.empty() ? "no last sample with vessel 1 and another vessel" : ""});
   if (!lyapunov_.empty()) {
     double max_increase = -std::numeric_limits<double>::infinity();
     for (std::size_t k = 1; k < lyapunov_.size(); ++k) {
       max_increase = worst_max(max_increase, lyapunov_[k].second - lyapunov_[k - 1].second);
     }
     out.push_back(scalar("lyapunov_initial", lyapunov_.front().second));
-    out.push_back(scalar("lyapunov_max_increase", max_increase));
-    out.push_back(scalar("lyapunov_max_increase_relative", max_increase / lyapunov_.front().second));
+    out.push_back(windowed("lyapunov_max_increase", max_increase, lyapunov_.size() - 1, "fewer than two Lyapunov samples"));
+    out.push_back(windowed("lyapunov_max_increase_relative", max_increase / lyapunov_.front().second,
+                           lyapunov_.size() - 1, "fewer than two Lyapunov samples"));
   }
   if (!samples.empty()) out.push_back(scalar("sim_time_s", samples.back().t_s));
   return out;
@@ -166,7 +184,7 @@ bool RunRecorder::write_lyapunov_csv(const std::string& path, std::string& error
 }
 
 std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
-                                         const std::vector<MetricCheck>& checks) {
+                                         const std::vector<MetricCheck>& checks, double planned_duration_s) {
   std::vector<CheckResult> results;
   for (const MetricCheck& check : checks) {
     CheckResult result;
@@ -176,6 +194,14 @@ std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
     std::ostringstream bound;
     bool pass = found != metrics.end() && !found->values.empty();
     if (pass) result.value = *found;
+    if (found == metrics.end()) result.note = "the metric is missing";
+    else if (found->values.empty())
+      result.note = "no value: " + (found->empty_window.empty() ? std::string("its window was empty") : found->empty_window);
+    if (found != metrics.end() && found->values.empty() && found->window_start_s > planned_duration_s) {
+      result.applicable = false;
+      result.note = "not applicable: the run was planned to end (" + json_number(planned_duration_s) +
+                    " s) before its window starts (" + json_number(found->window_start_s) + " s)";
+    }
     if (!check.target.empty()) {
       bound << "within " << check.tolerance << " of [";
       for (std::size_t k = 0; k < check.target.size(); ++k) bound << (k ? ", " : "") << check.target[k];
@@ -195,7 +221,7 @@ std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
     }
     // NaN compares false above only for >=/<=; make it explicit.
     for (std::size_t k = 0; pass && k < found->values.size(); ++k) pass = std::isfinite(found->values[k]);
-    result.pass = pass;
+    result.pass = pass || !result.applicable;  // not applicable: counts against nothing (pass null in the JSON)
     result.bound = bound.str();
     results.push_back(result);
   }
@@ -224,9 +250,11 @@ bool write_metrics_json(const std::string& path, const std::string& scenario_nam
   for (std::size_t k = 0; k < checks.size(); ++k) {
     const CheckResult& c = checks[k];
     file << (k ? ",\n" : "\n") << "    {\"metric\": " << json_string(c.metric) << ", \"pass\": "
-         << (c.pass ? "true" : "false") << ", \"value\": "
+         << (!c.applicable ? "null" : c.pass ? "true" : "false") << ", \"value\": "
          << (c.value.values.empty() ? std::string("null") : format_metric_value(c.value))
-         << ", \"bound\": " << json_string(c.bound) << "}";
+         << ", \"bound\": " << json_string(c.bound)
+         << (c.applicable ? std::string() : std::string(", \"applicable\": false"))
+         << (c.note.empty() ? std::string() : ", \"note\": " + json_string(c.note)) << "}";
   }
   file << (checks.empty() ? "],\n" : "\n  ],\n");
   file << "  \"pass\": " << (all_pass ? "true" : "false") << "\n}\n";

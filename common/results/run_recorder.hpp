@@ -5,6 +5,7 @@
 // Used by the offline reproduction and by the gateway, so both report alike.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,11 +28,14 @@ struct TrajectoryRow {
   Vector3 tau_n = Vector3::Zero();
 };
 
-// One named metric: a number, or a list of numbers.
+// One named metric: a number, or a list of numbers. A metric over a window with no data has no
+// value (null in metrics.json, and every check on it fails); `empty_window` says which window.
 struct Metric {
   std::string name;
   std::vector<double> values;
   bool is_list = false;
+  std::string empty_window;  // set when values is empty: e.g. "no sample at or after 30 s"
+  double window_start_s = 0.0;  // a window "at or after t": t (a run planned shorter cannot fill it)
 };
 
 struct CheckResult {
@@ -39,6 +43,10 @@ struct CheckResult {
   bool pass = false;
   std::string bound;  // e.g. "<= 0.1", ">= 3.5", "within 0.05 of [4.472, 7.211, 4]"
   Metric value;
+  std::string note;  // why a check failed without a comparison: the metric missing, or its window empty
+  // false: the metric's window starts after the run's planned end (a run planned shorter than the
+  // check's window): neither passed nor failed, shown as such (pass null in metrics.json)
+  bool applicable = true;
 };
 
 class RunRecorder {
@@ -70,9 +78,12 @@ class RunRecorder {
   bool separation_seen_ = false;
 };
 
-// Checks each bound of `checks` against `metrics`. A check whose metric is missing fails.
+// Checks each bound of `checks` against `metrics`. A check whose metric is missing, or has no
+// value (its window was empty), fails, with a note that says so; but one whose window starts after
+// planned_duration_s (the run was planned to end before it) is not applicable, and says so.
 std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
-                                         const std::vector<MetricCheck>& checks);
+                                         const std::vector<MetricCheck>& checks,
+                                         double planned_duration_s = std::numeric_limits<double>::infinity());
 
 // Writes metrics.json: {"scenario": ..., "info": {...}, <metrics...>, "checks": [...], "pass": bool}.
 bool write_metrics_json(const std::string& path, const std::string& scenario_name,

@@ -5,7 +5,8 @@
 namespace flotilla {
 
 std::unique_ptr<VesselHarness> link_vessel_harness(const Scenario& scenario, std::int32_t /*vessel_id*/,
-                                                   ClockMode clock, std::string& error) {
+                                                   ClockMode clock, const std::string& /*fault_record_path*/,
+                                                   std::string& error) {
   const bool injected_faults = has_network_faults(scenario.faults) && scenario.fleet.network != "namespaces";
   if (clock == ClockMode::kLockstep || injected_faults) {
     error = std::string("this flotilla-vessel was built without the simulation harness (FLOTILLA_HARNESS=OFF): it cannot ") +

@@ -5,7 +5,7 @@
 namespace flotilla {
 
 std::unique_ptr<VesselHarness> link_vessel_harness(const Scenario& scenario, std::int32_t vessel_id, ClockMode clock,
-                                                   std::string& /*error*/) {
+                                                   const std::string& fault_record_path, std::string& /*error*/) {
   VesselHarnessConfig config;
   config.vessel_id = vessel_id;
   config.lockstep = clock == ClockMode::kLockstep;
@@ -16,6 +16,7 @@ std::unique_ptr<VesselHarness> link_vessel_harness(const Scenario& scenario, std
   config.period_ns = std::llround(control_period_s(scenario) * 1e9);
   config.fault_seed = scenario.fleet.fault_seed;
   config.lockstep_timeout_ms = scenario.fleet.lockstep_timeout_ms;
+  config.fault_record_path = fault_record_path;
   return make_vessel_harness(config);
 }
 

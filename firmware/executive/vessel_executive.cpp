@@ -43,8 +43,8 @@ bool VesselExecutive::sensor_recovered(bool stale, std::int64_t now_ns) noexcept
   return true;
 }
 
-void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept {
-  if (mode != mode_) transitions_.push(ModeTransitionEvent{stamp_s, mode_, mode, reasons});
+void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double clock_s) noexcept {
+  if (mode != mode_) transitions_.push(ModeTransitionEvent{clock_s, mode_, mode, reasons});
   mode_ = mode;
   reasons_ = reasons;
 }
@@ -153,6 +153,11 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   const std::uint64_t tick = std::max(sensor.tick, sensor.seq);
   const double t_s = sensor.stamp_s;
   const double step_t_s = t_s + static_cast<double>(tick - sensor.seq) * config_.control_period_s;
+  // The vessel's own clock at this step, in mission time: the sample's stamp plus the time since it
+  // was received (lockstep: now_ns and received_ns are mission time already). A mode change is
+  // stamped with it, so that a failsafe entered on a silent sensor is stamped when it was decided,
+  // not with the last fresh sample's time.
+  const double clock_s = sensor.valid ? t_s + static_cast<double>(now_ns - sensor.received_ns) * 1e-9 : step_t_s;
   report.sensor_seq = tick;
   report.sensor_plant_send_ns = sensor.plant_send_ns;
   report.stamp_s = step_t_s;
@@ -163,7 +168,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   fill_neighbour_table(neighbours, mission, t_s, now_ns, running, report);
   if (!running) {
     flying_ = false;
-    enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), step_t_s);
+    enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), clock_s);
     return finish(report);
   }
 
@@ -193,7 +198,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
                                                        : (reasons ? VesselMode::kDegraded : VesselMode::kNominal);
   flying_ = mode != VesselMode::kFailsafe;
   tau = command_in_mode(mode, tau, reasons, sensor_stale ? now_ns - sensor.received_ns : 0);
-  enter(mode, reasons, step_t_s);
+  enter(mode, reasons, clock_s);
   report.publish_command = true;
   report.tau_n = tau;
   return finish(report);

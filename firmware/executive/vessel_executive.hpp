@@ -59,7 +59,8 @@ class VesselExecutive {
   std::uint64_t saturated_steps() const noexcept { return saturated_steps_; }
 
  private:
-  void enter(VesselMode mode, std::uint32_t reasons, double stamp_s) noexcept;
+  // clock_s: the vessel's own clock at the step (mission time), the transition's stamp.
+  void enter(VesselMode mode, std::uint32_t reasons, double clock_s) noexcept;
   void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, double t_s,
                             std::int64_t now_ns, bool running, StepReport& report) noexcept;
   void decide_checkpoint(double t_s) noexcept;

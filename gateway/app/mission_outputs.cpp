@@ -21,7 +21,7 @@ void set_metric(std::vector<Metric>& metrics, const std::string& name, double va
       return;
     }
   }
-  metrics.push_back(Metric{name, {value}, false});
+  metrics.push_back(Metric{name, {value}, false, {}});
 }
 
 // metrics.json's lost_vessels: [{"vessel": i, "t_s": t, "cause": "..."}, ...]
@@ -62,7 +62,7 @@ std::vector<Metric> MissionRunner::fleet_metrics(double sim_s, double wall_s) co
   set_metric(metrics, "gateway_rejoins", static_cast<double>(rejoins_));
   // Actuators and losses (plant/README.md): commands beyond the thrusters' limits, vessels lost.
   set_metric(metrics, "vessels_lost", static_cast<double>(recorder_.lost_vessels().size()));
-  metrics.push_back(Metric{"commands_saturated", recorder_.commands_saturated(), true});
+  metrics.push_back(Metric{"commands_saturated", recorder_.commands_saturated(), true, {}});
   return metrics;
 }
 
@@ -90,7 +90,7 @@ bool MissionRunner::write_outputs(EndReason reason, bool& checks_pass) {
   for (const LostVessel& l : recorder_.lost_vessels()) {
     spdlog::error("vessel {} lost at t = {:.3f} s: {}", l.vessel_id, l.t_s, lost_cause_name(l.cause));
   }
-  const std::vector<CheckResult> checks = evaluate_checks(metrics, config_.fleet_checks);
+  const std::vector<CheckResult> checks = evaluate_checks(metrics, config_.fleet_checks, config_.duration_s);
   checks_pass = std::all_of(checks.begin(), checks.end(), [](const CheckResult& c) { return c.pass; });
 
   telemetry_csv_.flush();
@@ -132,7 +132,8 @@ void MissionRunner::log_summary(EndReason reason, double sim_s, double wall_s, c
                  end_reason_name(reason), sim_s, config_.duration_s);
   }
   for (const CheckResult& c : checks) {
-    if (!c.pass) spdlog::warn("check failed: {} {}", c.metric, c.bound);
+    if (!c.pass) spdlog::warn("check failed: {} {}{}", c.metric, c.bound, c.note.empty() ? "" : " (" + c.note + ")");
+    if (!c.applicable) spdlog::info("check {} {}: {}", c.metric, c.bound, c.note);
   }
 }
 

@@ -47,6 +47,7 @@ PlantLoop::PlantLoop(const PlantConfig& config, FleetPlant& plant, PlantComms& c
       comms_(comms),
       stop_(stop),
       sensor_faults_(make_sensor_faults(config)),
+      outgoing_(config.faults, kFaultEndpointPlant, config.duration_s),
       intake_(config, plant, comms, sensor_faults_.get()) {}
 
 bool PlantLoop::wait_for_mission() {
@@ -154,8 +155,17 @@ void PlantLoop::idle_until_stopped() {
   }
 }
 
+void PlantLoop::record_faults() {
+  if (!fault_record_) return;
+  const double t_s = plant_.time_s();
+  // namespaces: nftables applies the network faults, on the launcher's clock
+  const std::uint64_t network = config_.dds.network_namespaces ? 0 : outgoing_.active_mask(t_s);
+  fault_record_->update(network | active_faults(config_.faults, FaultClass::kSensorActuator, t_s, config_.duration_s), t_s);
+}
+
 void PlantLoop::write_sensors(bool running) {
   if (running) comms_.apply_network_faults(plant_.time_s());
+  if (running) record_faults();
   SensorSample sample;
   sample.send_ns = rt::monotonic_now_ns();
   sample.seq = running ? static_cast<std::uint64_t>(plant_.tick()) : 0ULL;

@@ -13,6 +13,8 @@
 #include <memory>
 #include <string>
 
+#include "harness/fault_record.hpp"
+#include "harness/network_fault_schedule.hpp"
 #include "harness/sensor_actuator_faults.hpp"
 #include "plant/app/command_intake.hpp"
 #include "plant/comms/plant_comms.hpp"
@@ -32,6 +34,9 @@ class PlantLoop {
 
   // Real time: writes the water to `path` every kCheckpointTicks control ticks (empty: never).
   void write_checkpoints_to(const std::string& path) { checkpoint_path_ = path; }
+  // Records when the faults the plant makes (sensor and actuator faults, network faults on its
+  // outgoing links) started and ended at its mission time, as JSON lines (harness/fault_record.hpp).
+  void record_faults_to(const std::string& path) { fault_record_ = std::make_unique<FaultRecord>(config_.faults, "plant", path); }
 
   // Writes the initial state until the gateway starts the mission. False if stopped first.
   bool wait_for_mission();
@@ -49,6 +54,7 @@ class PlantLoop {
   void write_sensors(bool running);
   void write_truth();
   void write_checkpoint();
+  void record_faults();
   // Lockstep: waits for the commands answering `tick`; false if it timed out.
   bool await_commands(long long tick, double timeout_s);
 
@@ -57,6 +63,8 @@ class PlantLoop {
   PlantComms& comms_;
   const volatile std::sig_atomic_t& stop_;
   std::unique_ptr<SensorActuatorFaults> sensor_faults_;  // the slice's sensor and actuator faults, if any
+  NetworkFaultSchedule outgoing_;  // the network faults on the plant's links, for the record
+  std::unique_ptr<FaultRecord> fault_record_;
   CommandIntake intake_;
   MissionState mission_ = MissionState::kWaiting;
   std::string checkpoint_path_;

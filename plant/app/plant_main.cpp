@@ -39,7 +39,7 @@ std::string option(const flotilla::ProcessOptions& options, const std::string& n
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {"--timing-out", "--checkpoint"}, {});
+  auto options = flotilla::parse_process_options(argc, argv, "flotilla-plant", {"--timing-out", "--checkpoint", "--fault-record"}, {});
   if (!options) return 2;
   spdlog::set_pattern("[%H:%M:%S.%e] [plant] [%l] %v");
   std::signal(SIGINT, on_signal);
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   }
   flotilla::plant::PlantLoop loop(config, water, *comms, g_stop);
   loop.write_checkpoints_to(checkpoint);
+  if (const std::string record = option(*options, "--fault-record"); !record.empty()) loop.record_faults_to(record);
   raise_loop_thread(config.realtime.loop);
 
   // Read commands, step the water, write sensors and truth, on the scenario's clock.
@@ -72,6 +73,7 @@ int main(int argc, char** argv) {
     loop.idle_until_stopped();
   }
   spdlog::info("stopping; {} invalid commands rejected", comms->rejected());
+  loop.intake().log_rejections();
   if (!timing_out.empty() && !loop.intake().write_latency_report(timing_out, config.lockstep, flotilla::rt::process_rss_kib()))
     spdlog::error("cannot write {}", timing_out);
   comms->shutdown();

@@ -388,13 +388,76 @@ class Figures(unittest.TestCase):
         # no fault: the whole run is the window (8 transitions of vessel 1 in 30 s)
         self.assertAlmostEqual(campaign.case_figures({**self.CASE, "faults": []}, run, [1, 2, 3, 4])
                                ["transitions_per_vessel_per_s"], 8 / 30.0)
-        self.assertEqual(campaign.transitions_rate([], [1, 2], 20.0, 20.0), 0.0)
-        self.assertEqual(campaign.transitions_rate([{"t_s": 20.0, "vessel": 2}], [1, 2], 20.0, 20.0), math.inf)
+        # a window of no length has no rate (None), and the rule on it fails
+        self.assertIsNone(campaign.transitions_rate([], [1, 2], 20.0, 20.0))
+        self.assertIsNone(campaign.transitions_rate([{"t_s": 20.0, "vessel": 2}], [1, 2], 20.0, 20.0))
+        rows = campaign.judge(self.CASE, {**fig, "transitions_per_vessel_per_s": None})
+        self.assertFalse([ok for n, _, _, ok in rows if n.startswith("mode transitions per vessel per s")][0])
         # the return to waiting as the mission stops is the mission's end, not a link's
         stop = {"t_s": 15.0, "vessel": 3, "from": "degraded", "to": "waiting", "reason": 1}
         lost = {"t_s": 15.0, "vessel": 3, "from": "nominal", "to": "degraded", "reason": 4}
         self.assertEqual(campaign.transitions_rate([stop], [1, 3], 10.0, 15.0), 0.0)
         self.assertAlmostEqual(campaign.transitions_rate([stop, lost], [1, 3], 10.0, 15.0), 1 / 5.0)
+
+    def test_detection_latency_is_measured_from_the_recorded_start_never_clamped(self):
+        # GIVEN a dropout scheduled at 10 s that the plant recorded starting at 10.02 s, and vessel 1
+        # entering failsafe at 10.08 s on its own clock
+        case = {"name": "dropout", "duration_s": 30, "faults": [{"kind": "sensor_dropout", "vessel": 1,
+                                                                 "start_s": 10.0, "end_s": 11.0}],
+                "verdict": {"detect_mode": "failsafe", "detect_within_s": 0.5, "watchers": [1]}}
+        run = os.path.join(WORK, "run-detect")
+        modes = [(0.01, 1, "waiting", "nominal", 0), (10.08, 1, "nominal", "failsafe", 2),
+                 (11.3, 1, "failsafe", "nominal", 0)]
+        write_run(run, modes=modes)
+        os.makedirs(os.path.join(run, "faults"), exist_ok=True)
+        with open(os.path.join(run, "faults", "plant.jsonl"), "w") as f:
+            f.write(json.dumps({"process": "plant", "kind": "sensor_dropout", "start_s": 10.0, "vessel": 1,
+                                "event": "start", "mission_time_s": 10.02, "t_monotonic_s": 5.0}) + "\n")
+        # THEN the latency is the mode change minus the recorded start, to the bit
+        fig = campaign.case_figures(case, run, [1, 2, 3, 4])
+        self.assertEqual(fig["fault_start_s"], 10.02)
+        self.assertEqual(fig["fault_start_by"], "plant")
+        self.assertEqual(fig["detection_latency_s"], 10.08 - 10.02)
+        self.assertEqual(fig["false_detections"], [])
+        self.assertTrue(all(ok for _, _, _, ok in campaign.judge(case, fig)), campaign.judge(case, fig))
+        # WHEN the vessel was in failsafe already before the start: a false detection, latency negative
+        write_run(run, modes=[(0.01, 1, "waiting", "nominal", 0), (9.9, 1, "nominal", "failsafe", 2),
+                              (11.3, 1, "failsafe", "nominal", 0)])
+        fig = campaign.case_figures(case, run, [1, 2, 3, 4])
+        self.assertAlmostEqual(fig["detection_latency_s"], 9.9 - 10.02)
+        self.assertEqual(fig["false_detections"], [{"vessel": 1, "t_s": 9.9}])
+        failed = [n for n, _, _, ok in campaign.judge(case, fig) if not ok]
+        self.assertEqual(len(failed), 2, failed)  # the latency rule and the false-detection rule
+        self.assertTrue(any(n.startswith("false detections") for n in failed), failed)
+        # WHEN no process recorded the fault: no latency, and the rule fails naming the fault
+        os.remove(os.path.join(run, "faults", "plant.jsonl"))
+        fig = campaign.case_figures(case, run, [1, 2, 3, 4])
+        self.assertIsNone(fig["detection_latency_s"])
+        bad = [n for n, _, _, ok in campaign.judge(case, fig) if not ok]
+        self.assertTrue(any("no record of the start of sensor_dropout at 10.0 s" in n for n in bad), bad)
+
+    def test_a_launcher_kill_is_put_on_the_gateways_mission_clock(self):
+        # GIVEN the launcher's SIGKILL at CLOCK_MONOTONIC 140.0 s and gateway status records: old
+        # ones (start 99.0 s, then 99.99 s: the plant stalled since), the last before the kill
+        # (start 100.0 s), one after the kill
+        case = {"name": "kill", "duration_s": 60, "faults": [{"kind": "kill_vessel", "vessel": 3, "start_s": 40.0,
+                                                              "end_s": 50.0}],
+                "verdict": {"detect_within_s": 0.5, "watchers": [1]}}
+        run = os.path.join(WORK, "run-kill")
+        write_run(run, modes=[(0.01, 1, "waiting", "nominal", 0), (40.11, 1, "nominal", "degraded", 4)], duration=60)
+        os.makedirs(os.path.join(run, "faults"), exist_ok=True)
+        with open(os.path.join(run, "faults", "launcher.jsonl"), "w") as f:
+            f.write(json.dumps({"process": "launcher", "kind": "kill_vessel", "start_s": 40.0, "vessel": 3,
+                                "event": "start", "action": "kill", "mission_time_s": 40.03,
+                                "t_monotonic_s": 140.0}) + "\n")
+        with open(os.path.join(run, "gateway_status.jsonl"), "w") as f:
+            for t_mono, mission in ((101.0, 2.0), (138.0, 38.01), (139.0, 39.0), (141.0, 20.0)):
+                f.write(json.dumps({"t_monotonic_s": t_mono, "state": "running", "mission_time_s": mission}) + "\n")
+        # THEN the fault started at 140.0 - 100.0 = 40.0 s of mission time, not the launcher's estimate
+        # nor the start before the stall
+        fig = campaign.case_figures(case, run, [1, 2, 3, 4])
+        self.assertAlmostEqual(fig["fault_start_s"], 40.0, places=9)
+        self.assertAlmostEqual(fig["detection_latency_s"], 0.11, places=9)
 
     def test_a_clean_run_loses_no_vessel(self):
         run = os.path.join(WORK, "run-clean-2")

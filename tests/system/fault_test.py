@@ -146,9 +146,13 @@ class GatewayLost(unittest.TestCase):
         with open(PAPER) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + f"faults:\n  - {{kind: stop_gateway, start_s: {cls.LOSS[0]}, end_s: {cls.LOSS[1]}}}\n")
         cls.out = os.path.join(WORK, "gateway-lost")
+        # Security off: with DDS Security on, a restarted gateway gets no PlantTruth after it rejoins
+        # (Fast DDS 2.9.1 logs "Cannot find remote writer" for the plant's transient-local truth
+        # writer; README.md, "Security", known limits). The rejoin itself is what this tests.
         cls.result = subprocess.run(
             [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(cls.DURATION_S), "--domain", "136",
-             "--no-plots"], capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+             "--set", "fleet.security=off", "--no-plots"], capture_output=True, text=True, timeout=300,
+            stdin=subprocess.DEVNULL)
         with open(os.path.join(cls.out, "metrics.json")) as f:
             cls.metrics = json.load(f)
 
@@ -249,6 +253,12 @@ cases:
         p = verdicts["partition"]
         self.assertTrue(p["pass"], p)
         self.assertLessEqual(p["detection_latency_s"], 0.5)
+        # detection latency from the fault's recorded start (the first process to apply it on its
+        # links, at its mission time: 6 s, at its first sample from then) to the watchers' mode
+        # change on their own clock: at least the silence the firmware waits for
+        # (fleet.nav_timeout_ms, 100 ms) less one control period
+        self.assertTrue(6.0 <= p["fault_start_s"] < 6.02, p)
+        self.assertGreaterEqual(p["detection_latency_s"], 0.09, p)
         self.assertLessEqual(p["back_to_nominal_s"], 1.0)
         for rule in p["rules"]:
             self.assertTrue(rule["pass"], rule)
@@ -260,8 +270,17 @@ cases:
             statuses = [(p["role"], p["vessel_id"], p["status"]) for p in json.load(f)]
         self.assertIn(("vessel", 2, "killed by fault"), statuses)
         self.assertIn(("vessel", 2, "exited"), statuses)  # the restarted one
+        # the kill's start is the launcher's record of its SIGKILL, on the gateway's mission clock;
+        # the watchers see the silence no sooner than nav_timeout after the last NavState
+        self.assertEqual(k["fault_start_by"], "launcher", k)
+        self.assertGreaterEqual(k["detection_latency_s"], 0.05, k)
         pk = verdicts["plant_killed"]
         self.assertTrue(pk["pass"], pk)
+        # failsafe no sooner than fleet.sensor_timeout_ms (50 ms) after the last sample: stamped by
+        # the vessel's clock at the step that decided it, not by that last sample's time (which
+        # gave about 0 s whatever the firmware did)
+        self.assertEqual(pk["fault_start_by"], "launcher", pk)
+        self.assertGreaterEqual(pk["detection_latency_s"], 0.03, pk)
         self.assertTrue(pk["plant_resumed_from_checkpoint"])
         failsafe = {m["vessel"] for m in pk["mode_timeline"] if m["to"] == "failsafe"}
         self.assertEqual(failsafe, {1, 2, 3, 4}, pk["mode_timeline"])
@@ -270,11 +289,18 @@ cases:
         self.assertIn(("plant", "killed by fault"), statuses)
         self.assertIn(("plant", "exited"), statuses)  # the restarted one
         with open(os.path.join(out, "plant_killed", "metrics.json")) as f:
-            self.assertTrue(json.load(f)["info"]["complete"])  # the mission ran to its end
+            # the mission ran to its end ("true" or "false", a string: both are truthy)
+            self.assertEqual(json.load(f)["info"]["complete"], "true")
         i = verdicts["impossible"]
         self.assertFalse(i["pass"])
         self.assertEqual(i["run_exit_code"], 0)
         self.assertLess(i["min_separation_m"], 100.0)
+        # the scenario's check after 30 s has no data in an 8 s run: null, not applicable, said so
+        with open(os.path.join(out, "impossible", "metrics.json")) as f:
+            m = json.load(f)
+        late = [c for c in m["checks"] if c["metric"] == "max_pos_error_after_30s_m"]
+        self.assertIsNone(m["max_pos_error_after_30s_m"])
+        self.assertEqual([(c["pass"], c["applicable"], c["value"]) for c in late], [(None, False, None)], m["checks"])
         with open(os.path.join(out, "verdicts.md")) as f:
             md = f.read()
         self.assertIn("| partition | pass |", md)

@@ -50,7 +50,8 @@ class FlightBuild(unittest.TestCase):
 
     def test_b_it_refuses_the_lockstep_clock(self):
         r = subprocess.run([os.path.join(self.bin, "flotilla-vessel"), "--scenario", PAPER, "--vessel-id", "1",
-                            "--clock", "lockstep", "--domain", "171"], capture_output=True, text=True, timeout=30)
+                            "--clock", "lockstep", "--domain", "171", "--set", "fleet.security=off"],
+                           capture_output=True, text=True, timeout=30)
         self.assertEqual(r.returncode, 2, support.describe(r))
         self.assertIn("FLOTILLA_HARNESS=OFF", r.stderr)
         self.assertIn("lockstep", r.stderr)

@@ -12,12 +12,15 @@ inter-vessel link (at least 500 each) and none on any other link; the formation 
 closer than 3.0 m, error <= 0.1 m); the other vessels detect the partition within 0.5 s and come
 back within 1 s of its end; no namespace of the run is left. Then a run interrupted by SIGINT
 while it runs: exit 130 and no namespace left; and a scenario with a kind nftables cannot apply
-(bursty_loss) is refused with exit 2. Skipped where network namespaces cannot be made (not root).
+(bursty_loss) is refused with exit 2. Skipped where network namespaces cannot be made (not root):
+exit 77, which ctest shows as skipped; but with CI=true, as root with `ip` installed, a failure
+to make them fails the test instead of skipping it.
 DDS domains 160..162.
 """
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -56,10 +59,23 @@ def can_make_namespaces():
     return made
 
 
-@unittest.skipUnless(can_make_namespaces(), "network namespaces cannot be made here (needs root and iproute2)")
+def namespaces_required():
+    """In CI (CI=true), as root with `ip` installed, the namespaces must work: a skip there would
+    hide a broken set-up, so the tests run and fail instead."""
+    return os.environ.get("CI") == "true" and os.geteuid() == 0 and shutil.which("ip") is not None
+
+
+CAN_MAKE_NAMESPACES = can_make_namespaces()
+
+
+@unittest.skipUnless(CAN_MAKE_NAMESPACES or namespaces_required(),
+                     "network namespaces cannot be made here (needs root and iproute2)")
 class FleetInNamespaces(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
+        if not CAN_MAKE_NAMESPACES:  # CI, root, ip: not a reason to skip
+            raise AssertionError("CI=true, running as root with `ip` installed, yet `ip netns add` failed: "
+                                 "the namespace tests must run here, not be skipped")
         cls.scenario = os.path.join(WORK, "netns.yaml")
         with open(PAPER) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + FAULTS)

@@ -34,13 +34,26 @@ def processes_on_domain(domain, binaries):
     return found
 
 
+# The exit code of a test program whose every test was skipped: ctest's SKIP_RETURN_CODE
+# (tests/system/system_tests.cmake), so that ctest shows it as skipped, never as passed.
+SKIP_RETURN_CODE = 77
+
+
 def main(work):
-    """unittest.main, then: outputs in `work` removed when every test passed, kept (and named) if not."""
+    """unittest.main, then: outputs in `work` removed when every test passed, kept (and named) if not.
+    Exit 1 if a test failed, SKIP_RETURN_CODE if every test was skipped, else 0."""
     result = unittest.main(exit=False, verbosity=2).result
-    failed = len(result.failures) + len(result.errors)
-    print(f"{result.testsRun - failed} passed, {failed} failed")
+    failed = len(result.failures) + len(result.errors) + len(getattr(result, "unexpectedSuccesses", []))
+    skipped = len(result.skipped)
+    print(f"{result.testsRun - failed - skipped} passed, {failed} failed, {skipped} skipped")
     if failed:
         print(f"run outputs kept in {work}")
     else:
         shutil.rmtree(work, ignore_errors=True)
-    sys.exit(1 if failed else 0)
+    if failed:
+        sys.exit(1)
+    if result.testsRun == 0 or skipped == result.testsRun:
+        for _, reason in result.skipped[:1]:
+            print(f"every test skipped: {reason}")
+        sys.exit(SKIP_RETURN_CODE)
+    sys.exit(0)

@@ -132,10 +132,16 @@ class TimingRun(unittest.TestCase):
         cyc = report["cyclictest"]
         self.assertGreaterEqual(cyc["cycles"], 0.8 * 10 * rate)
         self.check_histogram(cyc["wakeup_latency_us"], "cyclictest")
+        # the scenario's priority: on cyclictest's command line, and what the kernel ran it at (/proc)
+        self.assertEqual(cyc["priority_requested"], report["fifo_priority"])
         self.assertEqual(cyc["priority"], report["fifo_priority"])
         self.check_histogram(report["dds_round_trip_us"], "dds round trip")
-        self.assertEqual(report["dds_pingpong"]["answered"] + report["dds_pingpong"]["unanswered"],
-                         report["dds_pingpong"]["sent"])
+        # answered (round trips) and unanswered (flags left clear) are counted apart, per ping
+        ping = report["dds_pingpong"]
+        self.assertGreater(ping["answered"], 0.9 * ping["sent"], ping)
+        self.assertEqual(ping["unexpected"], 0, ping)
+        self.assertEqual(ping["answered"], report["dds_round_trip_us"]["count"], ping)
+        self.assertEqual(ping["answered"] + ping["unanswered"], ping["sent"], ping)
         # the verdicts agree with the numbers and the exit code
         for r in report["verdicts"]:
             self.assertEqual(r["pass"], r["value"] <= r["limit"], r)

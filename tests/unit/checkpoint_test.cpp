@@ -113,27 +113,35 @@ TEST_F(CheckpointFile, AWriterKilledAtAnyMomentLeavesAWholeCheckpoint) {
   ASSERT_TRUE(write_checkpoint(path_, sample(0.0), error));
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> wait_us(0, 3000);
-  int kills = 0;
   for (int round = 0; round < 40; ++round) {
+    const double round_start_s = round * 1000.0;
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
       std::string e;
-      for (int k = 1;; ++k) write_checkpoint(path_, sample(round * 1000.0 + k), e);
+      for (int k = 1;; ++k) write_checkpoint(path_, sample(round_start_s + k), e);
     }
-    // WHEN it is SIGKILLed at a random moment
+    // WHEN, once the child has replaced the file at least once (so that it is writing, not still
+    // starting), it is SIGKILLed at a random moment
+    VesselCheckpoint seen;
+    bool writing = false;
+    for (int poll = 0; poll < 20000 && !writing; ++poll) {
+      writing = read_checkpoint(path_, 3, seen, why) == CheckpointRead::kOk && seen.stamp_s > round_start_s;
+      if (!writing) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(wait_us(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status));
-    ++kills;
-    // THEN what is on disk is a whole checkpoint of some moment, never a torn file
+    ASSERT_TRUE(writing) << "round " << round << ": the child wrote no checkpoint within 2 s";
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "round " << round;
+    // THEN what is on disk is a whole checkpoint written by this round's child (at least as new as
+    // the one seen before the kill), never a torn file nor an older one
     VesselCheckpoint back;
     ASSERT_EQ(read_checkpoint(path_, 3, back, why), CheckpointRead::kOk) << "round " << round << ": " << why;
+    EXPECT_GE(back.stamp_s, seen.stamp_s) << "round " << round;
     EXPECT_EQ(back.theta_hat, sample(back.stamp_s).theta_hat) << "round " << round;
   }
-  EXPECT_EQ(kills, 40);
 }
 
 }  // namespace

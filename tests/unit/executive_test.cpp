@@ -605,7 +605,7 @@ TEST(ExecutiveTransitions, EveryModeChangeIsRecordedInOrderWithItsReasons) {
   const StepReport last = executive.step(sensor_at(15), fresh_neighbours(15), mission, now_at(15));
 
   // THEN the ring holds exactly the five changes, oldest first, each with the new mode's reasons
-  // and the stamp of the sample that caused it
+  // and the vessel's clock at the step that made it: the sample's stamp plus its age at the step
   EXPECT_EQ(last.mode, VesselMode::kWaiting);
   const std::vector<ModeTransitionEvent> events = drain(executive.transitions());
   struct Expected {
@@ -613,12 +613,14 @@ TEST(ExecutiveTransitions, EveryModeChangeIsRecordedInOrderWithItsReasons) {
     VesselMode from, to;
     std::uint32_t reasons;
   };
+  const double fresh_age_s = static_cast<double>(kTransportDelayNs) * 1e-9;
+  const double stale_age_s = static_cast<double>(kSensorTimeoutNs + 1) * 1e-9;
   const Expected expected[] = {
-      {0.10, VesselMode::kWaiting, VesselMode::kNominal, 0u},
-      {0.12, VesselMode::kNominal, VesselMode::kDegraded, kNeighbourLost},
-      {0.13, VesselMode::kDegraded, VesselMode::kFailsafe, kSensorStale | kNeighbourLost},
-      {0.14, VesselMode::kFailsafe, VesselMode::kNominal, 0u},
-      {0.15, VesselMode::kNominal, VesselMode::kWaiting, kNoMission},
+      {0.10 + fresh_age_s, VesselMode::kWaiting, VesselMode::kNominal, 0u},
+      {0.12 + fresh_age_s, VesselMode::kNominal, VesselMode::kDegraded, kNeighbourLost},
+      {0.13 + stale_age_s, VesselMode::kDegraded, VesselMode::kFailsafe, kSensorStale | kNeighbourLost},
+      {0.14 + fresh_age_s, VesselMode::kFailsafe, VesselMode::kNominal, 0u},
+      {0.15 + fresh_age_s, VesselMode::kNominal, VesselMode::kWaiting, kNoMission},
   };
   ASSERT_EQ(events.size(), std::size(expected));
   for (std::size_t k = 0; k < events.size(); ++k) {
@@ -629,6 +631,33 @@ TEST(ExecutiveTransitions, EveryModeChangeIsRecordedInOrderWithItsReasons) {
     EXPECT_EQ(events[k].reasons, expected[k].reasons);
   }
   EXPECT_EQ(executive.transitions().dropped(), 0u);
+}
+
+TEST(ExecutiveTransitions, AFailsafeOnASilentSensorIsStampedWhenTheVesselDecidedIt) {
+  // GIVEN a nominal executive whose own sensor goes silent after the sample of tick 100 (1.00 s)
+  VesselExecutive executive(make_config());
+  const MissionSnapshot mission = running_mission();
+  executive.step(sensor_at(100), fresh_neighbours(100), mission, now_at(100));
+  drain(executive.transitions());
+  const SensorSample last = sensor_at(100);
+
+  // WHEN the control loop keeps stepping on that last sample, one period after another
+  std::uint64_t failsafe_step = 0;
+  for (std::uint64_t k = 101; k <= 120 && failsafe_step == 0; ++k) {
+    if (executive.step(last, fresh_neighbours(k), mission, now_at(k)).mode == VesselMode::kFailsafe) failsafe_step = k;
+  }
+
+  // THEN it fails safe once the sample is older than the sensor timeout, and the transition is
+  // stamped with the vessel's clock at that step (the sample's stamp plus its age), not with the
+  // last sample's own time: the detection latency it gives can be told apart from zero
+  const std::int64_t age_ns = now_at(failsafe_step) - last.received_ns;
+  ASSERT_GT(age_ns, kSensorTimeoutNs);
+  ASSERT_LE(age_ns, kSensorTimeoutNs + kPeriodNs);
+  const std::vector<ModeTransitionEvent> events = drain(executive.transitions());
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].to, VesselMode::kFailsafe);
+  EXPECT_DOUBLE_EQ(events[0].stamp_s, last.stamp_s + static_cast<double>(age_ns) * 1e-9);
+  EXPECT_GT(events[0].stamp_s - last.stamp_s, static_cast<double>(kSensorTimeoutNs) * 1e-9);
 }
 
 // ---- no heap -----------------------------------------------------------------------------------

@@ -3,7 +3,9 @@
 // start-up tracker: gateway_telemetry_log_test.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -13,6 +15,7 @@
 
 #include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
+#include "common/results/run_recorder.hpp"
 #include "firmware/control/reference.hpp"
 #include "gateway/recording/mission_recorder.hpp"
 #include "gateway/recording/truth_assembler.hpp"
@@ -283,6 +286,60 @@ TEST_F(MissionRecorderTest, ALostVesselIsListedOnceWithItsTimeAndCauseAndSaturat
   // AND the saturation counts are the newest tick's, per vessel
   EXPECT_EQ(recorder.commands_saturated(), (std::vector<double>{0.0, 0.0, 0.0, 5.0}));
   EXPECT_STREQ(lost_cause_name(9), "unknown");
+}
+
+// ---- metrics over windows (common/results/run_recorder) ----------------------------------------
+
+TEST(RunMetrics, AWindowWithNoDataIsNullAndFailsItsCheckUnlessTheRunWasPlannedShorter) {
+  // GIVEN a record of two vessels that stops at 20 s (a mission stopped early)
+  FormationSchedule formation;
+  formation.phase_count = 1;
+  formation.vessel_count = 2;
+  RunRecorder run(formation);
+  for (int k = 0; k <= 20; ++k) {
+    for (std::int32_t vessel : {1, 2}) {
+      TrajectoryRow row;
+      row.t_s = k;
+      row.vessel = vessel;
+      row.eta << 4.0 * vessel, 0.0, 0.0;
+      row.eta_d << 4.0 * vessel + 0.01, 0.0, 0.0;
+      run.add_row(row);
+    }
+  }
+  const std::vector<Metric> metrics = run.metrics();
+  const auto metric = [&](const std::string& name) {
+    return *std::find_if(metrics.begin(), metrics.end(), [&](const Metric& m) { return m.name == name; });
+  };
+  // THEN the metric over the window after 30 s has no value, and says why; the one after 10 s has one
+  EXPECT_TRUE(metric("max_pos_error_after_30s_m").values.empty());
+  EXPECT_EQ(metric("max_pos_error_after_30s_m").empty_window, "no data in its window (no sample at or after 30 s)");
+  ASSERT_EQ(metric("max_pos_error_after_10s_m").values.size(), 1u);
+  EXPECT_NEAR(metric("max_pos_error_after_10s_m").values[0], 0.01, 1e-12);
+
+  // WHEN checked as a 120 s mission: the check fails with a note (0 over no data never passes)
+  MetricCheck check;
+  check.metric = "max_pos_error_after_30s_m";
+  check.max = 0.05;
+  const CheckResult planned_long = evaluate_checks(metrics, {check}, 120.0)[0];
+  EXPECT_FALSE(planned_long.pass);
+  EXPECT_TRUE(planned_long.applicable);
+  EXPECT_NE(planned_long.note.find("no sample at or after 30 s"), std::string::npos) << planned_long.note;
+  // WHEN the run was planned to last 20 s: not applicable, said so, and counted against nothing
+  const CheckResult planned_short = evaluate_checks(metrics, {check}, 20.0)[0];
+  EXPECT_FALSE(planned_short.applicable);
+  EXPECT_NE(planned_short.note.find("not applicable"), std::string::npos) << planned_short.note;
+
+  // AND metrics.json writes the value as null, the check's pass false and its note
+  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_run_metrics_test.json").string();
+  std::string error;
+  ASSERT_TRUE(write_metrics_json(path, "t", {}, metrics, {planned_long}, error)) << error;
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"max_pos_error_after_30s_m\": null"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"pass\": false, \"value\": null"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"note\": \"no value: no data in its window"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"pass\": false\n}"), std::string::npos) << text;
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -22,8 +22,8 @@ DETECT_MODES = {"degraded": 4, "failsafe": 2}  # neighbour lost, own sensor stal
 NO_MISSION = 1  # the mode reason bit of a vessel without a running mission
 WATCHDOG_MARGIN_S = 0.5  # the plant's watchdog (200 ms) plus one trajectory sample
 # The launcher applies process faults on its estimate of mission time (the gateway's status records,
-# --status-out, polled every 50 ms), while modes.csv is stamped with the vessels' sensor time: the two agree
-# within this.
+# --status-out, polled every 50 ms): within this of the schedule. Detection latency does not use it: it
+# is measured from the fault's recorded start (campaign_onsets.py), never with a tolerance.
 CLOCK_TOLERANCE_S = 0.1
 # A vessel's state in trajectory.csv: a non-finite one means the vessel is lost.
 STATE_COLUMNS = ("x_m", "y_m", "psi_rad", "u_mps", "v_mps", "r_radps")

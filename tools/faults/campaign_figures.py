@@ -7,9 +7,10 @@ import json
 import math
 import os
 
-from campaign_common import (CLOCK_TOLERANCE_S, DETECT_MODES, FAILSAFE_MARGIN_S, NO_MISSION, STATE_COLUMNS,
+from campaign_common import (DETECT_MODES, FAILSAFE_MARGIN_S, NO_MISSION, STATE_COLUMNS,
                              TRAJECTORY_LOST_CAUSE, WATCHDOG_MARGIN_S, _is_number)
 from campaign_file import fault_window_records
+from campaign_onsets import case_fault_start
 
 def _number(text):
     """A CSV field as a float; NaN for an empty or malformed one (never an exception)."""
@@ -73,9 +74,9 @@ def lost_vessels(run_dir, metrics):
 
 
 def transitions_rate(modes, vessel_ids, start_s, end_s):
-    """The worst vessel's mode transitions with t in [start_s, end_s], per second of that window (0 or
-    inf for a window of no length, as it has no transition or has one). The return to waiting as
-    the mission stops is not counted (it is the mission's end, not the link's)."""
+    """The worst vessel's mode transitions with t in [start_s, end_s], per second of that window (None
+    for a window of no length: no rate over an empty window). The return to waiting as the mission
+    stops is not counted (it is the mission's end, not the link's)."""
     counts = {v: 0 for v in vessel_ids}
     for m in modes:
         if m.get("to") == "waiting" and m.get("reason", 0) & NO_MISSION:
@@ -84,7 +85,7 @@ def transitions_rate(modes, vessel_ids, start_s, end_s):
             counts[m["vessel"]] = counts.get(m["vessel"], 0) + 1
     worst = max(counts.values(), default=0)
     if end_s - start_s <= 0:
-        return 0.0 if worst == 0 else math.inf
+        return None
     return worst / (end_s - start_s)
 
 
@@ -125,20 +126,34 @@ def _recovery_time(errors, last_end, bound):
     return max(late) - last_end
 
 
-def _detection(modes, watchers, mode, first_start, last_end):
-    """(detection latency, back to nominal) of the worst watcher (inf: never; None: no watcher)."""
-    detect, back = [], []
+def _detection(modes, watchers, mode, fault_start, last_end):
+    """(detection latency of the worst watcher, back to nominal of the worst watcher, the false
+    detections). Latency: the watcher's first transition into `mode` (with its reason bit) at or
+    after the fault's true start, minus that start, on the vessel's own clock (modes.csv), never
+    clamped (inf: never). A watcher already in that mode at the fault's start (entered before it,
+    not left) made a false detection: {vessel, t_s}, its latency negative. None: no watcher, or no
+    record of the fault's start."""
+    if fault_start is None or not watchers:
+        return None, None, []
+    detect, back, false = [], [], []
     for v in watchers:
-        mine = [m for m in modes if m["vessel"] == v]
-        d = [m["t_s"] for m in mine if m["to"] == mode and m["reason"] & DETECT_MODES[mode]
-             and m["t_s"] >= first_start - CLOCK_TOLERANCE_S]
-        detect.append(max(0.0, d[0] - first_start) if d else math.inf)
-        # The return after the detection. A vessel's mission time is its sensor's: while the
-        # plant is frozen it stands still, and the plant catches up after, so a return can be
+        mine = sorted((m for m in modes if m["vessel"] == v), key=lambda m: m["t_s"])
+        entered = [m["t_s"] for m in mine if m["to"] == mode and m["reason"] & DETECT_MODES[mode]]
+        before = [m for m in mine if m["t_s"] < fault_start]
+        if before and before[-1]["to"] == mode and before[-1]["reason"] & DETECT_MODES[mode]:
+            false.append({"vessel": v, "t_s": before[-1]["t_s"]})
+            detect.append(before[-1]["t_s"] - fault_start)
+            d = [before[-1]["t_s"]]
+        else:
+            d = [t for t in entered if t >= fault_start]
+            detect.append(d[0] - fault_start if d else math.inf)
+        # The first return to nominal after the detection (straight, or through degraded while the
+        # neighbours' NavStates are fresh again). A vessel's mission time is its sensor's: while
+        # the plant is frozen it stands still, and the plant catches up after, so a return can be
         # stamped before the fault's end on the launcher's clock (counted as 0).
-        b = [m["t_s"] for m in mine if m["from"] == mode and m["to"] == "nominal" and d and m["t_s"] >= d[0]]
+        b = [m["t_s"] for m in mine if m["to"] == "nominal" and d and m["t_s"] >= d[0]]
         back.append(max(0.0, b[0] - last_end) if b else math.inf)
-    return (max(detect) if detect else None), (max(back) if back else None)
+    return max(detect), max(back), false
 
 
 def _rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end):
@@ -151,8 +166,8 @@ def _rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end
     if verdict.get("plant_resumes_from_checkpoint"):
         fig["plant_resumed_from_checkpoint"] = _resumed(run_dir, "plant", "resumed from checkpoint")
     if "failsafe_thrust" in verdict:
-        fig["failsafe_thrust_n"] = _max_or_none(_max_thrust(run_dir, v, first_start, last_end, FAILSAFE_MARGIN_S)
-                                                for v in watchers)
+        thrusts = [_max_thrust(run_dir, v, first_start, last_end, FAILSAFE_MARGIN_S) for v in watchers]
+        fig["failsafe_thrust_n"] = None if None in thrusts else _max_or_none(thrusts)  # a watcher without samples
     if "min_obstacle_time_s" in verdict:
         fig["obstacle_time_s"] = _obstacle_time(run_dir, watchers, first_start, last_end)
     if verdict.get("keeps_mission"):
@@ -188,6 +203,7 @@ def case_figures(case, run_dir, vessel_ids):
         "recovery_time_s": None,
         "detection_latency_s": None,
         "back_to_nominal_s": None,
+        "false_detections": [],
         "mode_timeline": modes,
         "fault_windows": records,
         "transitions_per_vessel_per_s": transitions_rate(modes, vessel_ids, *span),
@@ -198,22 +214,30 @@ def case_figures(case, run_dir, vessel_ids):
         fig["recovery_time_s"] = _recovery_time(errors, last_end, bound)
     watchers = verdict.get("watchers", list(vessel_ids))
     if "detect_within_s" in verdict or "back_within_s" in verdict:
-        fig["detection_latency_s"], fig["back_to_nominal_s"] = _detection(
-            modes, watchers, verdict.get("detect_mode", "degraded"), first_start, last_end)
+        start, maker, unrecorded = case_fault_start(run_dir, case)
+        fig["fault_start_s"], fig["fault_start_by"], fig["faults_unrecorded"] = start, maker, unrecorded
+        fig["detection_latency_s"], fig["back_to_nominal_s"], fig["false_detections"] = _detection(
+            modes, watchers, verdict.get("detect_mode", "degraded"), start, last_end)
     fig.update(_rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end))
     return fig
 
 
 def _obstacle_time(run_dir, watchers, start_s, end_s):
     """The shortest, over the watchers, span from the first to the last telemetry sample within the
-    fault (plus a second) that shows a silent neighbour kept as an obstacle (0: never)."""
+    fault (plus a second) that shows a silent neighbour kept as an obstacle (0: never; None: a
+    watcher with no telemetry at all in that window, or no watcher)."""
     spans = {v: [] for v in watchers}
+    seen = set()
     with open(os.path.join(run_dir, "telemetry.csv"), newline="", encoding="utf-8") as f:
         for row in csv.DictReader(f):
             t, v = float(row["t_s"]), int(row["vessel"])
-            if v in spans and start_s <= t <= end_s + 1.0 and int(row["obstacle_count"]) > 0:
-                spans[v].append(t)
-    return min((max(ts) - min(ts) if ts else 0.0) for ts in spans.values()) if spans else None
+            if v in spans and start_s <= t <= end_s + 1.0:
+                seen.add(v)
+                if int(row["obstacle_count"]) > 0:
+                    spans[v].append(t)
+    if not spans or seen != set(spans):
+        return None
+    return min((max(ts) - min(ts) if ts else 0.0) for ts in spans.values())
 
 
 def _network_drops(run_dir):
@@ -230,13 +254,17 @@ def _network_drops(run_dir):
 
 def _max_thrust(run_dir, vessel, start_s, end_s, margin_s=WATCHDOG_MARGIN_S):
     """The largest |tau| the plant applied to the vessel from start_s + margin_s (the watchdog's
-    time, by default) until end_s; NaN if one was not finite."""
-    worst = 0.0
+    time, by default) until end_s; NaN if one was not finite; None if the trajectory has no sample
+    of the vessel in that window (no thrust measured is no zero thrust)."""
+    worst = None
     for t, rows in _trajectory(run_dir).items():
         for r in rows:
             if r["vessel"] == vessel and start_s + margin_s <= t < end_s:
                 taus = [abs(r.get(k, math.nan)) for k in ("tau_x_n", "tau_y_n", "tau_n_nm")]
-                worst = math.nan if math.isnan(worst) or any(math.isnan(x) for x in taus) else max(worst, *taus)
+                if worst is not None and math.isnan(worst) or any(math.isnan(x) for x in taus):
+                    worst = math.nan
+                else:
+                    worst = max(worst or 0.0, *taus)
     return worst
 
 

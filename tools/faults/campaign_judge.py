@@ -36,7 +36,14 @@ def _judge_motion(v, fig, rule):
         rule("recovery_time_s <=", value, v["recovery_within_s"], value is not None and value <= v["recovery_within_s"])
     if "detect_within_s" in v:
         value = fig["detection_latency_s"]
-        rule("detection_latency_s <=", value, v["detect_within_s"], value is not None and value <= v["detect_within_s"])
+        name = "detection_latency_s (mode change on the vessel's clock - the fault's recorded start) <="
+        if fig.get("faults_unrecorded"):
+            name += f" [no record of the start of {', '.join(fig['faults_unrecorded'])}]"
+        false = fig.get("false_detections") or []
+        rule(name, value, v["detect_within_s"], value is not None and not false and value <= v["detect_within_s"])
+        rule("false detections (watchers in the mode before the fault's start) ==",
+             "; ".join(f"vessel {e['vessel']} at {e['t_s']:.3f} s, before the start at {fig['fault_start_s']:.3f} s"
+                       for e in false) or 0, 0, not false)
     if "back_within_s" in v:
         value = fig["back_to_nominal_s"]
         rule("back_to_nominal_s <=", value, v["back_within_s"], value is not None and value <= v["back_within_s"])
@@ -117,5 +124,6 @@ def failure_reasons(result):
         reasons.append(f"the fleet run did not complete (exit {result['run_exit_code']})")
     for name, value, limit, ok in result["rules"]:
         if not ok:
-            reasons.append(f"{name} {_fmt(limit)}: {_fmt(value)}")
+            reasons.append(f"{name} {_fmt(limit)}: " +
+                           (_fmt(value) if value is not None else "no value (its window held no data, or no record)"))
     return reasons or ["failed"]

@@ -46,6 +46,9 @@ def write_verdicts(out_dir, campaign_name, results):
         lines.append("- faults: " + ("; ".join(f"{w['kind']} [{w['start_s']:g}, {w['end_s']:g}) s"
                                                 + (" (left out at this value)" if w.get("left_out") else "")
                                                 for w in r["figures"]["fault_windows"]) or "none"))
+        if r["figures"].get("fault_start_by"):
+            lines.append(f"- the fault's recorded start: {r['figures']['fault_start_s']:.3f} s (by "
+                         f"{r['figures']['fault_start_by']}, DIR/faults/)")
         lines.append(f"- mode timeline: {timeline or 'no transition'}")
     with open(os.path.join(out_dir, "verdicts.md"), "w", encoding="utf-8") as f:
         f.write("\n".join(lines) + "\n")

@@ -69,14 +69,18 @@ def print_summary(metrics_path):
     print(table(rows, ["metric", "value"]) if rows else "  (none)")
     if not isinstance(checks, list):
         return 0, 0
-    crow, failed = [], 0
+    crow, failed, not_applicable = [], 0, 0
     for c in checks:
         c = c if isinstance(c, dict) else {}
         ok = c.get("pass") is True
-        failed += not ok
-        crow.append(["PASS" if ok else "FAIL", c.get("metric", "?"), _fmt(c.get("value")),
-                     str(c.get("bound", ""))])
-    print(f"\nChecks: {len(checks) - failed}/{len(checks)} passed")
+        na = c.get("applicable") is False  # its window starts after the run's planned end
+        not_applicable += na
+        failed += not ok and not na
+        crow.append(["N/A" if na else "PASS" if ok else "FAIL", c.get("metric", "?"), _fmt(c.get("value")),
+                     str(c.get("bound", "")) + (f" ({c['note']})" if c.get("note") else "")])
+    applicable = len(checks) - not_applicable
+    print(f"\nChecks: {applicable - failed}/{applicable} passed"
+          + (f", {not_applicable} not applicable (the run ends before their window)" if not_applicable else ""))
     if crow:
         print(table(crow, ["result", "metric", "value", "bound"]))
     return len(checks), failed

@@ -86,7 +86,7 @@ def _make_run_dirs(out_dir):
     except OSError as e:
         raise UsageError(f"cannot create {os.path.join(out_dir, 'logs')}: {e.strerror}") from None
     # A checkpoint or a status record left by an earlier run in DIR must not seed this one.
-    for folder in ("checkpoints", "records"):
+    for folder in ("checkpoints", "records", fleet.FAULT_RECORD_DIR):
         shutil.rmtree(os.path.join(out_dir, folder), ignore_errors=True)
         os.makedirs(os.path.join(out_dir, folder), exist_ok=True)
     try:

@@ -27,7 +27,8 @@ class FleetRun:
         self.fleet = children[:-1]
         self.network = network
         self.network_faults = info.get("network_faults", [])
-        self.faults = ProcessFaults(info.get("process_faults", []))
+        self.faults = ProcessFaults(info.get("process_faults", []),
+                                    os.path.join(args.out, fleet.FAULT_RECORD_DIR, "launcher.jsonl"))
         self.clock = MissionClock(os.path.join(args.out, fleet.STATUS_FILE))
         self.processes_json = os.path.join(args.out, "processes.json")
         self.duration_s = float(info["duration_s"])
@@ -124,7 +125,7 @@ class FleetRun:
         mission_t = self.clock.mission_time(now)
         events = self.faults.due(mission_t)
         for event in events:
-            apply_process_fault(event, self.children, self.fleet, self.faults)
+            apply_process_fault(event, self.children, self.fleet, self.faults, self.clock)
             self.gateway = self.children[-1]
         if self.network is not None and mission_t is not None:
             try:
@@ -163,9 +164,9 @@ class FleetRun:
         """Whatever happened (even an exception), no child outlives the launcher; the network
         namespaces are removed and network.json written."""
         for c in self.children:
-            if c.popen is not None and c.popen.poll() is None:
+            if c.popen is not None and c.returncode is None and not c.poll():
                 c.popen.kill()
-                c.popen.wait()
+                c.poll(block=True)
         if self.network is not None:
             report = self.network.report()
             self.network_left = self.network.remove()

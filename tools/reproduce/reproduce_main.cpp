@@ -98,17 +98,17 @@ int main(int argc, char** argv) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   std::vector<flotilla::Metric> metrics = recorder.metrics();
-  metrics.push_back({"wall_time_s", {wall_s}, false});
-  metrics.push_back({"realtime_factor", {scenario.duration_s / wall_s}, false});
-  metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false});
-  metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false});
-  metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false});
+  metrics.push_back({"wall_time_s", {wall_s}, false, {}, 0.0});
+  metrics.push_back({"realtime_factor", {scenario.duration_s / wall_s}, false, {}, 0.0});
+  metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false, {}, 0.0});
+  metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false, {}, 0.0});
+  metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false, {}, 0.0});
   if (!continuous) {
-    metrics.push_back({"saturated_steps", {static_cast<double>(stats.saturated_steps)}, false});
-    metrics.push_back({"theta_hat_max_norm", {stats.theta_hat_max_norm}, false});
+    metrics.push_back({"saturated_steps", {static_cast<double>(stats.saturated_steps)}, false, {}, 0.0});
+    metrics.push_back({"theta_hat_max_norm", {stats.theta_hat_max_norm}, false, {}, 0.0});
   }
   const auto& checks = continuous ? scenario.continuous_checks : scenario.sampled_checks;
-  const std::vector<flotilla::CheckResult> results = flotilla::evaluate_checks(metrics, checks);
+  const std::vector<flotilla::CheckResult> results = flotilla::evaluate_checks(metrics, checks, scenario.duration_s);
 
   // The continuous reproduction is the paper's: every commanded tau delivered (plant.actuators and
   // the firmware's saturation, anti-windup and re-entry are the sampled run's and the fleet's).

@@ -247,7 +247,14 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             # The baseline's own missed periods: wake-ups later than one period (what the machine
             # does to any thread; a vessel cycle that late is an overrun).
             late = sum(c for lo, _, c in cyc["buckets"] if lo >= period_us)
-            report["cyclictest"] = {"priority": report["fifo_priority"], "interval_us": period_us,
+            # the priority asked for on its command line, and the one its thread ran at (the
+            # kernel's word, read by the launcher while it ran; None if not read)
+            requested = [int(a[2:]) for a in str(read_json(cyc_path).get("cmdline:", "")).split()
+                         if a.startswith("-p") and a[2:].isdigit()]
+            sched_path = os.path.join(timing_dir, "cyclictest_sched.json")
+            observed = read_json(sched_path).get("observed_fifo_priority") if os.path.exists(sched_path) else None
+            report["cyclictest"] = {"priority": observed, "priority_requested": requested[0] if requested else None,
+                                    "interval_us": period_us,
                                     "cycles": cyc["cycles"], "wakeups_later_than_period": late,
                                     "wakeup_latency_us": _clean(cyc)}
         dds_path = os.path.join(timing_dir, "dds_pingpong.json")
@@ -258,6 +265,8 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             report["dds_round_trip_us"] = _clean(rt)
             report["dds_pingpong"] = {k: dds[k] for k in ("transport", "rate_hz", "fifo_priority", "sent", "answered",
                                                           "unanswered")}
+            # answers twice or to a ping never sent (each ping's answer is flagged on its own)
+            report["dds_pingpong"]["unexpected"] = dds.get("unexpected")
         report["ratios"] = ratios(report)
     if extra:
         report.update(extra)
