@@ -14,6 +14,9 @@ option(FLOTILLA_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 # The simulation harness (harness/README.md) in flotilla-vessel. OFF: a vessel as a ship would run
 # it, with nothing of the simulator linked in (real time only, no injected network faults).
 option(FLOTILLA_HARNESS "Link the simulation harness into flotilla-vessel" ON)
+# UndefinedBehaviorSanitizer and AddressSanitizer on everything built (tests/system/sanitizer_test.py
+# builds and runs the unit tests so in build-sanitize/): the first report aborts the program.
+option(FLOTILLA_SANITIZE "Build with -fsanitize=undefined,address (unit tests in CI)" OFF)
 
 include(cmake/flotilla_build.cmake)
 
@@ -36,6 +39,10 @@ enable_testing()
 # would contract a * b + c into one FMA; the elementary functions are model/portable_math's.
 add_compile_options(-ffp-contract=off)
 add_compile_definitions(EIGEN_DONT_VECTORIZE)
+if(FLOTILLA_SANITIZE)
+  add_compile_options(-fsanitize=undefined,address -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=undefined,address -fno-sanitize-recover=all)
+endif()
 
 add_subdirectory(idl)
 add_subdirectory(model)

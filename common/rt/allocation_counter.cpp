@@ -40,6 +40,19 @@ void reset_thread_allocation_counts() noexcept {
 using flotilla::rt::count_allocation;
 using flotilla::rt::count_free;
 
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer (FLOTILLA_SANITIZE) the allocator is ASan's: replacing malloc and operator
+// new with glibc's would hide every heap access from it and free ASan's blocks (strdup, the
+// interceptors) with glibc's free. ASan's own allocation hooks count the same calls instead
+// (a realloc that moves counts as one allocation and one free).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace {
+void on_sanitizer_malloc(const volatile void*, std::size_t) { count_allocation(); }
+void on_sanitizer_free(const volatile void* ptr) { count_free(const_cast<const void*>(ptr)); }
+[[maybe_unused]] const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_sanitizer_malloc, on_sanitizer_free);
+}  // namespace
+#else
 extern "C" {
 void* malloc(std::size_t size) {
   count_allocation();
@@ -125,3 +138,4 @@ void operator delete(void* ptr, std::size_t, std::align_val_t) noexcept { delete
 void operator delete[](void* ptr, std::size_t, std::align_val_t) noexcept { delete_impl(ptr); }
 void operator delete(void* ptr, std::align_val_t, const std::nothrow_t&) noexcept { delete_impl(ptr); }
 void operator delete[](void* ptr, std::align_val_t, const std::nothrow_t&) noexcept { delete_impl(ptr); }
+#endif  // __SANITIZE_ADDRESS__

@@ -2,7 +2,8 @@
 // global operator new/delete (every overload) and malloc, calloc, realloc, free and
 // posix_memalign/aligned_alloc/memalign with versions that count calls made by threads that
 // armed counting, then forward to glibc. Used by the no-heap tests and by the vessel process to
-// prove that its control thread never allocates.
+// prove that its control thread never allocates. Under AddressSanitizer (FLOTILLA_SANITIZE) nothing
+// is replaced: ASan's allocator hooks count the same calls.
 #pragma once
 
 #include <cstdint>

@@ -57,7 +57,9 @@ class FaultTimelineTest : public ::testing::Test {
     return load_scenario(path_, overrides);
   }
 
-  static const Scenario& loaded_or_fail(const std::variant<Scenario, ConfigError>& loaded) {
+  // By value: callers bind the result of a temporary load (`const Scenario& s = loaded_or_fail(
+  // load_...(...))`), so a reference into the variant would dangle (ASan: stack-use-after-scope).
+  static Scenario loaded_or_fail(const std::variant<Scenario, ConfigError>& loaded) {
     EXPECT_TRUE(std::holds_alternative<Scenario>(loaded))
         << (std::holds_alternative<ConfigError>(loaded) ? std::get<ConfigError>(loaded).message : "");
     static const Scenario kEmpty{};
