@@ -8,11 +8,12 @@ target_include_directories(flotilla_allocation_counter PUBLIC ${PROJECT_SOURCE_D
 target_link_libraries(flotilla_allocation_counter PRIVATE flotilla_warnings)
 
 # The DDS layer shared by the processes: loopback-only participants, topics, QoS, reader waits.
-add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp
+find_package(OpenSSL REQUIRED)  # libssl-dev, a dependency of libfastrtps-dev: security_diagnosis
+add_library(flotilla_dds dds/participant.cpp dds/topics.cpp dds/reader_waitset.cpp dds/security_diagnosis.cpp
             dds/idl_capacity_checks.cpp)  # the IDL's array sizes against common/fleet_capacity.hpp
 target_include_directories(flotilla_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_dds PUBLIC flotilla_msgs fastrtps fastcdr
-                      PRIVATE flotilla_warnings)
+                      PRIVATE flotilla_warnings OpenSSL::Crypto)
 
 # Real-time set-up and process statistics (no DDS, no logging: warnings are returned as text).
 add_library(flotilla_realtime rt/realtime_setup.cpp)

@@ -149,6 +149,8 @@ plant:
 fleet:
   domain_id: 0
   transport: both                   # shm | udp | both (UDP discovery, SHM data; other vendors' tools read over UDP)
+  security: on                      # DDS Security: PKI-DH, per-vessel permissions, AES-GCM (tools/security/README.md)
+  # keys_dir: keys/                 # the fleet's keys; without it tools/flotilla makes them in RUN_DIR/keys
   telemetry_rate_hz: 5.0
   nav_timeout_ms: 100.0             # a neighbour unheard this long is lost: degraded
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust

@@ -10,7 +10,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  rt-tests nftables iproute2 procps
+  rt-tests nftables iproute2 procps openssl
   python3 python3-numpy python3-matplotlib python3-yaml
 )
 missing=()

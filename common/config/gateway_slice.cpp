@@ -36,6 +36,7 @@ gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock)
 
   config.fleet.domain_id = scenario.fleet.domain_id;
   config.fleet.transport = scenario.fleet.transport;
+  config.fleet.security_dir = scenario.fleet.security ? scenario.fleet.keys_dir : std::string();
   config.fleet.network_namespaces = scenario.fleet.network == "namespaces";
   config.fleet.startup_timeout_s = scenario.fleet.startup_timeout_s;
   config.fleet.lockstep_timeout_ms = scenario.fleet.lockstep_timeout_ms;

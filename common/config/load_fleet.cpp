@@ -12,7 +12,7 @@
 namespace flotilla::scenario_yaml {
 namespace {
 
-// domain_id, transport, network.
+// domain_id, transport, network, security, keys_dir.
 void read_fleet_network(const Section& section, FleetSpec& spec) {
   spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, 232.0), spec.domain_id));
   if (section.has("domain_id") && std::floor(static_cast<double>(spec.domain_id)) != section["domain_id"].number(closed(0.0, 232.0)))
@@ -26,6 +26,11 @@ void read_fleet_network(const Section& section, FleetSpec& spec) {
       fail(section.child_path("transport"), "shared memory would bypass the namespaces' network",
            "udp or both (both means udp in namespaces) with fleet.network namespaces");
     }
+  }
+  if (section.has("security")) spec.security = section["security"].choice<bool>({{"on", true}, {"off", false}});
+  if (section.has("keys_dir")) {
+    spec.keys_dir = section["keys_dir"].text("a folder path (the fleet's DDS Security keys)");
+    if (spec.keys_dir.empty()) fail(section.child_path("keys_dir"), "empty", "a folder path (the fleet's DDS Security keys)");
   }
 }
 
@@ -90,7 +95,7 @@ void check_phase_lock(const Section& section, const FleetSpec& spec, double peri
 }  // namespace
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
-  const Section section(field, {"domain_id", "transport", "network", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+  const Section section(field, {"domain_id", "transport", "network", "security", "keys_dir", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
                                 "sensor_recovery_ms", "nav_recovery_ms",
                                 "obstacle_radius_m",

@@ -1,7 +1,8 @@
 // The command line shared by the fleet's processes (plant, vessel, gateway):
 //   --scenario FILE [--set KEY=VALUE]... [--clock realtime|lockstep] [--domain D]
-//   [--transport shm|udp|both] plus the process's own options (e.g. --vessel-id, --out).
-// The scenario is loaded and validated here; --domain and --transport override its fleet section.
+//   [--transport shm|udp|both] [--security-dir DIR] plus the process's own options (e.g. --vessel-id).
+// The scenario is loaded and validated here; --domain, --transport and --security-dir (the
+// fleet's DDS Security keys: fleet.keys_dir) override its fleet section.
 #pragma once
 
 #include <map>
@@ -27,6 +28,10 @@ struct ProcessOptions {
 std::optional<ProcessOptions> parse_process_options(int argc, char** argv, const std::string& program,
                                                     const std::vector<std::string>& extra_options,
                                                     const std::vector<std::string>& required);
+
+// Why a process cannot join the fleet's DDS domain as configured: security on and no key folder
+// ("" when it can).
+std::string security_key_folder_problem(const FleetSpec& fleet);
 
 // The control period exactly as the plant and the offline reproduction compute it.
 double control_period_s(const Scenario& scenario);

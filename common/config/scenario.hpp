@@ -84,6 +84,12 @@ struct FleetSpec {
   // applied to the real packets by nftables (loss, partition) and tc netem (delay), not by the
   // fault-injecting DDS transport.
   std::string network = "loopback";
+  // DDS Security (tools/security/README.md): every participant authenticated by the fleet's CA,
+  // allowed only its own topics and partitions, discovery and data encrypted. keys_dir: the
+  // fleet's key folder (made by tools/security/make_fleet_pki.py); empty: tools/flotilla makes
+  // one under the run's folder and hands it to every process with --security-dir.
+  bool security = true;
+  std::string keys_dir;
   double telemetry_rate_hz = 5.0;
   double nav_timeout_ms = 100.0;       // a neighbour unheard this long is lost: degraded
   double sensor_timeout_ms = 50.0;     // own sensor data older than this: failsafe

@@ -55,6 +55,7 @@ VesselConfig vessel_config(const Scenario& s, std::int32_t vessel_id, ClockMode 
   comms.vessel_id = vessel_id;
   comms.domain_id = s.fleet.domain_id;
   comms.transport = s.fleet.transport;
+  comms.security_dir = s.fleet.security ? s.fleet.keys_dir : std::string();
   comms.network_namespaces = s.fleet.network == "namespaces";
   comms.fleet_vessel_count = s.vessels.size();
   comms.lockstep = lockstep;

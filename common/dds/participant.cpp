@@ -1,5 +1,8 @@
 #include "common/dds/participant.hpp"
 
+#include "common/dds/security_diagnosis.hpp"
+
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -11,6 +14,8 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/utils/md5.h>
 #include <memory>
+#include <unistd.h>
+#include <utility>
 
 
 namespace flotilla::dds {
@@ -68,6 +73,44 @@ Locator_t udp_locator(const std::string& address, std::uint32_t port) {
 }
 
 using ::flotilla::kLoopbackAddress;
+
+// DDS Security's builtin plugins (PKI-DH, Permissions, AES-GCM-GMAC) on the fleet's key folder
+// (tools/security/make_fleet_pki.py: DIR/identity_ca.pem, DIR/NAME/cert.pem, ...).
+bool add_security_properties(const ParticipantOptions& options, eprosima::fastdds::dds::DomainParticipantQos& qos,
+                             std::string& error) {
+  if (options.security_identity.empty()) {
+    error = "DDS Security is on (key folder " + options.security_dir + ") but the participant has no identity";
+    return false;
+  }
+  char resolved[PATH_MAX];
+  if (::realpath(options.security_dir.c_str(), resolved) == nullptr) {
+    error = "DDS Security: the key folder " + options.security_dir + " does not exist (tools/security/make_fleet_pki.py makes it)";
+    return false;
+  }
+  const std::string dir = resolved;
+  const std::string own = dir + "/" + options.security_identity;
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", dir + "/identity_ca.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", own + "/cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", own + "/key.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_crl", dir + "/identity_crl.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", dir + "/permissions_ca.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.governance", dir + "/governance.p7s"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", own + "/permissions.p7s"},
+  };
+  auto& properties = qos.properties().properties();
+  for (const auto& [name, path] : files) {
+    if (::access(path.c_str(), R_OK) != 0) {
+      error = "DDS Security: cannot read " + path + " (" + name + "); make the fleet's keys with tools/security/make_fleet_pki.py";
+      return false;
+    }
+    properties.emplace_back(name, "file://" + path);
+  }
+  properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  properties.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  properties.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return true;
+}
 
 }  // namespace
 
@@ -176,10 +219,17 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));
   if (udp_data_locator) qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(host_address, 0));
   qos.wire_protocol().participant_id = options.participant_id;
+  if (!options.security_dir.empty() && !add_security_properties(options, qos, error)) return nullptr;
 
   DomainParticipant* participant =
       DomainParticipantFactory::get_instance()->create_participant(options.domain_id, qos, nullptr, StatusMask::none());
-  if (participant == nullptr) {
+  if (participant == nullptr && !options.security_dir.empty()) {
+    const std::string reason = diagnose_identity(options.security_dir, options.security_identity);
+    error = "DDS Security refused identity " + options.security_identity + " at join: " +
+            (reason.empty() ? "its certificate verifies, so its permissions or the fleet's governance (" +
+                                  options.security_dir + ") do not admit it to domain " + std::to_string(options.domain_id)
+                            : reason);
+  } else if (participant == nullptr) {
     error = "Fast DDS refused to create the participant (domain " + std::to_string(options.domain_id) +
             ", participant id " + std::to_string(options.participant_id) + ", transport " +
             transport_mode_name(transport) + " on " + host_address + (options.wrap_udp ? " with a wrapped UDP transport" : "") +

@@ -77,6 +77,11 @@ struct ParticipantOptions {
   // `namespace_peers` (participant ids) at theirs, UDP only. False: loopback, as above.
   bool network_namespaces = false;
   std::vector<std::int32_t> namespace_peers;
+  // DDS Security (fleet.security, tools/security/README.md): the fleet's key folder made by
+  // tools/security/make_fleet_pki.py and this participant's identity in it ("plant", "gateway",
+  // "vessel_3", a tool's name). Empty security_dir: security off, a plain participant.
+  std::string security_dir;
+  std::string security_identity;
 };
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch

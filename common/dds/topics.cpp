@@ -7,9 +7,9 @@ namespace flotilla::dds {
 
 using namespace eprosima::fastdds::dds;
 
-std::string sensor_topic_name(std::int32_t vessel_id) { return "flotilla/sensor/vessel_" + std::to_string(vessel_id); }
-std::string actuator_topic_name(std::int32_t vessel_id) { return "flotilla/actuator/vessel_" + std::to_string(vessel_id); }
-std::string vessel_partition(std::int32_t vessel_id) { return "vessel_" + std::to_string(vessel_id); }
+std::string sensor_topic_name(std::int32_t vessel_id) { return kSensorTopicPrefix + std::to_string(vessel_id); }
+std::string actuator_topic_name(std::int32_t vessel_id) { return kActuatorTopicPrefix + std::to_string(vessel_id); }
+std::string vessel_partition(std::int32_t vessel_id) { return kVesselPartitionPrefix + std::to_string(vessel_id); }
 
 PublisherQos publisher_qos(const std::string& partition) {
   PublisherQos qos = PUBLISHER_QOS_DEFAULT;

@@ -13,20 +13,14 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 
+#include "common/dds/topic_names.hpp"
 
 namespace flotilla::dds {
 
 std::string sensor_topic_name(std::int32_t vessel_id);    // plant -> vessel i
 std::string actuator_topic_name(std::int32_t vessel_id);  // vessel i -> plant
-inline constexpr const char* kNavTopic = "flotilla/nav";                // vessel -> neighbours, gateway
-inline constexpr const char* kFormationTopic = "flotilla/formation";    // gateway -> fleet
-inline constexpr const char* kTelemetryTopic = "flotilla/telemetry";    // vessel -> gateway
-inline constexpr const char* kTruthTopic = "flotilla/truth";            // plant -> gateway
 
 std::string vessel_partition(std::int32_t vessel_id);  // "vessel_3": the publisher partition of vessel 3
-inline constexpr const char* kAnyVesselPartition = "vessel_*";
-inline constexpr const char* kPlantPartition = "plant";
-inline constexpr const char* kGatewayPartition = "gateway";
 
 eprosima::fastdds::dds::PublisherQos publisher_qos(const std::string& partition);
 eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partition);

@@ -51,7 +51,9 @@ bool build_vessel_config(ProcessOptions& options, VesselConfig& config, std::uni
   }
   config = vessel_config(scenario, static_cast<std::int32_t>(id), options.clock);
   std::string error;
-  harness = link_vessel_harness(scenario, config.executive.vessel_id, options.clock, error);
+  const auto fault_record = options.extra.find("--fault-record");
+  harness = link_vessel_harness(scenario, config.executive.vessel_id, options.clock,
+                                fault_record == options.extra.end() ? std::string() : fault_record->second, error);
   if (!error.empty()) {
     std::fprintf(stderr, "flotilla-vessel: %s\n", error.c_str());
     return false;
@@ -82,9 +84,10 @@ void log_summary(const VesselExecutive& executive, const ControlThreadReport& re
   spdlog::info("writer thread: {} ticks recorded, {} lost, {} checkpoints written{}{}", w.ticks_recorded, w.ticks_lost,
                w.checkpoints_written, w.first_error.empty() ? "" : "; ", w.first_error);
   const auto& r = comms.rejects();
-  spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, out of order {}",
+  spdlog::info("stopped; samples accepted {}, rejected: non-finite {}, bad id {}, bad stamp {}, impossible {}, out of order {}, "
+               "repeated {}, outside the clock window {}, mission refused {}",
                r.accepted.load(), r.non_finite.load(), r.bad_id.load(), r.bad_stamp.load(), r.impossible.load(),
-               r.out_of_order.load());
+               r.out_of_order.load(), r.repeated.load(), r.outside_window.load(), r.mission_refused.load());
 }
 
 // Signals go to the main thread only (sigwait); every other thread blocks them.
@@ -121,7 +124,7 @@ void run_until_signalled(const sigset_t& signals, VesselComms& comms, ControlLoo
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto options = parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id", "--timing-out", "--checkpoint", "--record"},
+  auto options = parse_process_options(argc, argv, "flotilla-vessel", {"--vessel-id", "--timing-out", "--checkpoint", "--record", "--fault-record"},
                                        {"--vessel-id"});
   VesselConfig config;
   std::unique_ptr<VesselHarness> harness;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -38,9 +39,15 @@ struct VesselComms::Impl {
 
   // receive thread
   MissionSnapshot mission;
+  msg::FormationCommand mission_command;  // the command of `mission`, for its republished repeats
   SensorSample sensor;
   bool sensor_seen = false;
+  StreamHistory sensor_history;           // the last accepted own sample that was kept
+  bool sensor_anchored = false;           // real time: the own clock's anchor, the first running sample
+  double sensor_anchor_stamp_s = 0.0;
+  std::int64_t sensor_anchor_ns = 0;
   std::array<std::optional<NeighbourSample>, kMaxVessels + 1> neighbours{};  // the latest, by vessel id
+  std::array<StreamHistory, kMaxVessels + 1> nav_history{};                  // by vessel id (0: unknown ids)
 
   // transmit thread
   msg::ActuatorCommand command;
@@ -52,9 +59,31 @@ struct VesselComms::Impl {
   std::int64_t next_telemetry_ns = 0;
   double next_telemetry_s = 0.0;  // lockstep, running: mission time
   bool checkpoint_warned = false;
+  bool nav_published = false;
+  bool mission_refused_warned = false;  // receive thread
 
   Impl(const VesselCommsConfig& c, VesselHarness* h, VesselMailboxes& m, TransitionRing& t, DurableWriter* w)
       : config(c), harness(h), mailboxes(m), transitions(t), writer(w), lockstep(c.lockstep) {}
+
+  double mission_duration_s() const { return mission.valid ? mission.duration_s : 0.0; }
+
+  // The clock own SensorStates are judged by: real time, the anchor's mission time plus the wall
+  // time since (the plant never runs ahead of the wall clock; it pauses on a stall); lockstep,
+  // the last accepted running sample's (the plant's tick is the clock).
+  ReceiverClock sensor_clock(std::int64_t now_ns) const {
+    double now_s = -1.0;
+    if (lockstep && sensor_history.seen && sensor_history.running) now_s = sensor_history.stamp_s;
+    if (!lockstep && sensor_anchored) now_s = sensor_anchor_stamp_s + static_cast<double>(now_ns - sensor_anchor_ns) * 1e-9;
+    return ReceiverClock{now_s, mission_duration_s()};
+  }
+
+  // The clock neighbours' NavStates are judged by: our latest own stamp, in real time plus the
+  // wall time since it arrived (an own sensor dropout does not stop our clock).
+  ReceiverClock nav_clock(std::int64_t now_ns) const {
+    if (!sensor_seen) return ReceiverClock{-1.0, mission_duration_s()};
+    const double since_s = lockstep ? 0.0 : static_cast<double>(std::max<std::int64_t>(now_ns - sensor.received_ns, 0)) * 1e-9;
+    return ReceiverClock{sensor.stamp_s + since_s, mission_duration_s()};
+  }
 
   NeighbourSnapshot latest_snapshot() const {
     NeighbourSnapshot snapshot;
@@ -85,6 +114,8 @@ bool VesselComms::start(std::string& error) {
   dds::parse_transport_mode(d.config.transport, p.transport);
   p.participant_id = dds::vessel_participant_id(d.config.vessel_id);
   p.name = "flotilla-vessel-" + std::to_string(d.config.vessel_id);
+  p.security_dir = d.config.security_dir;
+  p.security_identity = dds::vessel_partition(d.config.vessel_id);  // "vessel_3": its identity in the keys
   p.network_namespaces = d.config.network_namespaces;
   p.namespace_peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
   if (d.harness != nullptr && !d.harness->prepare_participant(p, error)) return false;
@@ -132,12 +163,26 @@ void VesselComms::take_formation_commands() {
     MissionSnapshot mission;
     if (!to_mission(formation, d.config.vessel_id, mission)) {
       rejects_.count(RejectReason::kImpossible);
-    } else if (!d.mission.valid || mission.epoch >= d.mission.epoch) {
-      d.mission = mission;
-      d.mailboxes.mission.write(mission);
-      rejects_.count(RejectReason::kAccepted);
-    } else {
-      rejects_.count(RejectReason::kOutOfOrder);
+      continue;
+    }
+    switch (judge_formation_command(mission_claim(d.mission), mission_claim(mission), formation == d.mission_command)) {
+      case MissionVerdict::kNew:
+        d.mission = mission;
+        d.mission_command = formation;
+        d.mailboxes.mission.write(mission);
+        rejects_.count(RejectReason::kAccepted);
+        break;
+      case MissionVerdict::kSame: rejects_.count(RejectReason::kAccepted); break;  // republished: a no-op
+      case MissionVerdict::kOlderEpoch: rejects_.count(RejectReason::kOutOfOrder); break;
+      case MissionVerdict::kRefused:
+        rejects_.count(RejectReason::kMissionRefused);
+        if (!d.mission_refused_warned) {
+          spdlog::warn("FormationCommand refused (epoch {} against {}: an epoch reused with other content, or another vessel "
+                       "count or duration than the mission's); counted in Telemetry.rejected_mission_refused, warned once",
+                       mission.epoch, d.mission.epoch);
+          d.mission_refused_warned = true;
+        }
+        break;
     }
   }
 }
@@ -148,14 +193,22 @@ void VesselComms::take_sensor_states() {
   msg::SensorState sensor;
   while (d.sensor_reader->take_next_sample(&sensor, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
-    const RejectReason verdict = validate_sensor_state(state_fields(sensor), d.config.vessel_id,
-                                                       d.sensor.mission_running && d.sensor_seen, d.sensor.seq, d.config.limits);
+    const std::int64_t now_ns = rt::monotonic_now_ns();
+    const StateFields fields = state_fields(sensor);
+    const RejectReason verdict = validate_sensor_sample(fields, d.config.vessel_id, d.sensor_history,
+                                                        d.sensor_clock(now_ns), d.config.limits);
     rejects_.count(verdict);
     if (verdict != RejectReason::kAccepted) continue;
     if (d.sensor.mission_running && !sensor.mission_running()) continue;  // a stale pre-mission sample
+    d.sensor_history.accept(fields);
+    if (fields.running && !d.sensor_anchored) {
+      d.sensor_anchored = true;
+      d.sensor_anchor_stamp_s = fields.stamp_s;
+      d.sensor_anchor_ns = now_ns;
+    }
     const bool new_tick = !d.sensor_seen || sensor.seq() != d.sensor.seq || sensor.mission_running() != d.sensor.mission_running;
     d.sensor = SensorSample{true, sensor.mission_running(), sensor.seq(), sensor.stamp_s(), sensor.plant_send_ns(),
-                            rt::monotonic_now_ns(), to_pose(sensor.eta()), to_pose(sensor.nu())};
+                            now_ns, to_pose(sensor.eta()), to_pose(sensor.nu())};
     d.sensor_seen = true;
     if (d.harness != nullptr) d.harness->on_sensor(d.sensor, new_tick);
     if (!d.lockstep) {
@@ -177,13 +230,13 @@ bool VesselComms::take_nav_states() {
     if (!info.valid_data || info.publication_handle == own_writer) continue;  // our own broadcast
     const StateFields fields = state_fields(nav);
     const int vessel_count = d.mission.valid ? d.mission.vessel_count : 0;
-    const double own_time_s = d.sensor_seen ? d.sensor.stamp_s : -1.0;
     const bool known = fields.vessel_id >= 1 && fields.vessel_id <= kMaxVessels;
-    const std::optional<NeighbourSample>& last = d.neighbours[known ? static_cast<std::size_t>(fields.vessel_id) : 0];
-    const RejectReason verdict = validate_nav_state(fields, d.config.vessel_id, vessel_count, own_time_s,
-                                                    last ? last->seq : 0, d.config.limits);
+    StreamHistory& last = d.nav_history[known ? static_cast<std::size_t>(fields.vessel_id) : 0];
+    const RejectReason verdict = validate_nav_sample(fields, d.config.vessel_id, vessel_count, last,
+                                                     d.nav_clock(rt::monotonic_now_ns()), d.config.limits);
     rejects_.count(verdict);
     if (verdict != RejectReason::kAccepted) continue;
+    last.accept(fields);  // a repeat never gets here: it refreshes no freshness
     // Lockstep ages samples in mission time (the executive's now is the tick's), real time in wall time.
     const std::int64_t received_ns = d.lockstep ? d.harness->neighbour_arrival_ns(nav.vessel_id(), nav.seq())
                                                 : rt::monotonic_now_ns();
@@ -246,12 +299,18 @@ void VesselComms::publish_step(const StepReport& report, double& next_checkpoint
       d.checkpoint_warned = true;
     }
   }
+  // The same state again (a step without a new sample: jitter, failsafe) is not sent: the
+  // neighbours would reject it as a repeat. A changed mode is; so is the waiting state (seq 0).
+  const auto mode = static_cast<std::uint8_t>(report.mode);
+  const bool waiting_state = report.mode == VesselMode::kWaiting && report.sensor_seq == 0;
+  if (d.nav_published && report.sensor_seq == d.nav.seq() && mode == d.nav.mode() && !waiting_state) return;
   d.nav.seq(report.sensor_seq);
   d.nav.stamp_s(report.stamp_s);
   d.nav.eta({report.eta(0), report.eta(1), report.eta(2)});
   d.nav.nu({report.nu(0), report.nu(1), report.nu(2)});
-  d.nav.mode(static_cast<std::uint8_t>(report.mode));
+  d.nav.mode(mode);
   d.nav_writer->write(&d.nav);
+  d.nav_published = true;
 }
 
 // Telemetry at fleet.telemetry_rate_hz of wall time; in a running lockstep mission, of mission

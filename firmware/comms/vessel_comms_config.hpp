@@ -15,6 +15,7 @@ struct VesselCommsConfig {
   std::int32_t vessel_id = 1;
   std::uint32_t domain_id = 0;
   std::string transport = "both";    // shm | udp | both
+  std::string security_dir;          // DDS Security's key folder (identity "vessel_<id>"); empty: off
   bool network_namespaces = false;   // each process a host of its own (tools/netns)
   std::size_t fleet_vessel_count = 1;  // the fleet's participants to discover (namespaces)
   bool lockstep = false;

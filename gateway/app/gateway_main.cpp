@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "common/config/gateway_slice.hpp"
+#include "common/config/process_options.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/topics.hpp"
@@ -39,6 +40,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
     "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n"
+    "                        [--security-dir DIR]\n"
     "                        [--status-out PATH]\n";
 
 int usage_error(const std::string& message) {
@@ -53,6 +55,7 @@ struct Arguments {
   std::string clock;
   std::string domain;
   std::string transport;
+  std::string security_dir;
   std::string journal;
   bool rejoin = false;
   std::string status_out;
@@ -123,6 +126,7 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
                          : arg == "--clock"      ? &args.clock
                          : arg == "--domain"     ? &args.domain
                          : arg == "--transport"  ? &args.transport
+                         : arg == "--security-dir" ? &args.security_dir
                          : arg == "--journal"    ? &args.journal
                          : arg == "--status-out" ? &args.status_out
                                                  : nullptr;
@@ -166,6 +170,11 @@ int load_config(const Arguments& args, flotilla::gateway::GatewayConfig& config,
   flotilla::Scenario& scenario = std::get<flotilla::Scenario>(loaded);
   if (!args.domain.empty()) scenario.fleet.domain_id = domain_override;
   if (!args.transport.empty()) scenario.fleet.transport = args.transport;
+  if (!args.security_dir.empty()) scenario.fleet.keys_dir = args.security_dir;
+  if (const std::string keys = flotilla::security_key_folder_problem(scenario.fleet); !keys.empty()) {
+    std::fprintf(stderr, "flotilla-gateway: %s\n", keys.c_str());
+    return 2;
+  }
   if (!flotilla::dds::parse_transport_mode(scenario.fleet.transport, transport)) {
     std::fprintf(stderr, "flotilla-gateway: %s: fleet.transport: '%s' is not a transport; allowed: shm, udp, both\n",
                  scenario.source_path.c_str(), scenario.fleet.transport.c_str());
@@ -191,6 +200,7 @@ std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gate
   options.faults = &config.faults;
   options.duration_s = config.duration_s;
   options.network_namespaces = config.fleet.network_namespaces;
+  options.security_dir = config.fleet.security_dir;
   options.vessel_count = static_cast<std::size_t>(config.vessel_count);
   options.truth_depth = flotilla::dds::truth_history_depth(longest_gateway_outage_s(config.faults.timeline), config.control_rate_hz);
   return flotilla::gateway::GatewayComms::create(options, error);

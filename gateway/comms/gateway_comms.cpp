@@ -88,6 +88,9 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   r.rejected_bad_stamp = s.rejected_bad_stamp();
   r.rejected_impossible = s.rejected_impossible();
   r.rejected_out_of_order = s.rejected_out_of_order();
+  r.rejected_repeated = s.rejected_repeated();
+  r.rejected_outside_window = s.rejected_outside_window();
+  r.rejected_mission_refused = s.rejected_mission_refused();
   r.accepted_samples = s.accepted_samples();
   r.controller_faults = s.controller_faults();
   r.saturated_steps = s.saturated_steps();
@@ -109,6 +112,8 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.participant_id = dds::kGatewayParticipantId;
   participant_options.name = "flotilla-gateway";
   participant_options.network_namespaces = options.network_namespaces;
+  participant_options.security_dir = options.security_dir;
+  participant_options.security_identity = "gateway";
   participant_options.namespace_peers = dds::fleet_participant_ids(options.vessel_count);
   // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
   if (options.faults != nullptr && options.faults->run_has_network_faults && !options.network_namespaces &&

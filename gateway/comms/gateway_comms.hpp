@@ -46,6 +46,7 @@ struct CommsOptions {
   const GatewayFaults* faults = nullptr;
   double duration_s = 0.0;
   bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
+  std::string security_dir;         // DDS Security's key folder (identity "gateway"); empty: off
   std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers
   std::int32_t truth_depth = 256;   // per vessel, as the plant's writer (dds::truth_history_depth)
 };

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <limits>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -33,12 +34,18 @@ bool fail(std::string& error, const std::string& message) {
 }  // namespace
 
 bool valid_command(const msg::ActuatorCommand& sample, std::int32_t vessel_id) {
-  return sample.vessel_id() == vessel_id && finite3(sample.tau());
+  return command_verdict(sample, vessel_id) == RejectReason::kAccepted;
+}
+
+RejectReason command_verdict(const msg::ActuatorCommand& sample, std::int32_t vessel_id) {
+  if (sample.vessel_id() != vessel_id) return RejectReason::kBadId;
+  return finite3(sample.tau()) ? RejectReason::kAccepted : RejectReason::kNonFinite;
 }
 
 ReceivedCommand to_received_command(const msg::ActuatorCommand& sample, std::int64_t reception_ns) {
   ReceivedCommand c;
-  c.sensor_seq = static_cast<long long>(sample.sensor_seq());
+  const std::uint64_t seq = sample.sensor_seq();
+  c.sensor_seq = seq > static_cast<std::uint64_t>(std::numeric_limits<long long>::max()) ? -1 : static_cast<long long>(seq);
   c.tau_n = Vector3(sample.tau()[0], sample.tau()[1], sample.tau()[2]);
   c.vessel_waiting = sample.mode() == msg::kModeWaiting;
   c.reception_ns = reception_ns;
@@ -88,6 +95,8 @@ std::unique_ptr<PlantComms> PlantComms::create(const PlantConfig& config, std::s
   dds::parse_transport_mode(config.dds.transport, p.transport);
   p.participant_id = dds::kPlantParticipantId;
   p.name = "flotilla-plant";
+  p.security_dir = config.dds.security_dir;
+  p.security_identity = "plant";
   p.network_namespaces = config.dds.network_namespaces;
   p.namespace_peers = dds::fleet_participant_ids(config.vessels.size());
   // Network faults: nftables in namespaces; in lockstep each receiver at simulated time (the
@@ -150,11 +159,10 @@ bool PlantComms::take_command(std::size_t index, ReceivedCommand& out) {
   SampleInfo info;
   while (actuator_readers_[index]->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
-    if (!valid_command(command, vessel_ids_[index])) {
-      ++rejected_;
-      continue;
-    }
+    const RejectReason verdict = command_verdict(command, vessel_ids_[index]);
+    if (verdict != RejectReason::kAccepted) ++rejected_;
     out = to_received_command(command, info.reception_timestamp.to_ns());
+    out.verdict = verdict;
     return true;
   }
   return false;
@@ -164,8 +172,22 @@ MissionState PlantComms::take_mission_state() {
   msg::FormationCommand command;
   SampleInfo info;
   while (formation_reader_->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data || command.epoch() < last_epoch_) continue;
-    last_epoch_ = command.epoch();
+    if (!info.valid_data) continue;
+    const MissionClaim current{have_mission_, mission_command_.epoch(), mission_command_.mission_state(),
+                               mission_command_.vessel_count(), mission_command_.duration_s()};
+    const MissionClaim incoming{true, command.epoch(), command.mission_state(), command.vessel_count(), command.duration_s()};
+    const MissionVerdict verdict = judge_formation_command(current, incoming, have_mission_ && command == mission_command_);
+    if (verdict == MissionVerdict::kSame) continue;
+    if (verdict != MissionVerdict::kNew) {
+      const RejectReason cause = verdict == MissionVerdict::kOlderEpoch ? RejectReason::kOutOfOrder : RejectReason::kMissionRefused;
+      if (formation_rejects_.count(cause))
+        spdlog::warn("FormationCommand of epoch {} refused ({}; the mission in force is epoch {}, {} vessels, {:g} s); "
+                     "further refusals of this cause are counted, not logged",
+                     command.epoch(), reject_reason_name(cause), current.epoch, current.vessel_count, current.duration_s);
+      continue;
+    }
+    have_mission_ = true;
+    mission_command_ = command;
     const std::uint8_t state = command.mission_state();
     mission_state_ = state == msg::kMissionRunning   ? MissionState::kRunning
                      : state == msg::kMissionStopped ? MissionState::kStopped
@@ -179,6 +201,10 @@ void PlantComms::apply_network_faults(double t_s) {
 }
 
 void PlantComms::shutdown() {
+  if (participant_ != nullptr && formation_rejects_.rejected() > 0)  // once: shutdown is idempotent
+    spdlog::info("FormationCommands refused: {} with a lower epoch, {} mission_refused (epoch reused with other "
+                 "content, or another vessel count or duration)",
+                 formation_rejects_.of(RejectReason::kOutOfOrder), formation_rejects_.of(RejectReason::kMissionRefused));
   if (truth_publisher_) {
     truth_publisher_->stop();
     if (truth_publisher_->dropped() > 0)

@@ -25,6 +25,7 @@
 #include "harness/fault_timeline.hpp"
 #include "harness/network_fault_schedule.hpp"
 #include "plant/comms/truth_publisher.hpp"
+#include "plant/simulation/command_screen.hpp"
 #include "plant/simulation/fleet_plant.hpp"
 #include "plant/simulation/plant_config.hpp"
 
@@ -40,9 +41,11 @@ namespace flotilla::plant {
 
 enum class MissionState : std::uint8_t { kWaiting, kRunning, kStopped };
 
-// An ActuatorCommand that passed validation: its vessel's id, finite thrust.
+// An ActuatorCommand as taken: `verdict` kAccepted if it has its vessel's id and finite thrust
+// (kBadId, kNonFinite otherwise: count it, do not apply it).
 struct ReceivedCommand {
-  long long sensor_seq = 0;      // the SensorState sequence it answers
+  RejectReason verdict = RejectReason::kAccepted;
+  long long sensor_seq = 0;      // the SensorState sequence it answers (-1: beyond a long long)
   Vector3 tau_n = Vector3::Zero();
   bool vessel_waiting = false;   // sent by a vessel still waiting for the mission
   std::int64_t reception_ns = 0; // DDS reception timestamp (CLOCK_REALTIME)
@@ -59,6 +62,7 @@ struct SensorSample {
 
 // Validation: `sample` is a command of vessel `vessel_id` with finite thrust.
 bool valid_command(const msg::ActuatorCommand& sample, std::int32_t vessel_id);
+RejectReason command_verdict(const msg::ActuatorCommand& sample, std::int32_t vessel_id);
 ReceivedCommand to_received_command(const msg::ActuatorCommand& sample, std::int64_t reception_ns);
 msg::SensorState to_sensor_state(std::int32_t vessel_id, const SensorSample& sample);
 msg::PlantTruth to_plant_truth(const PlantVessel& vessel, std::uint64_t seq, double stamp_s);
@@ -74,10 +78,16 @@ class PlantComms {
   // Vessel `index` (in the slice's order).
   void write_sensor(std::size_t index, const SensorSample& sample);
   void write_truth(const PlantVessel& vessel, std::uint64_t seq, double stamp_s);
-  // The next valid command of vessel `index`; false when none is left. Invalid ones are counted.
+  // The next command of vessel `index` (its verdict in out.verdict); false when none is left.
+  // Invalid ones are also counted in rejected().
   bool take_command(std::size_t index, ReceivedCommand& out);
-  // The mission state of the newest FormationCommand so far (an older epoch is ignored).
+  // The mission state of the FormationCommand in force: a new one needs a higher epoch, the same
+  // epoch again is a no-op if identical (the gateway republishes it) and refused otherwise, and
+  // one with another vessel count or duration than the mission's is refused
+  // (judge_formation_command); refusals are counted by cause and logged the first time.
   MissionState take_mission_state();
+  // FormationCommands refused, by cause (kOutOfOrder: a lower epoch; kMissionRefused).
+  const RejectTally& formation_rejects() const { return formation_rejects_; }
   // Blocks until a reader has unread samples or timeout_s passed.
   void wait(double timeout_s) { waitset_.wait(timeout_s); }
   // Real time with network faults: the plant's outgoing links at mission time t_s (else nothing).
@@ -108,7 +118,9 @@ class PlantComms {
   eprosima::fastdds::dds::DataReader* formation_reader_ = nullptr;
   std::unique_ptr<TruthPublisher> truth_publisher_;  // writes truth_writer_ (off the loop in real time)
   dds::ReaderWaitSet waitset_;
-  std::uint32_t last_epoch_ = 0;
+  bool have_mission_ = false;
+  msg::FormationCommand mission_command_;  // the one in force
+  RejectTally formation_rejects_;
   MissionState mission_state_ = MissionState::kWaiting;
   std::uint64_t rejected_ = 0;
 };

@@ -43,6 +43,7 @@ struct PlantRealtime {
 struct PlantDdsConfig {
   std::uint32_t domain_id = 0;       // 0..232
   std::string transport = "both";    // shm | udp | both
+  std::string security_dir;          // DDS Security's key folder (identity "plant"); empty: off
   bool network_namespaces = false;   // fleet.network: namespaces (UDP on the namespace's own address)
   double lockstep_timeout_ms = 5000.0;  // lockstep: longest wait for a tick's commands
   std::uint64_t fault_seed = 1;      // the network faults' random streams, per link

@@ -119,8 +119,10 @@ class Fleet:
     def __init__(self, domain, clock, duration_s, out, inject):
         self.domain, self.clock, self.out = domain, clock, out
         os.makedirs(out, exist_ok=True)
+        # security off: the injector writes on the wire as an outsider would (the attack test shows
+        # security keeping it out); the validation must reject every bad sample by itself
         self.common = ["--scenario", PAPER, "--clock", clock, "--domain", str(domain),
-                       "--set", f"duration_s={duration_s:g}"]
+                       "--set", f"duration_s={duration_s:g}", "--set", "fleet.security=off"]
         self.inject = inject
         self.procs = {}   # name -> Popen, in start order
         self.logs = {}

@@ -15,7 +15,9 @@
 namespace {
 
 const std::string kGateway = FLOTILLA_GATEWAY_BIN;
-const std::string kPaper = std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml";
+// Security off: these cases are about the command line (tests/system/security_test.py starts
+// gateways with the fleet's keys, and without them).
+const std::string kPaper = std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml --set fleet.security=off";
 
 struct Result {
   int code = -1;

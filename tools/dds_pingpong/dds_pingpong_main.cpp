@@ -10,6 +10,8 @@
 //    "round_trip_us": {count, mean, p50, p90, p99, p999, max, ...}}
 // --fifo-priority P runs every thread of the process (Fast DDS's included) at SCHED_FIFO P, as
 // the fleet's comms threads run (firmware.realtime.comms_fifo_priority); 0 or absent: normal.
+// --security-dir DIR joins a secured fleet's domain with the fleet's keys (tools/security/): the
+// identities dds_ping and dds_pong, allowed only the ping-pong topics.
 // Exit codes: 0 ok, 1 DDS failed or no answer came, 2 bad usage.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -27,6 +29,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
@@ -45,9 +48,12 @@ namespace msg = flotilla::msg;
 
 constexpr const char* kUsage =
     "usage: flotilla-dds-pingpong --role ping|pong --domain D --transport shm|udp|both\n"
-    "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE] [--fifo-priority P]\n";
-constexpr const char* kPingTopic = "flotilla/pingpong/ping";  // SensorState, ping -> pong
-constexpr const char* kPongTopic = "flotilla/pingpong/pong";  // ActuatorCommand, pong -> ping
+    "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE] [--fifo-priority P]\n"
+    "                             [--security-dir DIR]\n";
+using flotilla::dds::kPingTopic;  // SensorState, ping -> pong
+using flotilla::dds::kPongTopic;  // ActuatorCommand, pong -> ping
+using flotilla::dds::kPingPartition;
+using flotilla::dds::kPongPartition;
 constexpr std::int32_t kPingParticipantId = flotilla::dds::kFirstToolParticipantId + 4;
 constexpr std::int32_t kPongParticipantId = flotilla::dds::kFirstToolParticipantId + 5;
 constexpr std::int32_t kPingKey = 1;
@@ -72,8 +78,11 @@ struct Endpoints {
   DataWriter* writer = nullptr;
   DataReader* reader = nullptr;
 
-  bool make(bool ping, std::uint32_t domain, flotilla::dds::TransportMode transport, std::string& error) {
+  bool make(bool ping, std::uint32_t domain, flotilla::dds::TransportMode transport, const std::string& security_dir,
+            std::string& error) {
     flotilla::dds::ParticipantOptions options;
+    options.security_dir = security_dir;  // its own identities in the fleet's keys: dds_ping, dds_pong
+    options.security_identity = ping ? "dds_ping" : "dds_pong";
     options.domain_id = domain;
     options.transport = transport;
     options.participant_id = ping ? kPingParticipantId : kPongParticipantId;
@@ -82,8 +91,8 @@ struct Endpoints {
     if (participant == nullptr) return false;
     Topic* ping_topic = flotilla::dds::make_topic<msg::SensorStatePubSubType>(participant, kPingTopic);
     Topic* pong_topic = flotilla::dds::make_topic<msg::ActuatorCommandPubSubType>(participant, kPongTopic);
-    Publisher* publisher = participant->create_publisher(flotilla::dds::publisher_qos(ping ? "ping" : "pong"));
-    Subscriber* subscriber = participant->create_subscriber(flotilla::dds::subscriber_qos(ping ? "pong" : "ping"));
+    Publisher* publisher = participant->create_publisher(flotilla::dds::publisher_qos(ping ? kPingPartition : kPongPartition));
+    Subscriber* subscriber = participant->create_subscriber(flotilla::dds::subscriber_qos(ping ? kPongPartition : kPingPartition));
     if (ping_topic == nullptr || pong_topic == nullptr || publisher == nullptr || subscriber == nullptr) {
       error = "cannot create the ping-pong topics";
       return false;
@@ -145,6 +154,10 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
   const std::uint64_t warmup = static_cast<std::uint64_t>(std::llround(warmup_s * rate_hz));
   const std::uint64_t total = warmup + static_cast<std::uint64_t>(std::llround(duration_s * rate_hz));
   flotilla::rt::LatencyHistogram round_trip;
+  // Which measured pings were answered, one flag each, kept apart from the round-trip count: an
+  // answer twice, or to a ping never sent, is counted as unexpected, not as answered.
+  std::vector<std::uint8_t> answered_seq(static_cast<std::size_t>(total) + 1, 0);
+  std::uint64_t unexpected = 0;
 
   std::thread receiver([&] {
     flotilla::dds::ReaderWaitSet waitset;
@@ -157,7 +170,13 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
         if (!info.valid_data) continue;
         const std::uint64_t seq = pong.sensor_seq();
         // The send stamp travels in the sample (wall clock, as DDS's reception stamp).
-        if (seq > warmup) round_trip.record_ns(info.reception_timestamp.to_ns() - pong.sensor_plant_send_ns());
+        if (seq <= warmup) continue;
+        if (seq > total || answered_seq[static_cast<std::size_t>(seq)] != 0) {
+          ++unexpected;
+          continue;
+        }
+        answered_seq[static_cast<std::size_t>(seq)] = 1;
+        round_trip.record_ns(info.reception_timestamp.to_ns() - pong.sensor_plant_send_ns());
       }
     }
     waitset.detach_all();
@@ -180,12 +199,14 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
   receiver.join();
 
   const std::uint64_t measured = total - warmup;
+  std::uint64_t unanswered = 0;  // measured pings with no answer, flag by flag
+  for (std::uint64_t k = warmup + 1; k <= total; ++k) unanswered += answered_seq[static_cast<std::size_t>(k)] == 0 ? 1 : 0;
   std::ofstream file(out);
   file << "{\"role\": \"ping\", \"transport\": " << flotilla::json_string(transport)
        << ", \"rate_hz\": " << flotilla::json_number(rate_hz) << ", \"fifo_priority\": " << fifo_priority
        << ", \"sent\": " << measured
        << ", \"answered\": " << round_trip.count()
-       << ", \"unanswered\": " << (measured > round_trip.count() ? measured - round_trip.count() : 0)
+       << ", \"unanswered\": " << unanswered << ", \"unexpected\": " << unexpected
        << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip) << "}\n";
   if (!file) {
     std::fprintf(stderr, "flotilla-dds-pingpong: cannot write %s\n", out.c_str());
@@ -208,7 +229,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (arg != "--role" && arg != "--domain" && arg != "--transport" && arg != "--rate-hz" && arg != "--duration" &&
-        arg != "--warmup" && arg != "--out" && arg != "--fifo-priority")
+        arg != "--warmup" && arg != "--out" && arg != "--fifo-priority" && arg != "--security-dir")
       return usage_error("unknown option " + arg);
     if (k + 1 >= argc) return usage_error(arg + " needs a value");
     args[arg] = argv[++k];
@@ -244,7 +265,7 @@ int main(int argc, char** argv) {
   Endpoints endpoints;
   std::string error;
   int rc = 1;
-  if (!endpoints.make(role == "ping", static_cast<std::uint32_t>(domain), transport, error)) {
+  if (!endpoints.make(role == "ping", static_cast<std::uint32_t>(domain), transport, args["--security-dir"], error)) {
     std::fprintf(stderr, "flotilla-dds-pingpong: %s\n", error.c_str());
   } else {
     rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, args["--out"], args["--transport"],

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/dds/topic_names.hpp"
 #include "common/fleet_capacity.hpp"
 
 namespace {
@@ -35,7 +36,15 @@ std::string constants_json() {
     << "  \"namespace_octet0\": " << kNamespaceOctet0 << ",\n"
     << "  \"namespace_octet1\": " << kNamespaceOctet1 << ",\n"
     << "  \"namespace_host_offset\": " << kNamespaceHostOffset << ",\n"
-    << "  \"namespace_prefix_length\": " << kNamespacePrefixLength << "\n"
+    << "  \"namespace_prefix_length\": " << kNamespacePrefixLength << ",\n"
+    << "  \"topics\": {\"sensor_prefix\": \"" << dds::kSensorTopicPrefix << "\", \"actuator_prefix\": \""
+    << dds::kActuatorTopicPrefix << "\", \"nav\": \"" << dds::kNavTopic << "\", \"formation\": \"" << dds::kFormationTopic
+    << "\", \"telemetry\": \"" << dds::kTelemetryTopic << "\", \"truth\": \"" << dds::kTruthTopic << "\", \"ping\": \""
+    << dds::kPingTopic << "\", \"pong\": \"" << dds::kPongTopic << "\"},\n"
+    << "  \"partitions\": {\"vessel_prefix\": \"" << dds::kVesselPartitionPrefix << "\", \"any_vessel\": \""
+    << dds::kAnyVesselPartition << "\", \"plant\": \"" << dds::kPlantPartition << "\", \"gateway\": \""
+    << dds::kGatewayPartition << "\", \"ping\": \"" << dds::kPingPartition << "\", \"pong\": \"" << dds::kPongPartition
+    << "\"}\n"
     << "}\n";
   return o.str();
 }

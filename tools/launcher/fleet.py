@@ -8,13 +8,16 @@ import sys
 import threading
 import time
 
-from launcher import paths
+from launcher import paths, security
 from launcher.common import describe_end, run_err, signal_name, write_json
 
 RUN_POLL_S = 0.05          # supervision period
 RUN_STOP_GRACE_S = 5.0     # SIGTERM -> SIGKILL
 STATUS_FILE = "gateway_status.jsonl"  # the gateway's --status-out, in DIR
 STATUS_OPTION = "--status-out"
+# DIR/faults/<process>.jsonl: when each fault started and ended, as the process that made it saw it
+# (harness/fault_record.hpp; the launcher's own process faults in launcher.jsonl)
+FAULT_RECORD_DIR = "faults"
 
 _PR_SET_PDEATHSIG = 1
 _libc = None
@@ -60,6 +63,8 @@ class FleetChild:
         self.tee_thread = None
         self.killed_by_fault = False  # SIGKILLed on purpose by the fault timeline
         self.frozen = False           # SIGSTOPped by the fault timeline
+        self.max_rss_kib = None       # once reaped: peak resident memory, KiB (getrusage)
+        self.cpu_s = None             # once reaped: user + system CPU time, s
 
     @property
     def label(self):
@@ -101,13 +106,25 @@ class FleetChild:
                         console = None
         self.popen.stdout.close()
 
-    def poll(self):
-        """True if the process ended just now (and has been reaped)."""
+    def poll(self, block=False):
+        """True if the process ended just now (and has been reaped, with its resource usage:
+        peak resident memory and CPU time, for processes.json). block: wait for it to end."""
         if self.returncode is not None:
             return False
-        rc = self.popen.poll()
-        if rc is None:
-            return False
+        try:
+            pid, status, usage = os.wait4(self.popen.pid, 0 if block else os.WNOHANG)
+        except ChildProcessError:  # reaped elsewhere: only the exit code is known
+            rc, usage = self.popen.poll() if not block else self.popen.wait(), None
+            if rc is None:
+                return False
+        else:
+            if pid == 0:
+                return False
+            rc = os.waitstatus_to_exitcode(status)
+            self.popen.returncode = rc
+        if usage is not None:
+            self.max_rss_kib = int(usage.ru_maxrss)
+            self.cpu_s = round(usage.ru_utime + usage.ru_stime, 3)
         self.returncode = rc
         self.ended_s = time.time()
         self.ended_mono = time.monotonic()
@@ -137,12 +154,26 @@ class FleetChild:
             "exit_code": rc if rc is not None and rc >= 0 else None,
             "signal": signal_name(-rc) if rc is not None and rc < 0 else None,
             "status": self.status(),
+            "max_rss_kib": self.max_rss_kib,  # peak resident memory (getrusage), null while running
+            "cpu_s": self.cpu_s,              # user + system CPU seconds, null while running
         }
+
+    def last_words(self):
+        """The last line of the child's log that says why it stopped (a refusal or an error), or ''."""
+        try:
+            with open(self.log, errors="replace") as f:
+                lines = [line.strip() for line in f if line.strip()]
+        except OSError:
+            return ""
+        refused = [line for line in lines if "refused" in line]  # ours, before Fast DDS's own log lines
+        errors = [line for line in lines if "error" in line.lower()]
+        return (refused or errors or lines or [""])[-1][:300]
 
     def report_death(self, why=None):
         self.died = True
         text = f"flotilla run: {self.label} (pid {self.pid}) died: {describe_end(self.returncode)}"
-        print(text + (f" ({why})" if why else ""), file=sys.stderr, flush=True)
+        words = self.last_words()
+        print(text + (f" ({why})" if why else "") + (f": {words}" if words else ""), file=sys.stderr, flush=True)
 
 
 def write_processes_json(path, children):
@@ -164,19 +195,26 @@ def fleet_children(args, info, overrides, out_dir, timing_dir=None):
 
     def record(vid):  # the vessel's tick record (firmware.record_ticks), for tools/flotilla replay
         return ["--record", os.path.join(out_dir, "records", f"vessel-{vid}.flrc")]
+
+    def fault_record(name):  # when the faults it makes start and end, at its mission time
+        return ["--fault-record", os.path.join(out_dir, FAULT_RECORD_DIR, f"{name}.jsonl")]
     common = ["--clock", args.clock, "--domain", str(args.domain),
               "--transport", args.transport]
+    keys = security.fleet_keys(info, out_dir, int(args.domain))
+    if keys:
+        common += ["--security-dir", keys]
     sets = [x for kv in overrides for x in ("--set", kv)]
     logs = os.path.join(out_dir, "logs")
     children = [FleetChild("plant", None,
                            [plant, "--scenario", args.scenario] + common + sets
-                           + timing("plant.json") + checkpoint("plant.ckpt"),
+                           + timing("plant.json") + checkpoint("plant.ckpt") + fault_record("plant"),
                            os.path.join(logs, "plant.log"))]
     for vid in (int(v) for v in info["vessel_ids"]):
         children.append(FleetChild(
             "vessel", vid,
             [vessel, "--scenario", args.scenario, "--vessel-id", str(vid)] + common + sets
-            + timing(f"vessel-{vid}.json") + checkpoint(f"vessel-{vid}.ckpt") + record(vid),
+            + timing(f"vessel-{vid}.json") + checkpoint(f"vessel-{vid}.ckpt") + record(vid)
+            + fault_record(f"vessel-{vid}"),
             os.path.join(logs, f"vessel-{vid}.log")))
     status = [STATUS_OPTION, os.path.join(out_dir, STATUS_FILE)]
     children.append(FleetChild("gateway", None,
@@ -208,7 +246,7 @@ def stop_fleet(children, state):
         time.sleep(RUN_POLL_S)
     cut_short = state["count"] != signals_at_start
     for c in live:
-        if c.returncode is None and c.popen.poll() is None:
+        if c.returncode is None and not c.poll():
             c.stopped_by_launcher = "SIGKILL"
             c.stop_note = ("still running at a further interrupt after SIGTERM" if cut_short
                            else f"did not stop within {RUN_STOP_GRACE_S:g} s of SIGTERM")
@@ -221,8 +259,7 @@ def reap(children):
     """Wait for every started child (SIGKILL always ends one; no zombie) and its tee."""
     for c in children:
         if c.popen is not None and c.returncode is None:
-            c.popen.wait()
-            c.poll()
+            c.poll(block=True)
     for c in children:
         if c.tee_thread is not None:
             c.tee_thread.join(timeout=2.0)

@@ -17,7 +17,7 @@ REQUIRED_KEYS = (
     "first_tool_participant_id", "max_participants", "max_domain_id",
     "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
     "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",
-    "namespace_prefix_length",
+    "namespace_prefix_length", "topics", "partitions",
 )
 
 

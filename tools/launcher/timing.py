@@ -10,8 +10,8 @@ import subprocess
 import sys
 import time
 
-from launcher import constants, paths
-from launcher.common import EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UsageError, run_err
+from launcher import paths, security, security_cost
+from launcher.common import EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UsageError, run_err, write_json
 from launcher.options import domain_id, existing_file, key_value, make_out_dir, positive_float
 from launcher.run import cmd_run
 from launcher.scenario import scenario_info
@@ -50,6 +50,9 @@ def add_parser(subparsers):
     p.add_argument("--set", dest="overrides", action="append", default=[], type=key_value,
                    metavar="KEY=VALUE", help="override a scenario value (repeatable)")
     p.add_argument("--no-plots", action="store_true", help="draw no figures")
+    p.add_argument("--security-cost", action="store_true",
+                   help="run twice, fleet.security on then off (DIR/security_on, DIR/security_off), and "
+                        "write the cost of DDS Security side by side (DIR/security_cost.json, .csv)")
     p.set_defaults(func=cmd_timing)
 
 
@@ -72,14 +75,38 @@ def _cyclictest(info, timing_dir, logs, duration_s):
                             stderr=subprocess.STDOUT, start_new_session=True)
 
 
+def observe_fifo_priority(pid, wait_s=3.0):
+    """The SCHED_FIFO priority a process's threads actually run at, read from the kernel
+    (/proc/PID/task/*/stat: rt_priority, policy 1 = SCHED_FIFO) within wait_s of its start; 0 if
+    none of its threads runs SCHED_FIFO by then (or it has ended)."""
+    deadline = time.monotonic() + wait_s
+    while True:
+        best = 0
+        try:
+            for tid in os.listdir(f"/proc/{pid}/task"):
+                with open(f"/proc/{pid}/task/{tid}/stat", encoding="ascii") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+                # after "(comm)": state is field 3; rt_priority is field 40, policy field 41
+                rt_priority, policy = int(fields[40 - 3]), int(fields[41 - 3])
+                if policy == 1:
+                    best = max(best, rt_priority)
+        except (OSError, ValueError, IndexError):
+            pass
+        if best > 0 or time.monotonic() > deadline:
+            return best
+        time.sleep(0.05)
+
+
 def _pingpong(args, info, timing_dir, logs, duration_s):
     """The bare DDS round trip with the fleet's transport and comms priority, on the next domain."""
     pingpong = paths.find_binary(paths.PINGPONG_BINARY)
-    top = constants.max_domain_id()
-    domain = args.domain + 1 if args.domain < top else args.domain - 1
-    # the fleet's comms scheduling, so that the baseline is the same DDS path
+    domain = security.baseline_domain(args.domain)
+    # the fleet's comms scheduling and security, so that the baseline is the same DDS path
     common = ["--domain", str(domain), "--transport", args.transport,
               "--fifo-priority", str(int(info["realtime"]["comms_fifo_priority"]))]
+    keys = security.fleet_keys(info, args.out, int(args.domain))
+    if keys:
+        common += ["--security-dir", keys]
     pong = subprocess.Popen(
         [pingpong, "--role", "pong", "--duration", str(duration_s + 60)] + common,
         stdout=subprocess.DEVNULL, stderr=open(os.path.join(logs, "dds-pong.log"), "w"),
@@ -99,6 +126,9 @@ def _start_baselines(args, info, timing_dir, duration_s):
     logs = os.path.join(args.out, "logs")
     if args.clock == "realtime":
         procs["cyclictest"] = _cyclictest(info, timing_dir, logs, duration_s)
+        # what cyclictest's measuring thread was granted, as the kernel reports it (timing_report)
+        write_json(os.path.join(timing_dir, "cyclictest_sched.json"),
+                   {"observed_fifo_priority": observe_fifo_priority(procs["cyclictest"].pid)})
         procs["dds-pong"], procs["dds-ping"] = _pingpong(args, info, timing_dir, logs, duration_s)
     if args.load == "cpu":
         for k in range(os.cpu_count() or 1):
@@ -173,6 +203,8 @@ def _print_report(args, report, timing, path):
 
 
 def cmd_timing(args):
+    if getattr(args, "security_cost", False):
+        return security_cost.cmd_security_cost(args, cmd_timing)
     info, timing = _prepare(args)
     procs = {}
     try:
