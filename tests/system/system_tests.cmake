@@ -36,6 +36,42 @@ add_executable(flotilla-wire-injector system/wire_injector.cpp)
 target_link_libraries(flotilla-wire-injector PRIVATE flotilla_dds flotilla_sample_validation flotilla_warnings)
 set_target_properties(flotilla-wire-injector PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+# flotilla-attacker: a participant that attacks a running fleet (listen, forged FormationCommand
+# and NavState, writers that access control must refuse, the forgeries of issue 12 item 2).
+add_executable(flotilla-attacker system/attacker_main.cpp system/attacker_support.cpp system/attacker_listen.cpp
+  system/attacker_forge.cpp system/attacker_forgeries.cpp)
+target_link_libraries(flotilla-attacker PRIVATE flotilla_dds flotilla_warnings)
+set_target_properties(flotilla-attacker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Attacks on real fleets (tools/flotilla run): forged FormationCommand and NavState succeed on an
+# open fleet (Fast DDS and, installed by the test, Cyclone DDS); on a secured one the attackers
+# see and change nothing and a vessel's credentials are refused other writers; the forgeries
+# rejected and counted, the lockstep trajectory unchanged. Exit 77: a case skipped.
+add_test(NAME flotilla_attack_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/attack_test.py)
+set_tests_properties(flotilla_attack_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 900
+  SKIP_RETURN_CODE 77
+  RUN_SERIAL TRUE)
+
+# DDS Security: the fleet's keys checked with openssl, refused identities reported in one line,
+# a secured run's keys and processes, the ping-pong's own identities, the usage errors.
+add_test(NAME flotilla_security_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/security_test.py)
+set_tests_properties(flotilla_security_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 600
+  RUN_SERIAL TRUE)
+
+# tools/security/protection_cost.py in brief: security off and the default governance measured by
+# the DDS ping-pong (1 s each on UDP), both answered; bad arguments refused.
+add_test(NAME flotilla_security_bench_smoke
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/security_bench_smoke.py)
+set_tests_properties(flotilla_security_bench_smoke PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300)
+
 # A fleet under that injection (lockstep and real time), started process by process: every bad
 # sample rejected and counted, the lockstep trajectory equal to the offline reproduction.
 add_test(NAME flotilla_wire_test
@@ -74,11 +110,13 @@ set_tests_properties(flotilla_campaign_sweep_test PROPERTIES
 
 # The fleet on separate network hosts (fleet.network: namespaces): one network namespace per
 # process, veth pairs to a bridge, loss and a partition by nftables on the real packets; no
-# namespace left after a run, an interrupted run or a refused one. Skipped without root.
+# namespace left after a run, an interrupted run or a refused one. Skipped without root (exit 77,
+# shown by ctest as skipped, not passed); with CI=true, as root with `ip`, it fails instead.
 add_test(NAME flotilla_netns_test
   COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/netns_test.py)
 set_tests_properties(flotilla_netns_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  SKIP_RETURN_CODE 77
   TIMEOUT 300
   RUN_SERIAL TRUE)
 
@@ -102,6 +140,18 @@ set_tests_properties(flotilla_flight_build_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 1200
   RUN_SERIAL TRUE)
+
+# The unit tests (every tests/unit program) built with -DFLOTILLA_SANITIZE=ON (UBSan and ASan) in
+# build-sanitize/, next to this build, and run: any sanitizer report fails. Not registered in the
+# sanitized build itself.
+if(NOT FLOTILLA_SANITIZE)
+  add_test(NAME flotilla_sanitizer_test
+    COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/sanitizer_test.py)
+  set_tests_properties(flotilla_sanitizer_test PROPERTIES
+    ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 1200
+    RUN_SERIAL TRUE)
+endif()
 
 # The control core on a bare-metal Cortex-M7 in QEMU (port/cortex-m7): toolchain and emulator
 # installed by the test if missing, a fleet record replayed bit for bit, the footprint report.
