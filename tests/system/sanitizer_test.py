@@ -65,7 +65,13 @@ def sanitizer_env(asan_options=ASAN_OPTIONS):
     return dict(os.environ, ASAN_OPTIONS=asan_options, UBSAN_OPTIONS=UBSAN_OPTIONS)
 
 
+# Unit programs that start a Fast DDS program of the build as a child (which inherits their options).
+STARTS_FAST_DDS_PROGRAMS = {"gateway_cli_test"}
+
+
 def loads_fast_dds(binary):
+    if os.path.basename(binary) in STARTS_FAST_DDS_PROGRAMS:
+        return True
     needed = subprocess.run(["readelf", "-d", binary], capture_output=True, text=True, check=True).stdout
     return "libfastrtps" in needed
 
