@@ -10,7 +10,7 @@
 namespace flotilla {
 
 // ---- Capacities --------------------------------------------------------------------------
-inline constexpr int kMaxVessels = 16;                  // vessel ids 1..kMaxVessels
+inline constexpr int kMaxVessels = 64;                  // vessel ids 1..kMaxVessels
 inline constexpr int kMaxNeighbours = kMaxVessels - 1;  // a vessel's neighbour table
 inline constexpr int kMaxFormationPhases = 4;           // the initial formation + 3 changes
 
@@ -18,11 +18,16 @@ inline constexpr int kMaxFormationPhases = 4;           // the initial formation
 inline constexpr std::int32_t kPlantParticipantId = 0;
 inline constexpr std::int32_t kGatewayParticipantId = 1;
 inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { return 1 + vessel_id; }
-inline constexpr std::int32_t kFirstToolParticipantId = 20;  // test and diagnostic tools: 20..
-inline constexpr std::uint32_t kMaxParticipants = 28;        // ids 0..kMaxParticipants-1
+// A gateway restarted with --rejoin takes the other of its two ids from the one it replaces: the
+// dead one's shared-memory ports are still open in its peers, and a new port of the same number
+// raced their clean-up (the plant sometimes removed the new gateway's port as the dead one's and
+// sent it nothing more).
+inline constexpr std::int32_t kGatewayRejoinParticipantId = 2 + kMaxVessels;
+inline constexpr std::int32_t kFirstToolParticipantId = kGatewayRejoinParticipantId + 1;  // test and diagnostic tools
+inline constexpr std::uint32_t kMaxParticipants = kFirstToolParticipantId + 8;  // ids 0..kMaxParticipants-1
 
 // ---- DDS domain and ports (Fast DDS's default port mapping, RTPS 2.x section 9.6.1.1) -----
-inline constexpr std::uint32_t kMaxDomainId = 232;
+inline constexpr std::uint32_t kMaxDomainId = 231;  // the last domain whose participants' ports fit in 16 bits
 inline constexpr std::uint32_t kPortBase = 7400;               // PB
 inline constexpr std::uint32_t kDomainIdGain = 250;            // DG: each domain owns 250 ports
 inline constexpr std::uint32_t kParticipantIdGain = 2;         // PG
@@ -48,7 +53,7 @@ inline constexpr std::uint32_t kNamespacePrefixLength = 24;
 // ---- Consistency ------------------------------------------------------------------------------
 static_assert(kMaxNeighbours >= 1 && kMaxFormationPhases >= 1);
 static_assert(vessel_participant_id(1) > kGatewayParticipantId && kGatewayParticipantId > kPlantParticipantId);
-static_assert(vessel_participant_id(kMaxVessels) < kFirstToolParticipantId, "vessel ids run into the tools' ids");
+static_assert(vessel_participant_id(kMaxVessels) < kGatewayRejoinParticipantId, "vessel ids run into the gateway's");
 static_assert(kFirstToolParticipantId < static_cast<std::int32_t>(kMaxParticipants));
 static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kDomainIdGain,
               "a domain's ports overflow into the next domain's");

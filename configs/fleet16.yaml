@@ -131,7 +131,7 @@ fleet:
   telemetry_rate_hz: 5.0
   nav_timeout_ms: 100.0             # a neighbour unheard this long is lost: degraded
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
-  lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
+  lockstep_timeout_ms: 5000.0       # lockstep: the plant's longest wait for a tick (a vessel's for its neighbours: half)
   startup_timeout_s: 60.0           # launch to mission start, at most
   phase_lock: true                  # real time: each vessel's deadlines follow the plant's sensor stream
   phase_lock_lead_ms: -0.3          # and wake this long after the plant sends (negative: before; then wait for the sample)

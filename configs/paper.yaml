@@ -156,7 +156,7 @@ fleet:
   sensor_timeout_ms: 50.0           # own sensor data older than this: failsafe, zero thrust
   sensor_recovery_ms: 200.0         # and back only once it has been fresh this long (hysteresis)
   nav_recovery_ms: 500.0            # a lost neighbour counts again once heard this long
-  lockstep_timeout_ms: 5000.0       # lockstep: the longest wait for a tick's samples
+  lockstep_timeout_ms: 5000.0       # lockstep: the plant's longest wait for a tick (a vessel's for its neighbours: half)
   startup_timeout_s: 30.0           # launch to mission start, at most
   phase_lock: true                  # real time: each vessel's deadlines follow the plant's sensor stream
   phase_lock_lead_ms: -0.3          # and wake this long after the plant sends (negative: before; then wait for the sample)

@@ -6,6 +6,7 @@
 
 add_library(flotilla_gateway_recording STATIC
   recording/truth_assembler.cpp
+  recording/truth_gap_filler.cpp
   recording/mission_recorder.cpp
   recording/telemetry_log.cpp
   recording/startup_tracker.cpp

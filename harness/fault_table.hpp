@@ -10,12 +10,13 @@
 #include <mutex>
 #include <string>
 
+#include "common/fleet_capacity.hpp"
 #include "harness/link_faults.hpp"
 
 namespace flotilla::dds::faults {
 
 // Participant ids 0..kFaultTableIds-1 (Flotilla uses 0..kMaxParticipants-1, see participant.hpp).
-inline constexpr std::int32_t kFaultTableIds = 32;
+inline constexpr std::int32_t kFaultTableIds = static_cast<std::int32_t>(::flotilla::kMaxParticipants);
 
 // What one directed link did since the last reset_stats(). Each field is read on its own, so a
 // snapshot taken while messages flow is not one consistent cut.

@@ -9,16 +9,18 @@
 #pragma once
 
 #include <array>
+#include <bitset>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 
+#include "common/fleet_capacity.hpp"
 #include "harness/link_faults.hpp"
 
 namespace flotilla {
 
 inline constexpr std::size_t kMaxFaults = 32;  // entries of one timeline
-inline constexpr std::int32_t kMaxFaultVessels = 16;  // the loader's fleet capacity (checked there)
+inline constexpr std::int32_t kMaxFaultVessels = kMaxVessels;  // the loader's fleet capacity (checked there)
 
 enum class FaultKind : std::uint8_t {
   // Network, per directed link (a dds::faults::LinkFaultSpec while active).
@@ -81,21 +83,19 @@ inline constexpr std::int32_t kFaultEndpointCount = 2 + kMaxFaultVessels;
 
 // A set of directed links source -> destination, as a bit matrix (no link from an endpoint to itself).
 struct LinkSet {
-  std::array<std::uint32_t, kFaultEndpointCount> destinations_of{};  // bit d of [s]: link s -> d
+  std::array<std::bitset<kFaultEndpointCount>, kFaultEndpointCount> destinations_of{};  // [s][d]: link s -> d
 
   static constexpr bool valid(std::int32_t endpoint) { return endpoint >= 0 && endpoint < kFaultEndpointCount; }
   void add(std::int32_t source, std::int32_t destination) {
-    destinations_of[static_cast<std::size_t>(source)] |= 1u << static_cast<unsigned>(destination);
+    destinations_of[static_cast<std::size_t>(source)].set(static_cast<std::size_t>(destination));
   }
   bool contains(std::int32_t source, std::int32_t destination) const {
     return valid(source) && valid(destination) &&
-           ((destinations_of[static_cast<std::size_t>(source)] >> static_cast<unsigned>(destination)) & 1u) != 0;
+           destinations_of[static_cast<std::size_t>(source)].test(static_cast<std::size_t>(destination));
   }
   std::size_t count() const {
     std::size_t n = 0;
-    for (std::uint32_t row : destinations_of) {
-      for (; row != 0; row &= row - 1) ++n;
-    }
+    for (const auto& row : destinations_of) n += row.count();
     return n;
   }
   bool empty() const { return count() == 0; }

@@ -9,8 +9,10 @@
 namespace flotilla {
 
 LockstepGate::LockstepGate(std::int32_t vessel_id, std::int64_t period_ns, std::int64_t timeout_ns,
-                           std::unique_ptr<LockstepLinkFaults> faults)
-    : vessel_id_(vessel_id), period_ns_(period_ns), timeout_ns_(timeout_ns), faults_(std::move(faults)) {}
+                           std::unique_ptr<LockstepLinkFaults> faults, const Neighbourhood& neighbourhood,
+                           std::uint64_t silent_after_ticks)
+    : vessel_id_(vessel_id), period_ns_(period_ns), timeout_ns_(timeout_ns), faults_(std::move(faults)),
+      neighbourhood_(neighbourhood), silent_after_ticks_(silent_after_ticks) {}
 
 std::int64_t LockstepGate::arrival_ns(std::int32_t source, std::uint64_t seq) const {
   const std::uint64_t late = faults_ ? faults_->late_ticks(source, seq) : 0;
@@ -21,6 +23,12 @@ std::int64_t LockstepGate::arrival_ns(std::int32_t source, std::uint64_t seq) co
 }
 
 void LockstepGate::on_sensor(const SensorSample& sample, bool new_tick, std::int64_t now_ns) {
+  if (new_tick && tick_pending_ && sensor_.mission_running) {
+    // The plant gave up on the pending tick and sent the next: the pending one is never stepped,
+    // so this vessel's NavState of it never exists (neighbours_at_tick accepts a newer one).
+    ++overtaken_;
+    spdlog::warn("tick {} overtaken by tick {} before its neighbour states came", sensor_.seq, sample.seq);
+  }
   sensor_ = sample;
   if (new_tick || !tick_pending_) pending_since_ns_ = now_ns;  // a repeat keeps the timer
   tick_pending_ = true;
@@ -59,6 +67,13 @@ SensorSample LockstepGate::own_sample_at_tick(std::int64_t tick_ns) {
   return own;
 }
 
+bool LockstepGate::awaited(const NeighbourSample* latest, std::uint64_t needed) const {
+  if (!neighbourhood_.limited()) return true;
+  if (latest == nullptr || latest->seq + silent_after_ticks_ < needed) return false;  // silent, or out of range
+  return Neighbourhood::within(latest->eta(0) - sensor_.eta(0), latest->eta(1) - sensor_.eta(1),
+                               neighbourhood_.gate_radius_m());
+}
+
 bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourSnapshot& snapshot) {
   bool complete = true;
   const std::uint64_t needed = sensor_.seq > 0 ? sensor_.seq - 1 : 0;
@@ -66,9 +81,16 @@ bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourS
   for (int id = 1; id <= mission.vessel_count; ++id) {
     if (id == vessel_id_) continue;
     const History<NeighbourSample>& history = neighbours_[static_cast<std::size_t>(id)];
-    bool has_needed = false;
-    for (int k = 0; k < history.size(); ++k) has_needed = has_needed || history.samples[static_cast<std::size_t>(k)].seq == needed;
+    // NavState k - 1, or a newer one: a neighbour whose tick k - 1 was overtaken (on_sensor)
+    // never sends k - 1, and waiting for it would time every later tick out as well. A limited
+    // neighbourhood waits only for the vessels heard within the last silent_after ticks, last
+    // within its gate radius: the others cannot be within the law's table radius at this tick,
+    // and the middleware does not deliver them (a vessel's start, heard before the mission, is
+    // long stale once the fleet has moved).
+    bool has_needed = !awaited(history.latest(), needed);
+    for (int k = 0; k < history.size(); ++k) has_needed = has_needed || history.samples[static_cast<std::size_t>(k)].seq >= needed;
     if (!has_needed) {
+      if (complete) first_missing_ = id;
       complete = false;
       continue;
     }
@@ -84,7 +106,9 @@ bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourS
 
 // The tick's inputs are the own SensorState k and each neighbour's NavState max(k - 1, 0). The
 // tick waits for them to arrive (they are never lost on the wire), then the control law gets the
-// newest sample of each it may use at tick k.
+// newest sample of each it may use at tick k. The wait is at most half the plant's (the
+// harness passes it), so that a vessel that waited for a late neighbour still answers the plant
+// before the plant gives up on the tick.
 bool LockstepGate::release(const MissionSnapshot& mission, std::int64_t now_ns, SensorSample& sensor,
                            NeighbourSnapshot& neighbours) {
   if (!tick_pending_) return false;
@@ -107,7 +131,8 @@ bool LockstepGate::release(const MissionSnapshot& mission, std::int64_t now_ns, 
   if (!complete) {
     ++timeouts_;
     spdlog::warn("tick {}: {} of {} neighbour states{} after the lockstep timeout", sensor_.seq, snapshot.count,
-                 mission.vessel_count - 1, running ? "" : ", no running mission");
+                 mission.vessel_count - 1,
+                 running ? " (vessel " + std::to_string(first_missing_) + "'s missing)" : ", no running mission");
   }
   sensor = own;
   neighbours = snapshot;

@@ -1,5 +1,7 @@
 // Lockstep's tick gate for one vessel: the plant's SensorState k releases tick k once every
-// neighbour's NavState k - 1 is in (or after the lockstep timeout with those that are). The
+// awaited neighbour's NavState k - 1 (or a newer one) is in, or after the timeout with those that
+// are (awaited: every vessel of the mission, or with a limited neighbourhood those recently heard
+// nearby; firmware/executive/neighbourhood.hpp). The
 // samples the control law may use at tick k follow from the link faults at simulated time
 // (LockstepLinkFaults): without faults exactly those, with faults possibly older ones, or none.
 // Fixed capacity: the last kDepth samples of each source.
@@ -11,6 +13,7 @@
 #include <optional>
 
 #include "firmware/executive/mailboxes.hpp"
+#include "firmware/executive/neighbourhood.hpp"
 #include "harness/lockstep_link_faults.hpp"
 
 namespace flotilla {
@@ -19,9 +22,12 @@ class LockstepGate {
  public:
   static constexpr int kDepth = 64;  // network delays up to kDepth - 2 ticks
 
-  // faults: on this vessel's incoming links (null: none).
+  // faults: on this vessel's incoming links (null: none). neighbourhood: whom a tick waits for
+  // (limited: the vessels heard within the last silent_after_ticks, last within its gate radius;
+  // otherwise every vessel of the mission).
   LockstepGate(std::int32_t vessel_id, std::int64_t period_ns, std::int64_t timeout_ns,
-               std::unique_ptr<LockstepLinkFaults> faults);
+               std::unique_ptr<LockstepLinkFaults> faults, const Neighbourhood& neighbourhood = Neighbourhood{},
+               std::uint64_t silent_after_ticks = 10);
 
   // The mission time (ns) at which a sample of tick `seq` from endpoint `source` reaches this
   // vessel: sent at seq x period, later by the link's delay; never (INT64_MAX) if it is lost.
@@ -32,6 +38,8 @@ class LockstepGate {
   bool release(const MissionSnapshot& mission, std::int64_t now_ns, SensorSample& sensor, NeighbourSnapshot& neighbours);
 
   std::uint64_t timeouts() const { return timeouts_; }
+  // Ticks never stepped: the plant's next SensorState came while they waited.
+  std::uint64_t overtaken() const { return overtaken_; }
   const LockstepLinkFaults* faults() const { return faults_.get(); }
 
  private:
@@ -51,11 +59,16 @@ class LockstepGate {
   // Fills the neighbours usable at the tick; false if one's NavState of the previous tick is missing.
   bool neighbours_at_tick(const MissionSnapshot& mission, NeighbourSnapshot& snapshot);
   NeighbourSnapshot latest_snapshot() const;
+  // Whether a tick that needs NavState `needed` waits for the neighbour whose newest NavState is
+  // `latest` (null: none yet).
+  bool awaited(const NeighbourSample* latest, std::uint64_t needed) const;
 
   std::int32_t vessel_id_;
   std::int64_t period_ns_;
   std::int64_t timeout_ns_;
   std::unique_ptr<LockstepLinkFaults> faults_;
+  Neighbourhood neighbourhood_;
+  std::uint64_t silent_after_ticks_;
   SensorSample sensor_;  // the newest own sample accepted
   bool tick_pending_ = false;
   std::int64_t pending_since_ns_ = 0;
@@ -64,7 +77,8 @@ class LockstepGate {
   std::array<History<NeighbourSample>, kMaxVessels + 1> neighbours_{};  // by vessel id
   std::array<std::optional<NeighbourSample>, kMaxVessels + 1> visible_{};
   std::uint64_t timeouts_ = 0;
-  std::uint64_t last_timeout_warned_ = 0;
+  int first_missing_ = 0;  // the lowest id whose NavState the last incomplete tick waited for
+  std::uint64_t overtaken_ = 0;
 };
 
 }  // namespace flotilla

@@ -30,8 +30,11 @@ class SimulationVesselHarness final : public VesselHarness {
         if (has_network_faults(config.faults))
           spdlog::info("network faults in the scenario: applied at simulated time to the samples this vessel takes in (lockstep)");
       }
+      // Half the plant's wait (LockstepGate's comment says why).
       gate_ = std::make_unique<LockstepGate>(config.vessel_id, config.period_ns,
-                                             std::llround(config.lockstep_timeout_ms * 1e6), std::move(faults));
+                                             std::llround(config.lockstep_timeout_ms * 0.5e6), std::move(faults),
+                                             config.neighbourhood,
+                                             static_cast<std::uint64_t>(std::llround(config.nav_timeout_ms * 1e6 / static_cast<double>(config.period_ns))));
     } else if (has_network_faults(config.faults) && !config.network_namespaces) {  // namespaces: nftables applies them
       table_ = std::make_shared<dds::faults::FaultTable>(config.fault_seed);
       schedule_ = std::make_unique<NetworkFaultSchedule>(config.faults, endpoint, config.duration_s);
@@ -66,7 +69,7 @@ class SimulationVesselHarness final : public VesselHarness {
     return gate_->release(mission, rt::monotonic_now_ns(), sensor, neighbours);
   }
 
-  std::uint64_t lockstep_timeouts() const override { return gate_ ? gate_->timeouts() : 0; }
+  std::uint64_t lockstep_timeouts() const override { return gate_ ? gate_->timeouts() + gate_->overtaken() : 0; }
 
   std::string summary() const override {
     if (gate_ && gate_->faults()) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "firmware/comms/vessel_harness.hpp"
+#include "firmware/executive/neighbourhood.hpp"
 #include "harness/fault_timeline.hpp"
 
 namespace flotilla {
@@ -23,6 +24,8 @@ struct VesselHarnessConfig {
   std::int64_t period_ns = 10'000'000;
   std::uint64_t fault_seed = 1;
   double lockstep_timeout_ms = 5000.0;
+  Neighbourhood neighbourhood;  // lockstep: whom a tick waits for
+  double nav_timeout_ms = 100.0;  // a neighbour not heard for this long is silent: not waited for (limited)
   // JSON lines of when the network faults on this vessel's outgoing links started and ended at its
   // mission time (harness/fault_record.hpp); empty: none.
   std::string fault_record_path;

@@ -12,7 +12,7 @@ target_link_libraries(flotilla_plant_simulation PUBLIC flotilla_model flotilla_f
 flotilla_forbid_links(flotilla_plant_simulation flotilla_config fastrtps fastcdr flotilla_msgs flotilla_dds
   yaml-cpp spdlog::spdlog spdlog)
 
-add_library(flotilla_plant_comms comms/plant_comms.cpp)
+add_library(flotilla_plant_comms comms/plant_comms.cpp comms/truth_replay_server.cpp)
 target_include_directories(flotilla_plant_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_plant_comms
   PUBLIC flotilla_plant_simulation flotilla_dds flotilla_msgs flotilla_fault_transport Threads::Threads

@@ -2,6 +2,8 @@
 
 #include <cstddef>
 
+#include "common/config/vessel_slice.hpp"
+
 namespace flotilla {
 
 FaultTimeline gateway_fault_timeline(const FaultTimeline& timeline) {
@@ -20,6 +22,22 @@ FaultTimeline gateway_fault_timeline(const FaultTimeline& timeline) {
   return out;
 }
 
+std::vector<int> expected_neighbours_at_start(const Scenario& scenario) {
+  const Neighbourhood neighbourhood = scenario_neighbourhood(scenario);
+  const std::size_t n = scenario.vessels.size();
+  std::vector<int> expected(n, static_cast<int>(n) - 1);
+  if (!neighbourhood.limited()) return expected;
+  for (std::size_t i = 0; i < n; ++i) {
+    expected[i] = 0;
+    const Pose& own = scenario.vessels[i].initial_pose;
+    for (std::size_t j = 0; j < n; ++j) {
+      const Pose& other = scenario.vessels[j].initial_pose;
+      if (j != i && Neighbourhood::within(other(0) - own(0), other(1) - own(1), neighbourhood.filter_radius_m())) ++expected[i];
+    }
+  }
+  return expected;
+}
+
 gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock) {
   gateway::GatewayConfig config;
   config.scenario_name = scenario.name;
@@ -33,6 +51,7 @@ gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock)
   config.reference = scenario.reference;
   config.formation = scenario.formation;
   config.fleet_checks = scenario.fleet_checks;
+  config.expected_neighbours = expected_neighbours_at_start(scenario);
 
   config.fleet.domain_id = scenario.fleet.domain_id;
   config.fleet.transport = scenario.fleet.transport;

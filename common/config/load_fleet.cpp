@@ -14,9 +14,10 @@ namespace {
 
 // domain_id, transport, network, security, keys_dir.
 void read_fleet_network(const Section& section, FleetSpec& spec) {
-  spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, 232.0), spec.domain_id));
-  if (section.has("domain_id") && std::floor(static_cast<double>(spec.domain_id)) != section["domain_id"].number(closed(0.0, 232.0)))
-    fail(section.child_path("domain_id"), "not a whole number", "a whole number in [0, 232]");
+  constexpr double kMaxDomain = static_cast<double>(kMaxDomainId);
+  spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, kMaxDomain), spec.domain_id));
+  if (section.has("domain_id") && std::floor(static_cast<double>(spec.domain_id)) != section["domain_id"].number(closed(0.0, kMaxDomain)))
+    fail(section.child_path("domain_id"), "not a whole number", "a whole number in [0, " + std::to_string(kMaxDomainId) + "]");
   if (section.has("transport")) {
     spec.transport = section["transport"].choice<std::string>({{"shm", "shm"}, {"udp", "udp"}, {"both", "both"}});
   }
@@ -48,6 +49,10 @@ void read_fleet_links(const Section& section, double control_rate_hz, double per
   spec.neighbour_predict_ms = optional_number(section, "neighbour_predict_ms", closed(0.0, 60000.0), spec.neighbour_predict_ms);
   spec.neighbour_forget_s = optional_number(section, "neighbour_forget_s", closed(0.0, 3600.0), spec.neighbour_forget_s);
   spec.obstacle_radius_m = optional_number(section, "obstacle_radius_m", closed(0.1, 100.0), spec.obstacle_radius_m);
+  if (section.has("neighbourhood"))
+    spec.neighbourhood = section["neighbourhood"].choice<std::string>({{"sensing", "sensing"}, {"all", "all"}});
+  spec.neighbourhood_margin_m =
+      optional_number(section, "neighbourhood_margin_m", closed(0.5, 100.0), spec.neighbourhood_margin_m);
   if (spec.neighbour_forget_s * 1000.0 < spec.nav_timeout_ms) {
     fail(section.child_path("neighbour_forget_s"),
          format_number(spec.neighbour_forget_s) + " s is shorter than fleet.nav_timeout_ms " + format_number(spec.nav_timeout_ms),
@@ -98,7 +103,7 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
   const Section section(field, {"domain_id", "transport", "network", "security", "keys_dir", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
                                 "sensor_recovery_ms", "nav_recovery_ms",
-                                "obstacle_radius_m",
+                                "obstacle_radius_m", "neighbourhood", "neighbourhood_margin_m",
                                 "lockstep_timeout_ms", "startup_timeout_s", "phase_lock", "phase_lock_lead_ms",
                                 "phase_lock_stagger_ms", "max_sample_wait_ms", "fault_seed"});
   FleetSpec spec;

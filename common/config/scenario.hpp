@@ -106,7 +106,12 @@ struct FleetSpec {
   double neighbour_predict_ms = 1000.0;
   double neighbour_forget_s = 30.0;
   double obstacle_radius_m = 2.0;  // such an obstacle repels within this radius only
-  double lockstep_timeout_ms = 5000.0; // lockstep: longest wait for a tick's samples
+  // With the local potential, "sensing": a vessel hears only the vessels near it (the sensing
+  // radius plus neighbourhood_margin_m; firmware/executive/neighbourhood.hpp), by a filter in the
+  // middleware; "all": every vessel. With the global potential every vessel, whichever is set.
+  std::string neighbourhood = "sensing";
+  double neighbourhood_margin_m = 3.0;
+  double lockstep_timeout_ms = 5000.0; // lockstep: the plant's longest wait for a tick; a vessel waits half for its neighbours
   bool phase_lock = true;              // real time: vessels' deadlines follow the plant's sensor stream (false: free-running)
   double phase_lock_lead_ms = -0.3;    // wake this long after the plant sends (negative: before, then wait for the sample)
   // Vessel i (from 1) wakes a further (i - 1) x this later: the plant sends the vessels' samples

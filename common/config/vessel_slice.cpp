@@ -3,6 +3,14 @@
 #include <cmath>
 
 namespace flotilla {
+
+Neighbourhood scenario_neighbourhood(const Scenario& s) {
+  const PotentialSpec& potential = s.firmware.controller.potential;
+  const bool limited = potential.kind == PotentialKind::kLocal && s.fleet.neighbourhood == "sensing";
+  return neighbourhood_for(limited ? potential.sensing_radius_m : 0.0, s.fleet.obstacle_radius_m,
+                           s.fleet.neighbourhood_margin_m);
+}
+
 namespace {
 
 std::int64_t ms_to_ns(double ms) { return std::llround(ms * 1e6); }
@@ -18,6 +26,7 @@ ExecutiveConfig executive_config(const Scenario& s, std::int32_t vessel_id) {
   config.nav_timeout_ns = ms_to_ns(s.fleet.nav_timeout_ms);
   config.neighbour_predict_ns = ms_to_ns(s.fleet.neighbour_predict_ms);
   config.neighbour_forget_ns = std::llround(s.fleet.neighbour_forget_s * 1e9);
+  config.neighbourhood = scenario_neighbourhood(s);
   config.hold_last_command = s.fleet.sensor_stale_action == "hold_last_command";
   config.hold_last_command_ns = ms_to_ns(s.fleet.hold_last_command_ms);
   config.sensor_recovery_ns = ms_to_ns(s.fleet.sensor_recovery_ms);
@@ -58,6 +67,7 @@ VesselConfig vessel_config(const Scenario& s, std::int32_t vessel_id, ClockMode 
   comms.security_dir = s.fleet.security ? s.fleet.keys_dir : std::string();
   comms.network_namespaces = s.fleet.network == "namespaces";
   comms.fleet_vessel_count = s.vessels.size();
+  comms.neighbourhood = scenario_neighbourhood(s);
   comms.lockstep = lockstep;
   comms.telemetry_rate_hz = s.fleet.telemetry_rate_hz;
   comms.warmup_cycles = config.loop.warmup_cycles;

@@ -8,6 +8,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPFinder.h>
@@ -139,6 +140,15 @@ void harden_fastdds_environment() {
   ::unsetenv("ROS_DISCOVERY_SERVER");
   ::unsetenv("ROS_SUPER_CLIENT");
   ::unsetenv("FASTDDS_STATISTICS");
+  // FLOTILLA_DDS_LOG=error|warning|info sets Fast DDS's own log (to stdout, so into the process's
+  // log); the library's default is error. Info is compiled out of Debian's release build.
+  using eprosima::fastdds::dds::Log;
+  if (const char* level = std::getenv("FLOTILLA_DDS_LOG")) {
+    const std::string text(level);
+    if (text == "warning") Log::SetVerbosity(Log::Warning);
+    if (text == "info") Log::SetVerbosity(Log::Info);
+    if (text == "error") Log::SetVerbosity(Log::Error);
+  }
 }
 
 std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id) {
@@ -177,7 +187,12 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (use_shm) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     shm->maxInitialPeersRange = kMaxParticipants;
-    shm->healthy_check_timeout_ms(250);  // the library's 1000 ms makes a peer's port slow to open
+    // A port whose listener does not answer within this is declared dead and removed, and its
+    // readers are sent nothing more over shared memory. 250 ms (this project's value until the
+    // 32- and 64-vessel fleets) was too short for 34-66 processes on two cores: a listener
+    // starved that long lost its port for good (a vessel never heard its neighbour, a gateway got
+    // no truth). The library's 1000 ms.
+    shm->healthy_check_timeout_ms(1000);
     qos.transport().user_transports.push_back(shm);
   }
   if (use_udp) {
@@ -201,18 +216,19 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   builtin.initialPeersList.clear();
   if (shm_discovery) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
   if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_locator(host_address, 0));
-  if (options.network_namespaces) {
-    for (const std::int32_t pid : options.namespace_peers) {
-      if (pid == options.participant_id) continue;
-      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid),
-                                                     discovery_port(options.domain_id, static_cast<std::uint32_t>(pid))));
+  std::vector<std::int32_t> peers = options.peers;
+  if (peers.empty() && !options.network_namespaces) {
+    for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) peers.push_back(static_cast<std::int32_t>(pid));
+  }
+  for (const std::int32_t pid : peers) {
+    if (pid == options.participant_id || pid < 0 || pid >= static_cast<std::int32_t>(kMaxParticipants)) continue;
+    const std::uint32_t port = discovery_port(options.domain_id, static_cast<std::uint32_t>(pid));
+    if (options.network_namespaces) {
+      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid), port));
+      continue;
     }
-  } else {
-    for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) {
-      const std::uint32_t port = discovery_port(options.domain_id, pid);
-      if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
-      if (use_udp) builtin.initialPeersList.push_back(udp_locator(kLoopbackAddress, port));
-    }
+    if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
+    if (use_udp) builtin.initialPeersList.push_back(udp_locator(kLoopbackAddress, port));
   }
   qos.wire_protocol().default_multicast_locator_list.clear();
   qos.wire_protocol().default_unicast_locator_list.clear();

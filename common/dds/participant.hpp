@@ -38,14 +38,16 @@ const char* transport_mode_name(TransportMode mode);
 // Participant ids: fixed per role so that discovery peers are known and ports never race.
 // Defined once in common/fleet_capacity.hpp; these names stay available here.
 using ::flotilla::kFirstToolParticipantId;
+using ::flotilla::kGatewayRejoinParticipantId;
 using ::flotilla::kGatewayParticipantId;
 using ::flotilla::kMaxParticipants;
 using ::flotilla::kPlantParticipantId;
 using ::flotilla::vessel_participant_id;
 
-// The participant ids of a fleet of vessels 1..vessel_count: the plant, the gateway, each vessel.
+// The participant ids of a fleet of vessels 1..vessel_count: the plant, the gateway (both of its
+// ids), each vessel.
 inline std::vector<std::int32_t> fleet_participant_ids(std::size_t vessel_count) {
-  std::vector<std::int32_t> ids{kPlantParticipantId, kGatewayParticipantId};
+  std::vector<std::int32_t> ids{kPlantParticipantId, kGatewayParticipantId, kGatewayRejoinParticipantId};
   for (std::size_t k = 1; k <= vessel_count; ++k) ids.push_back(vessel_participant_id(static_cast<std::int32_t>(k)));
   return ids;
 }
@@ -74,9 +76,14 @@ struct ParticipantOptions {
   UdpTransportWrapper wrap_udp;
   // Network namespaces: when true, the participant binds UDP to its own namespace address
   // (namespace_host_address of participant_id, which must be given) and discovers the hosts of
-  // `namespace_peers` (participant ids) at theirs, UDP only. False: loopback, as above.
+  // `peers` at theirs, UDP only. False: loopback, as above.
   bool network_namespaces = false;
-  std::vector<std::int32_t> namespace_peers;
+  // The participant ids this one announces itself to (its discovery peers): the fleet's processes
+  // (fleet_participant_ids), or empty for every id 0..kMaxParticipants-1 (a tool, which does not
+  // know the fleet's size). A participant that announces itself to one of the fleet's is answered,
+  // so a tool is still found; announcing to every possible id made discovery traffic grow with
+  // the capacity, not the fleet. Namespaces need the list.
+  std::vector<std::int32_t> peers;
   // DDS Security (fleet.security, tools/security/README.md): the fleet's key folder made by
   // tools/security/make_fleet_pki.py and this participant's identity in it ("plant", "gateway",
   // "vessel_3", a tool's name). Empty security_dir: security off, a plain participant.

@@ -11,6 +11,8 @@ inline constexpr const char* kNavTopic = "flotilla/nav";                // vesse
 inline constexpr const char* kFormationTopic = "flotilla/formation";    // gateway -> fleet
 inline constexpr const char* kTelemetryTopic = "flotilla/telemetry";    // vessel -> gateway
 inline constexpr const char* kTruthTopic = "flotilla/truth";            // plant -> gateway
+inline constexpr const char* kTruthReplayRequestTopic = "flotilla/truth_replay_request";  // gateway -> plant
+inline constexpr const char* kTruthReplayTopic = "flotilla/truth_replay";  // plant -> gateway, as asked
 inline constexpr const char* kPingTopic = "flotilla/pingpong/ping";     // flotilla-dds-pingpong, ping -> pong
 inline constexpr const char* kPongTopic = "flotilla/pingpong/pong";     // pong -> ping
 

@@ -1,5 +1,7 @@
 #include "common/dds/topics.hpp"
 
+#include "common/fleet_capacity.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -25,7 +27,7 @@ SubscriberQos subscriber_qos(const std::string& partition) {
 
 namespace {
 // Every vessel id plus room for test tools that publish under other ids.
-constexpr std::int32_t kMaxKeyedInstances = 32;
+constexpr std::int32_t kMaxKeyedInstances = kMaxVessels + 8;
 
 template <typename Qos>
 Qos configure(Qos qos, ReliabilityQosPolicyKind reliability, DurabilityQosPolicyKind durability, std::int32_t depth) {
@@ -46,6 +48,14 @@ DataWriterQos state_writer_qos(bool lockstep) {
   return lockstep ? configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8)
                   : configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
 }
+DataWriterQos nav_writer_qos(bool lockstep) {
+  DataWriterQos qos = state_writer_qos(lockstep);
+  // Writer-side filtering of every reader's neighbourhood filter (firmware/comms/nearby_nav_filter.hpp):
+  // Fast DDS's default keeps at most 32 readers' filters, and a reader beyond them is sent everything.
+  qos.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0u, static_cast<std::size_t>(kMaxKeyedInstances), 1u);
+  return qos;
+}
 // Readers keep more than the writers send between two takes, so that a burst of forged samples
 // under a real vessel's key cannot push the real one out before validation has seen it.
 DataReaderQos state_reader_qos(bool lockstep) {
@@ -64,12 +74,16 @@ DataWriterQos record_writer_qos(std::int32_t depth) {
 DataReaderQos record_reader_qos(std::int32_t depth) {
   return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, depth);
 }
-DataWriterQos truth_writer_qos(std::int32_t depth) {
-  return configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, depth);
+DataWriterQos truth_writer_qos() {
+  DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kTruthDepth);
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  return qos;
 }
-DataReaderQos truth_reader_qos(std::int32_t depth) {
-  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, depth);
+DataReaderQos truth_reader_qos() {
+  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kTruthDepth);
 }
+DataWriterQos replay_request_writer_qos() { return record_writer_qos(8); }
+DataReaderQos replay_request_reader_qos() { return record_reader_qos(8); }
 std::int32_t truth_history_depth(double outage_s, double control_rate_hz) {
   constexpr std::int32_t kMinimum = 256;
   if (outage_s <= 0.0) return kMinimum;

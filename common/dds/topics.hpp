@@ -28,6 +28,8 @@ eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partitio
 // States (SensorState, ActuatorCommand, NavState): best effort, writers keep last 1, readers 8,
 // in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32).
 eprosima::fastdds::dds::DataWriterQos state_writer_qos(bool lockstep);
+// A vessel's NavState writer: state_writer_qos, with room for every reader's neighbourhood filter.
+eprosima::fastdds::dds::DataWriterQos nav_writer_qos(bool lockstep);
 eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
 // FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).
 eprosima::fastdds::dds::DataWriterQos formation_writer_qos();
@@ -35,14 +37,21 @@ eprosima::fastdds::dds::DataReaderQos formation_reader_qos();
 // Telemetry: reliable, keep last `depth` (recorded, so not to be lost).
 eprosima::fastdds::dds::DataWriterQos record_writer_qos(std::int32_t depth);
 eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
-// PlantTruth: reliable, transient local, keep last `depth` per vessel, so that a gateway that
-// rejoins after a loss gets the ticks it missed from the plant's history.
-eprosima::fastdds::dds::DataWriterQos truth_writer_qos(std::int32_t depth);
-eprosima::fastdds::dds::DataReaderQos truth_reader_qos(std::int32_t depth);
-// The truth history per vessel: 256 ticks, or the timeline's longest gateway outage
+// PlantTruth, live and replayed: reliable, volatile, keep last kTruthDepth per vessel, a
+// heartbeat every 100 ms (a sample lost at a reader's join is repaired within one). A gateway
+// that rejoins after a loss asks the plant for the ticks it missed (TruthReplayRequest, reliable,
+// keep last 8) and gets them on flotilla/truth_replay, beside the live ticks rather than ahead of
+// them: a transient-local history handed over at the join held the live ticks behind it, and when
+// part of it was lost (a sample sent before the reader's keys arrived, under DDS Security) Fast
+// DDS 2.9.1 rescanned the whole held-back history on every take and the gateway never caught up.
+inline constexpr std::int32_t kTruthDepth = 256;
+eprosima::fastdds::dds::DataWriterQos truth_writer_qos();
+eprosima::fastdds::dds::DataReaderQos truth_reader_qos();
+eprosima::fastdds::dds::DataWriterQos replay_request_writer_qos();
+eprosima::fastdds::dds::DataReaderQos replay_request_reader_qos();
+// The ticks of truth the plant keeps for replay: 256, or the timeline's longest gateway outage
 // (longest_gateway_outage_s) plus kTruthHistoryMarginS (the restarted gateway's start and
-// discovery) at the control rate, whichever is more. The plant's writer and the gateway's reader
-// both take it.
+// discovery) at the control rate, whichever is more.
 inline constexpr double kTruthHistoryMarginS = 10.0;
 std::int32_t truth_history_depth(double longest_gateway_outage_s, double control_rate_hz);
 

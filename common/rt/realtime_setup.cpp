@@ -5,6 +5,7 @@
 #include <sys/mman.h>
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -12,8 +13,23 @@
 
 namespace flotilla::rt {
 
+std::size_t default_thread_stack_bytes(const RealtimeRequest& request) {
+  return std::max(kThreadStackBytes, request.prefault_stack_bytes + kThreadStackMarginBytes);
+}
+
 void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant) {
   if (!request.lock_memory) return;
+  // Every thread created from now on (the DDS library's, the comms', the control thread) gets
+  // this stack instead of the 8 MiB of RLIMIT_STACK, all of which mlockall would make resident.
+  pthread_attr_t attributes;
+  const std::size_t stack_bytes = default_thread_stack_bytes(request);
+  if (pthread_attr_init(&attributes) == 0 && pthread_attr_setstacksize(&attributes, stack_bytes) == 0 &&
+      pthread_setattr_default_np(&attributes) == 0) {
+    grant.thread_stack_bytes = stack_bytes;
+  } else {
+    grant.warnings.push_back("cannot set the threads' default stack size: each thread keeps 8 MiB of locked stack");
+  }
+  pthread_attr_destroy(&attributes);
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     grant.memory_locked = true;
   } else {

@@ -23,10 +23,16 @@ struct RealtimeGrant {
   bool pinned = false;
   int cpu = -1;
   bool stack_prefaulted = false;
+  std::size_t thread_stack_bytes = 0;  // the default stack of threads created after lock_process_memory; 0: the library's
   std::vector<std::string> warnings;  // one line per request that fell back
 };
 
-// Process-wide: locks current and future memory. Call once, early.
+// Process-wide: locks current and future memory, and makes the default stack of every thread
+// created afterwards default_thread_stack_bytes() (a locked 8 MiB stack per thread made a vessel
+// process resident at about 100 MiB). Call once, early, before any thread is created.
+inline constexpr std::size_t kThreadStackBytes = 512 * 1024;
+inline constexpr std::size_t kThreadStackMarginBytes = 256 * 1024;  // beyond a pre-faulted stack
+std::size_t default_thread_stack_bytes(const RealtimeRequest& request);  // max(512 KiB, prefault + 256 KiB)
 void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant);
 
 // On the calling thread: affinity, SCHED_FIFO, a pre-faulted stack. Call from the control thread

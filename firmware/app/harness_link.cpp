@@ -1,5 +1,6 @@
 #include "firmware/app/harness_link.hpp"
 
+#include "common/config/vessel_slice.hpp"
 #include "harness/vessel_harness.hpp"
 
 namespace flotilla {
@@ -16,6 +17,8 @@ std::unique_ptr<VesselHarness> link_vessel_harness(const Scenario& scenario, std
   config.period_ns = std::llround(control_period_s(scenario) * 1e9);
   config.fault_seed = scenario.fleet.fault_seed;
   config.lockstep_timeout_ms = scenario.fleet.lockstep_timeout_ms;
+  config.neighbourhood = scenario_neighbourhood(scenario);
+  config.nav_timeout_ms = scenario.fleet.nav_timeout_ms;
   config.fault_record_path = fault_record_path;
   return make_vessel_harness(config);
 }

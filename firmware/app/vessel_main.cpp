@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/config/vessel_slice.hpp"
+#include "common/rt/shutdown_watchdog.hpp"
 #include "firmware/app/harness_link.hpp"
 #include "firmware/app/vessel_timing_report.hpp"
 #include "firmware/comms/vessel_comms.hpp"
@@ -105,9 +106,12 @@ void run_until_signalled(const sigset_t& signals, VesselComms& comms, ControlLoo
                          DurableWriter& writer, bool memory_locked) {
   std::atomic<bool> keep_running{true};
   std::thread receive([&] { comms.receive_loop(keep_running); });
+  pthread_setname_np(receive.native_handle(), "receive");  // named for ps, gdb and processes.json
   std::thread transmit([&] { comms.transmit_loop(keep_running); });
+  pthread_setname_np(transmit.native_handle(), "transmit");
   // Created after the participant, so that Fast DDS's threads keep the comms priority.
   std::thread control([&] { loop.run(keep_running, memory_locked); });
+  pthread_setname_np(control.native_handle(), "control");
   int received = 0;
   sigwait(&signals, &received);
   spdlog::info("signal {}: stopping", received);
@@ -119,6 +123,12 @@ void run_until_signalled(const sigset_t& signals, VesselComms& comms, ControlLoo
   receive.join();
   transmit.join();
   writer.stop();
+}
+
+// The participant's deletion, bounded (common/rt/shutdown_watchdog.hpp): every output is written by now.
+void stop_comms_bounded(VesselComms& comms) {
+  const rt::ShutdownWatchdog bounded(3.0, "the DDS participant's deletion");
+  comms.stop();
 }
 
 }  // namespace
@@ -139,6 +149,8 @@ int main(int argc, char** argv) {
   rt::RealtimeGrant memory_grant;
   rt::lock_process_memory(config.loop.realtime, memory_grant);
   for (const auto& warning : memory_grant.warnings) spdlog::warn("{}", warning);
+  if (memory_grant.thread_stack_bytes > 0)
+    spdlog::info("threads created from now on: {} KiB of stack each", memory_grant.thread_stack_bytes / 1024);
   if (!config.comms.checkpoint_path.empty()) read_checkpoint_into(config.comms.checkpoint_path, config.executive);
   auto mailboxes = std::make_unique<VesselMailboxes>();
   auto executive = std::make_unique<VesselExecutive>(config.executive);
@@ -178,6 +190,6 @@ int main(int argc, char** argv) {
                                                   rt::process_rss_kib(), rt::process_thread_count())) {
     spdlog::error("cannot write {}", timing_out);
   }
-  comms.stop();
+  stop_comms_bounded(comms);
   return 0;
 }

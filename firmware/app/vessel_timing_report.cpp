@@ -6,6 +6,23 @@
 #include "common/results/timing_json.hpp"
 
 namespace flotilla {
+namespace {
+
+// The control thread's time-stamped overruns and late wake-ups (CLOCK_MONOTONIC ns), in the
+// order they happened, for the report's attribution to the stalls that the baselines saw.
+void write_timing_events(std::ofstream& file, const ControlThreadReport& r) {
+  file << ",\n \"late_wakeup_threshold_us\": " << json_number(static_cast<double>(r.late_wakeup_threshold_ns) * 1e-3)
+       << ", \"events_capacity\": " << TimingEventLog::kCapacity << ", \"events_dropped\": " << r.events.dropped()
+       << ", \"events_dropped_overruns\": " << r.events.dropped_overruns() << ",\n \"events\": [";
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    const rt::TimingEvent& e = r.events[k];
+    const char* kind = e.kind == rt::TimingEventKind::kOverrun ? "overrun" : "late_wakeup";
+    file << (k ? ",\n  " : "") << "{\"kind\": \"" << kind << "\", \"t_ns\": " << e.t_ns << ", \"late_ns\": " << e.late_ns << ", \"missed\": " << e.missed << "}";
+  }
+  file << "]";
+}
+
+}  // namespace
 
 bool write_timing_report(const std::string& path, std::int32_t vessel_id, const ControlThreadReport& r,
                          const VesselCommsTiming& comms, double period_s, long rss_kib, int threads) {
@@ -38,7 +55,9 @@ bool write_timing_report(const std::string& path, std::int32_t vessel_id, const 
     file << (k ? ", " : "") << "[" << json_number(r.compute_windows[k].mean_us) << ", "
          << json_number(r.compute_windows[k].max_us) << "]";
   }
-  file << "]}\n";
+  file << "]";
+  write_timing_events(file, r);
+  file << "}\n";
   return static_cast<bool>(file);
 }
 

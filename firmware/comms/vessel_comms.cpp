@@ -15,6 +15,7 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
+#include "firmware/comms/nearby_nav_filter.hpp"
 #include "flotillaPubSubTypes.h"
 
 namespace flotilla {
@@ -36,6 +37,7 @@ struct VesselComms::Impl {
   DataWriter* nav_writer = nullptr;
   DataWriter* telemetry_writer = nullptr;
   dds::ReaderWaitSet waitset;
+  NearbyNavSubscription nearby;  // the NavState reader's neighbourhood filter (receive thread)
 
   // receive thread
   MissionSnapshot mission;
@@ -117,7 +119,7 @@ bool VesselComms::start(std::string& error) {
   p.security_dir = d.config.security_dir;
   p.security_identity = dds::vessel_partition(d.config.vessel_id);  // "vessel_3": its identity in the keys
   p.network_namespaces = d.config.network_namespaces;
-  p.namespace_peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
+  p.peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
   if (d.harness != nullptr && !d.harness->prepare_participant(p, error)) return false;
   d.participant = dds::make_participant(p, error);
   if (d.participant == nullptr) return false;
@@ -134,11 +136,12 @@ bool VesselComms::start(std::string& error) {
     error = "cannot create the vessel's topics";
     return false;
   }
+  if (!d.nearby.create(d.participant, nav, d.config.vessel_id, d.config.neighbourhood, error)) return false;
   d.sensor_reader = plant->create_datareader(sensor, dds::state_reader_qos(d.lockstep));
-  d.nav_reader = vessels->create_datareader(nav, dds::state_reader_qos(d.lockstep));
+  d.nav_reader = vessels->create_datareader(d.nearby.topic(nav), dds::state_reader_qos(d.lockstep));
   d.formation_reader = gateway->create_datareader(formation, dds::formation_reader_qos());
   d.actuator_writer = publisher->create_datawriter(actuator, dds::state_writer_qos(d.lockstep));
-  d.nav_writer = publisher->create_datawriter(nav, dds::state_writer_qos(d.lockstep));
+  d.nav_writer = publisher->create_datawriter(nav, dds::nav_writer_qos(d.lockstep));
   d.telemetry_writer = publisher->create_datawriter(telemetry, dds::record_writer_qos(64));
   if (!d.sensor_reader || !d.nav_reader || !d.formation_reader || !d.actuator_writer || !d.nav_writer ||
       !d.telemetry_writer) {
@@ -210,6 +213,7 @@ void VesselComms::take_sensor_states() {
     d.sensor = SensorSample{true, sensor.mission_running(), sensor.seq(), sensor.stamp_s(), sensor.plant_send_ns(),
                             now_ns, to_pose(sensor.eta()), to_pose(sensor.nu())};
     d.sensor_seen = true;
+    d.nearby.follow(d.sensor.eta(0), d.sensor.eta(1));
     if (d.harness != nullptr) d.harness->on_sensor(d.sensor, new_tick);
     if (!d.lockstep) {
       d.sensor.tick = d.sensor.seq;
@@ -228,6 +232,7 @@ bool VesselComms::take_nav_states() {
   const InstanceHandle_t own_writer = d.nav_writer->get_instance_handle();
   while (d.nav_reader->take_next_sample(&nav, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data || info.publication_handle == own_writer) continue;  // our own broadcast
+    nav_delivered_.fetch_add(1, std::memory_order_relaxed);
     const StateFields fields = state_fields(nav);
     const int vessel_count = d.mission.valid ? d.mission.vessel_count : 0;
     const bool known = fields.vessel_id >= 1 && fields.vessel_id <= kMaxVessels;
@@ -271,6 +276,10 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
     const std::string summary = d.harness->summary();
     if (!summary.empty()) spdlog::info("{}", summary);
     if (d.harness->lockstep_timeouts() > 0) spdlog::info("{} lockstep timeouts", d.harness->lockstep_timeouts());
+  }
+  if (d.nearby.limited()) {
+    spdlog::info("neighbourhood: NavStates of the vessels within {:.1f} m delivered ({} in all), the filter moved {} times",
+                 d.config.neighbourhood.filter_radius_m(), nav_delivered_.load(), d.nearby.recentres());
   }
 }
 
@@ -352,6 +361,7 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
       d.mailboxes.stats.read(stats);
       d.telemetry.seq(++d.telemetry_seq);
       fill_telemetry(d.telemetry, report, stats, rejects_, d.recent);
+      d.telemetry.nav_states_delivered(nav_delivered_.load(std::memory_order_relaxed));
       d.telemetry_writer->write(&d.telemetry);
       d.recent.count = 0;
     }

@@ -54,6 +54,7 @@ class VesselComms {
 
   Impl* impl_;
   RejectCounters rejects_;
+  std::atomic<std::uint64_t> nav_delivered_{0};  // NavStates of other vessels the reader delivered
   rt::LatencyHistogram command_sent_;
   rt::LatencyHistogram transmit_cycle_;
 };

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "firmware/comms/sample_validation.hpp"
+#include "firmware/executive/neighbourhood.hpp"
 
 namespace flotilla {
 
@@ -18,6 +19,9 @@ struct VesselCommsConfig {
   std::string security_dir;          // DDS Security's key folder (identity "vessel_<id>"); empty: off
   bool network_namespaces = false;   // each process a host of its own (tools/netns)
   std::size_t fleet_vessel_count = 1;  // the fleet's participants to discover (namespaces)
+  // Limited: the NavState reader filters in the middleware (writer side) to the vessels within the
+  // filter radius of a centre that follows this vessel (firmware/executive/neighbourhood.hpp).
+  Neighbourhood neighbourhood;
   bool lockstep = false;
   double telemetry_rate_hz = 5.0;
   std::uint64_t warmup_cycles = 100;  // command-sent latency is counted after these

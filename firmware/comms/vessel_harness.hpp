@@ -33,6 +33,7 @@ class VesselHarness {
   // Lockstep: true when the pending tick's inputs are in (or the lockstep timeout passed); then
   // `sensor` and `neighbours` are what the control law may use at that tick.
   virtual bool release_tick(const MissionSnapshot& mission, SensorSample& sensor, NeighbourSnapshot& neighbours) = 0;
+  // Lockstep ticks released without every input (the wait ran out) or never stepped (overtaken).
   virtual std::uint64_t lockstep_timeouts() const = 0;
 
   // At shutdown: what the harness did (logged by the caller).

@@ -140,6 +140,9 @@ void ControlLoop::run_realtime(const std::atomic<bool>& keep_running) noexcept {
     const std::int64_t end_ns = rt::monotonic_now_ns();
     const std::int64_t compute_ns = end_ns - start_ns;
     report_.wakeup_latency.record_ns(woke_ns - wake_ns);
+    if (woke_ns - wake_ns > report_.late_wakeup_threshold_ns) {
+      report_.events.record_late_wakeup(woke_ns, woke_ns - wake_ns);
+    }
     record_compute(compute_ns);
     if (previous_start_ns != 0) report_.period.record_ns(woke_ns - previous_start_ns);
     previous_start_ns = woke_ns;
@@ -154,6 +157,7 @@ void ControlLoop::run_realtime(const std::atomic<bool>& keep_running) noexcept {
     if (end_ns > next_ns) {  // overrun: skip the missed deadlines, never burst
       const std::int64_t missed = (end_ns - next_ns) / period_ns_ + 1;
       stats_.overruns += static_cast<std::uint64_t>(missed);
+      report_.events.record_overrun(end_ns, end_ns - next_ns, static_cast<std::uint32_t>(missed));
       next_ns += missed * period_ns_;
     }
     end_of_cycle(stats_.cycles);

@@ -11,6 +11,7 @@
 #include "common/rt/latency_histogram.hpp"
 #include "common/rt/mono_clock.hpp"
 #include "common/rt/realtime_setup.hpp"
+#include "common/rt/timing_event_log.hpp"
 #include "firmware/executive/tick_record.hpp"
 #include "firmware/executive/vessel_executive.hpp"
 
@@ -41,6 +42,14 @@ struct ComputeWindow {
 };
 inline constexpr std::size_t kMaxComputeWindows = 3600;
 
+// Real time: every overrun and every wake-up later than a tenth of the period (the logging
+// threshold), time-stamped on CLOCK_MONOTONIC from the first cycle on (warm-up included, as the
+// overrun count), the first kTimingEventCapacity of them; the timing report matches them with
+// the stalls that the run's baselines saw (tools/timing/stall_attribution.py).
+inline constexpr std::size_t kTimingEventCapacity = 4096;
+inline constexpr std::int64_t kLateWakeupThresholdDivisor = 10;
+using TimingEventLog = rt::TimingEventLog<kTimingEventCapacity>;
+
 // What the control thread measured, read by the main thread after the loop has ended. Counted
 // from the end of the warm-up: wake-up latency (start minus deadline), compute time, period seen
 // (real time only; lockstep records compute time only), heap allocations and page faults.
@@ -61,6 +70,8 @@ struct ControlThreadReport {
   std::uint64_t cycles_per_window = 1;
   std::size_t compute_window_count = 0;
   std::array<ComputeWindow, kMaxComputeWindows> compute_windows{};
+  std::int64_t late_wakeup_threshold_ns = 0;  // real time: period / kLateWakeupThresholdDivisor
+  TimingEventLog events;
 };
 
 class ControlLoop {
@@ -78,6 +89,7 @@ class ControlLoop {
     report_.lockstep = lockstep;
     report_.warmup_cycles = warmup_cycles;
     report_.cycles_per_window = static_cast<std::uint64_t>(std::max<std::int64_t>(1, 1'000'000'000 / period_ns));
+    report_.late_wakeup_threshold_ns = lockstep ? 0 : period_ns / kLateWakeupThresholdDivisor;
   }
 
   // The control thread's body: real-time set-up, then the loop until keep_running is false.

@@ -110,6 +110,7 @@ void config_fields(Coder& c, C& e) noexcept {
   field(c, e.theta_hat_initial); field(c, e.control_period_s);
   field(c, e.sensor_timeout_ns); field(c, e.nav_timeout_ns);
   field(c, e.neighbour_predict_ns); field(c, e.neighbour_forget_ns);
+  field(c, e.neighbourhood.table_radius_m); field(c, e.neighbourhood.margin_m);
   field(c, e.hold_last_command); field(c, e.hold_last_command_ns);
   field(c, e.sensor_recovery_ns); field(c, e.nav_recovery_ns);
   field(c, e.checkpoint_valid); field(c, e.checkpoint_stamp_s); field(c, e.checkpoint_theta_hat);

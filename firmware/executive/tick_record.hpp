@@ -14,7 +14,7 @@
 namespace flotilla::record {
 
 inline constexpr std::uint32_t kMagic = 0x43524C46u;  // "FLRC", little-endian
-inline constexpr std::uint16_t kFormatVersion = 1;
+inline constexpr std::uint16_t kFormatVersion = 2;  // 2: ExecutiveConfig::neighbourhood
 
 // What a stream holds after its header.
 enum class StreamKind : std::uint16_t {

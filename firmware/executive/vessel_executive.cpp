@@ -1,6 +1,7 @@
 #include "firmware/executive/vessel_executive.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace flotilla {
 
@@ -18,6 +19,7 @@ VesselExecutive::VesselExecutive(const ExecutiveConfig& config) noexcept
     : config_(config),
       controller_(config.controller, config.checkpoint_valid ? config.checkpoint_theta_hat : config.theta_hat_initial) {
   neighbour_healthy_since_ns_.fill(kNeverLost);
+  forgotten_stamp_s_.fill(std::numeric_limits<double>::quiet_NaN());
   if (config.checkpoint_valid) checkpoint_use_ = CheckpointUse::kPending;
 }
 
@@ -52,20 +54,42 @@ void VesselExecutive::enter(VesselMode mode, std::uint32_t reasons, double clock
 // The neighbours of the mission (also while waiting, so that Telemetry shows who is seen before
 // the mission starts): first those heard within nav_timeout, then the silent ones kept as
 // obstacles, predicted and then held (ExecutiveConfig), in the report's ids after the fresh ones.
+// A limited neighbourhood (the local potential) takes only those within its table radius of
+// `own` (before the mission its filter radius); a silent one beyond it is forgotten until it is
+// heard again: it may have left the neighbourhood, whose NavStates the middleware no longer delivers.
 void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission,
-                                           double t_s, std::int64_t now_ns, bool running,
+                                           const Pose* own, double t_s, std::int64_t now_ns, bool running,
                                            StepReport& report) noexcept {
   const int max_id = mission.valid ? mission.vessel_count : kMaxVessels;
+  const bool limited = config_.neighbourhood.limited() && own != nullptr;
+  // Before the mission: whom the middleware delivers (the gateway's start-up check counts them).
+  const double radius_m = running ? config_.neighbourhood.table_radius_m : config_.neighbourhood.filter_radius_m();
   table_.clear();
   for (const bool obstacles : {false, true}) {
     for (int k = 0; k < neighbours.count; ++k) {
       const NeighbourSample& n = neighbours.entries[static_cast<std::size_t>(k)];
       if (n.vessel_id == config_.vessel_id || n.vessel_id < 1 || n.vessel_id > max_id) continue;
+      const auto id = static_cast<std::size_t>(n.vessel_id);
       const std::int64_t age_ns = now_ns - n.received_ns;
       const bool timed_out = age_ns > config_.nav_timeout_ns;  // lockstep: in mission time
+      NeighbourEntry entry{n.vessel_id, n.eta, n.nu, Vector2::Zero(), n.stamp_s, false};
+      if (timed_out) {
+        const std::int64_t predicted_ns = std::min(age_ns, config_.nav_timeout_ns + config_.neighbour_predict_ns);
+        const double dt_s = static_cast<double>(predicted_ns) * 1e-9;
+        const Vector3 eta_dot = rotation_body_to_earth(n.eta(2)) * n.nu;
+        entry.eta.head<2>() += eta_dot.head<2>() * dt_s;
+        entry.eta(2) = wrap_angle_rad(n.eta(2) + eta_dot(2) * dt_s);
+        if (age_ns > predicted_ns) entry.nu.setZero();  // held: no longer moving
+      }
+      std::int64_t& since = neighbour_healthy_since_ns_[id];
+      if (limited && !Neighbourhood::within(entry.eta(0) - (*own)(0), entry.eta(1) - (*own)(1), radius_m)) {
+        if (running && !obstacles) since = kNeverLost;  // out of range is not lost
+        if (timed_out) forgotten_stamp_s_[id] = n.stamp_s;
+        continue;
+      }
+      if (limited && timed_out && forgotten_stamp_s_[id] == n.stamp_s) continue;  // forgotten, not heard since
       // Hysteresis (running only; before the mission every neighbour counts as never lost): a
       // neighbour heard again stays an obstacle until it has been fresh for nav_recovery_ns.
-      std::int64_t& since = neighbour_healthy_since_ns_[static_cast<std::size_t>(n.vessel_id)];
       if (running && !obstacles) {
         if (timed_out) {
           since = kLost;
@@ -77,16 +101,8 @@ void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, 
       const bool recovering = !timed_out && since != kNeverLost;
       const bool silent = timed_out || recovering;
       if (silent != obstacles || (silent && age_ns > config_.neighbour_forget_ns)) continue;
-      const Vector2 offset = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
-      NeighbourEntry entry{n.vessel_id, n.eta, n.nu, offset, n.stamp_s, silent};
-      if (timed_out) {
-        const std::int64_t predicted_ns = std::min(age_ns, config_.nav_timeout_ns + config_.neighbour_predict_ns);
-        const double dt_s = static_cast<double>(predicted_ns) * 1e-9;
-        const Vector3 eta_dot = rotation_body_to_earth(n.eta(2)) * n.nu;
-        entry.eta.head<2>() += eta_dot.head<2>() * dt_s;
-        entry.eta(2) = wrap_angle_rad(n.eta(2) + eta_dot(2) * dt_s);
-        if (age_ns > predicted_ns) entry.nu.setZero();  // held: no longer moving
-      }
+      entry.offset_m = mission.valid ? mission.formation.offset(n.vessel_id, t_s) : Vector2::Zero();
+      entry.obstacle_only = silent;
       if (!table_.upsert(entry)) continue;
       const std::size_t slot = static_cast<std::size_t>(report.neighbour_count + report.obstacle_count);
       (silent ? report.obstacle_count : report.neighbour_count)++;
@@ -94,6 +110,12 @@ void VesselExecutive::fill_neighbour_table(const NeighbourSnapshot& neighbours, 
       report.neighbour_age_s[slot] = static_cast<double>(age_ns) * 1e-9;
     }
   }
+}
+
+// Lost: a neighbour the law needs and does not hear. A limited neighbourhood needs those within
+// its table radius (a silent one there is an obstacle); otherwise every vessel of the mission.
+bool VesselExecutive::neighbour_lost(const StepReport& report, const MissionSnapshot& mission) const noexcept {
+  return config_.neighbourhood.limited() ? report.obstacle_count > 0 : report.neighbour_count < mission.vessel_count - 1;
 }
 
 // The law's command on a fresh sample (the diagnostics into the report).
@@ -165,7 +187,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   report.nu = sensor.nu;
 
   const bool running = sensor.valid && sensor.mission_running && mission.valid && mission.state == 1;
-  fill_neighbour_table(neighbours, mission, t_s, now_ns, running, report);
+  fill_neighbour_table(neighbours, mission, sensor.valid ? &sensor.eta : nullptr, t_s, now_ns, running, report);
   if (!running) {
     flying_ = false;
     enter(VesselMode::kWaiting, reason_bit(ModeReason::kNoMission), clock_s);
@@ -178,7 +200,7 @@ StepReport VesselExecutive::step(const SensorSample& sensor, const NeighbourSnap
   const bool sensor_ok = sensor_recovered(sensor_stale, now_ns);
   if (sensor_stale) reasons |= reason_bit(ModeReason::kSensorStale);
   if (!sensor_stale && !sensor_ok) reasons |= reason_bit(ModeReason::kRecovering);
-  if (report.neighbour_count < mission.vessel_count - 1) reasons |= reason_bit(ModeReason::kNeighbourLost);
+  if (neighbour_lost(report, mission)) reasons |= reason_bit(ModeReason::kNeighbourLost);
 
   Vector3 tau = Vector3::Zero();
   if (sensor_ok) {

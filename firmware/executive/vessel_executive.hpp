@@ -7,6 +7,7 @@
 #include <climits>
 
 #include "firmware/executive/mailboxes.hpp"
+#include "firmware/executive/neighbourhood.hpp"
 
 namespace flotilla {
 
@@ -23,6 +24,10 @@ struct ExecutiveConfig {
   // zero), until it has been silent for neighbour_forget_ns; then it is dropped.
   std::int64_t neighbour_predict_ns = 1'000'000'000;
   std::int64_t neighbour_forget_ns = 30'000'000'000;
+  // Limited (the local potential): the table holds only the vessels within its table radius, and
+  // a vessel is degraded (neighbour lost) only when one of those is silent. Not limited: every
+  // vessel of the mission, and degraded when any one is not heard.
+  Neighbourhood neighbourhood;
   // Own sensor stale (failsafe): false, zero thrust at once; true, the last command before the
   // failsafe is held for hold_last_command_ns of staleness, then zero thrust.
   bool hold_last_command = false;
@@ -61,9 +66,11 @@ class VesselExecutive {
  private:
   // clock_s: the vessel's own clock at the step (mission time), the transition's stamp.
   void enter(VesselMode mode, std::uint32_t reasons, double clock_s) noexcept;
-  void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, double t_s,
-                            std::int64_t now_ns, bool running, StepReport& report) noexcept;
+  // own: this vessel's pose (null before its first sample: the neighbourhood is not limited then).
+  void fill_neighbour_table(const NeighbourSnapshot& neighbours, const MissionSnapshot& mission, const Pose* own,
+                            double t_s, std::int64_t now_ns, bool running, StepReport& report) noexcept;
   void decide_checkpoint(double t_s) noexcept;
+  bool neighbour_lost(const StepReport& report, const MissionSnapshot& mission) const noexcept;
   StepReport& finish(StepReport& report) const noexcept;  // the mode, reasons and estimate into it
   Vector3 fly(const SensorSample& sensor, const MissionSnapshot& mission, double t_s, StepReport& report) noexcept;
   Vector3 command_in_mode(VesselMode mode, const Vector3& tau, std::uint32_t reasons, std::int64_t stale_ns) noexcept;
@@ -88,6 +95,9 @@ class VesselExecutive {
   static constexpr std::int64_t kLost = INT64_MAX;
   std::int64_t sensor_healthy_since_ns_ = kNeverLost;
   std::array<std::int64_t, kMaxVessels + 1> neighbour_healthy_since_ns_{};  // by vessel id
+  // Limited neighbourhood: the stamp of a silent neighbour's last state once it was beyond the
+  // table radius (forgotten until a newer state comes); NaN: none. By vessel id.
+  std::array<double, kMaxVessels + 1> forgotten_stamp_s_{};
   CheckpointUse checkpoint_use_ = CheckpointUse::kNone;
   double checkpoint_age_s_ = 0.0;
   NeighbourTable table_;

@@ -38,6 +38,7 @@ bool DurableWriter::start(const ExecutiveConfig& config, std::string& error) {
   }
   running_ = true;
   thread_ = std::thread([this] { run(); });
+  pthread_setname_np(thread_.native_handle(), "record-writer");
   return true;
 }
 

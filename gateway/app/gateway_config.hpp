@@ -19,7 +19,7 @@ namespace flotilla::gateway {
 
 // The fleet's DDS and timing settings that the shore side uses (the scenario's `fleet:`).
 struct GatewayFleetSettings {
-  std::uint32_t domain_id = 0;          // 0..232; --domain replaces it
+  std::uint32_t domain_id = 0;          // 0..kMaxDomainId (231); --domain replaces it
   std::string transport = "both";       // shm | udp | both; --transport replaces it
   bool network_namespaces = false;      // fleet.network == namespaces: UDP only, each process its own address
   std::string security_dir;             // fleet.keys_dir when fleet.security is on; empty: security off
@@ -47,6 +47,9 @@ struct GatewayConfig {
   double sample_period_s = 0.5;   // trajectory.csv rows
   double control_rate_hz = 100.0; // firmware.control_rate_hz: tick k is at t = k / rate
   int vessel_count = 0;           // vessel ids 1..vessel_count (1..kMaxVessels)
+  // Per vessel (index 0: vessel 1), how many neighbours its Telemetry must show before the mission
+  // starts: vessel_count - 1, or fewer with a limited neighbourhood (common/config/gateway_slice.hpp).
+  std::vector<int> expected_neighbours;
 
   ReferenceSpec reference;               // p_od(t), for eta_d of the rows and the FormationCommand
   FormationSchedule formation;           // offsets and scheduled formation changes

@@ -104,7 +104,7 @@ bool parse_domain(const std::string& text, std::uint32_t& out) {
     if (c < '0' || c > '9') return false;
   }
   const unsigned long value = std::strtoul(text.c_str(), nullptr, 10);
-  if (value > 232) return false;
+  if (value > flotilla::kMaxDomainId) return false;
   out = static_cast<std::uint32_t>(value);
   return true;
 }
@@ -156,7 +156,8 @@ int load_config(const Arguments& args, flotilla::gateway::GatewayConfig& config,
                 flotilla::dds::TransportMode& transport) {
   std::uint32_t domain_override = 0;
   if (!args.domain.empty() && !parse_domain(args.domain, domain_override)) {
-    return usage_error("--domain must be a whole number in [0, 232] (got '" + args.domain + "')");
+    return usage_error("--domain must be a whole number in [0, " + std::to_string(flotilla::kMaxDomainId) + "] (got '" +
+                       args.domain + "')");
   }
   flotilla::dds::TransportMode transport_override{};
   if (!args.transport.empty() && !flotilla::dds::parse_transport_mode(args.transport, transport_override)) {
@@ -190,9 +191,12 @@ int load_config(const Arguments& args, flotilla::gateway::GatewayConfig& config,
   return 0;
 }
 
+// `rejoins`: of the mission so far, this gateway's included. An odd one takes the gateway's other
+// participant id (common/fleet_capacity.hpp), except in network namespaces, where the id is the
+// host's address and only UDP is used.
 std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gateway::GatewayConfig& config,
                                                             flotilla::dds::TransportMode transport,
-                                                            std::string& error) {
+                                                            std::uint64_t rejoins, std::string& error) {
   flotilla::gateway::CommsOptions options;
   options.domain_id = config.fleet.domain_id;
   options.transport = transport;
@@ -202,7 +206,7 @@ std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gate
   options.network_namespaces = config.fleet.network_namespaces;
   options.security_dir = config.fleet.security_dir;
   options.vessel_count = static_cast<std::size_t>(config.vessel_count);
-  options.truth_depth = flotilla::dds::truth_history_depth(longest_gateway_outage_s(config.faults.timeline), config.control_rate_hz);
+  if (rejoins % 2 == 1 && !config.fleet.network_namespaces) options.participant_id = flotilla::dds::kGatewayRejoinParticipantId;
   return flotilla::gateway::GatewayComms::create(options, error);
 }
 
@@ -220,6 +224,7 @@ int run_mission(flotilla::gateway::MissionRunner& runner, flotilla::gateway::Gat
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
+  pthread_setname_np(watcher.native_handle(), "stop-watcher");
   const int code = runner.run(comms);
   if (g_stop_requested.load()) spdlog::warn("interrupted by a signal");
   watcher_done.store(true);
@@ -257,7 +262,7 @@ int main(int argc, char** argv) {
   }
 
   install_signal_handlers();
-  auto comms = make_comms(config, transport, error);
+  auto comms = make_comms(config, transport, runner.rejoins(), error);
   if (!comms) {
     spdlog::error("{}", error);
     runner.report_done(1, "dds set-up failed");

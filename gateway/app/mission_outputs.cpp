@@ -56,6 +56,9 @@ std::vector<Metric> MissionRunner::fleet_metrics(double sim_s, double wall_s) co
   set_metric(metrics, "controller_faults_total", static_cast<double>(telemetry_.controller_faults_total()));
   set_metric(metrics, "telemetry_samples", static_cast<double>(telemetry_.samples()));
   set_metric(metrics, "nav_samples", static_cast<double>(nav_samples_));
+  const auto [nav_mean, nav_max] = telemetry_.nav_delivered_per_s();
+  set_metric(metrics, "nav_states_delivered_per_vessel_per_s", nav_mean);
+  set_metric(metrics, "nav_states_delivered_per_vessel_per_s_max", nav_max);
   set_metric(metrics, "mode_transitions", static_cast<double>(telemetry_.transitions().size()));
   set_metric(metrics, "mode_transitions_missed", static_cast<double>(telemetry_.transitions_missed()));
   set_metric(metrics, "vessel_restarts_seen", static_cast<double>(telemetry_.restarts()));

@@ -47,7 +47,7 @@ MissionRunner::MissionRunner(const GatewayConfig& config, const RunSettings& set
       vessel_count_(config.vessel_count),
       recorder_(config),
       telemetry_(vessel_count_),
-      startup_(vessel_count_),
+      startup_(vessel_count_, config.expected_neighbours),
       nav_(static_cast<std::size_t>(config.vessel_count)) {}
 
 double MissionRunner::seconds_since(Clock::time_point t0) const {

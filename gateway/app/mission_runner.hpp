@@ -26,6 +26,7 @@
 #include "gateway/recording/startup_tracker.hpp"
 #include "gateway/recording/status_report.hpp"
 #include "gateway/recording/telemetry_log.hpp"
+#include "gateway/recording/truth_gap_filler.hpp"
 
 namespace flotilla::gateway {
 
@@ -54,6 +55,8 @@ class MissionRunner {
   // that is missing or ends before the mission's start gives a warning and a fresh start. False
   // (with the reason) if a file cannot be opened or the journal is damaged or another mission's.
   bool open_outputs(std::string& error);
+  // Rejoins of this mission so far, this gateway's included (0: it started the mission).
+  std::uint64_t rejoins() const { return rejoins_; }
 
   // The whole mission; returns the exit code (0 completed and checks passed, 1 otherwise).
   int run(GatewayComms& comms);
@@ -77,6 +80,8 @@ class MissionRunner {
   bool open_fresh(const std::string& telemetry_path, const JournalMission& mission, std::string& error);
   bool resume_from(const JournalContent& journal, std::string& error);
   void drain();
+  void record_truth(const VesselTruth& t);  // into the record and the journal
+  void fill_gap(double now_s);              // a rejoin's missed ticks (truth_gap_filler.hpp)
   void journal_start();  // the mission's start (epoch, gateway and mission start instants), flushed
   void flush_journal();
   // mission_outputs.cpp
@@ -119,6 +124,9 @@ class MissionRunner {
   std::optional<EndReason> end_reason_;
 
   std::vector<VesselTruth> truth_batch_;
+  std::vector<VesselTruth> replay_batch_;
+  std::optional<TruthGapFiller> gap_;  // open from a rejoin until the ticks missed are in
+  Clock::time_point rejoin_time_;
   std::vector<TelemetryRecord> telemetry_batch_;
   std::vector<NavRecord> nav_batch_;
 };

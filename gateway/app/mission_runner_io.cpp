@@ -95,6 +95,9 @@ bool MissionRunner::resume_from(const JournalContent& journal, std::string& erro
   mission_start_ = from_monotonic_ns(journal.start->mission_start_ns);
   rejoins_ = journal.rejoins_ns.size() + 1;
   rejoined_ = true;
+  rejoin_time_ = Clock::now();
+  const auto last_complete = recorder_.assembler().last_complete_seq();
+  gap_.emplace(vessel_count_, last_complete ? *last_complete + 1 : 0);
   journal_.add_rejoin(monotonic_ns(Clock::now()));
   flush_journal();
   const FleetSnapshot& last = recorder_.latest();
@@ -113,13 +116,14 @@ void MissionRunner::journal_start() {
 }
 
 void MissionRunner::drain() {
+  const double now_s = seconds_since(gateway_start_);
   truth_batch_.clear();
   comms_->take_truth(truth_batch_);
   for (const VesselTruth& t : truth_batch_) {
-    startup_.note_truth(t.vessel_id);
-    recorder_.add_truth(t);
-    journal_.add(t);
+    if (gap_ && gap_->on_live(t, now_s) == TruthGapFiller::Live::kHeld) continue;
+    record_truth(t);
   }
+  fill_gap(now_s);
   telemetry_batch_.clear();
   comms_->take_telemetry(telemetry_batch_);
   for (const TelemetryRecord& r : telemetry_batch_) {
@@ -138,6 +142,41 @@ void MissionRunner::drain() {
   }
   recorder_.process();
   flush_journal();
+}
+
+void MissionRunner::record_truth(const VesselTruth& t) {
+  startup_.note_truth(t.vessel_id);
+  recorder_.add_truth(t);
+  journal_.add(t);
+}
+
+void MissionRunner::fill_gap(double now_s) {
+  replay_batch_.clear();
+  comms_->take_truth_replay(replay_batch_);  // taken even with no gap, so that it does not keep waking the wait
+  if (!gap_) return;
+  for (const VesselTruth& t : replay_batch_) {
+    if (gap_->on_replayed(t, now_s)) record_truth(t);
+  }
+  if (const auto request = gap_->request_due(now_s, comms_->replay_server_matched())) {
+    comms_->request_truth_replay(request->id, request->first_seq, request->last_seq);
+    spdlog::info("asked the plant for the ticks missed, {}..{} (request {})", request->first_seq, request->last_seq,
+                 request->id);
+  }
+  if (gap_->open()) return;
+  const std::vector<VesselTruth> held = gap_->release_held();
+  for (const VesselTruth& t : held) record_truth(t);
+  const std::string range = gap_->last_seq() ? fmt::format("ticks {}..{}", gap_->first_seq(), *gap_->last_seq())
+                                             : std::string("no tick");
+  if (gap_->gave_up()) {
+    spdlog::warn("gave up on the ticks missed ({}): {} samples filled, {} missing, after {} requests; {} live samples "
+                 "held meanwhile", range, gap_->samples_filled(), gap_->samples_missing(), gap_->requests_sent(),
+                 held.size());
+  } else {
+    spdlog::info("caught up: {} missed, {} samples filled after {} requests, {:.2f} s after the rejoin; {} live "
+                 "samples held meanwhile", range, gap_->samples_filled(), gap_->requests_sent(),
+                 seconds_since(rejoin_time_), held.size());
+  }
+  gap_.reset();
 }
 
 void MissionRunner::flush_journal() {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -34,13 +35,21 @@ DataReaderQos for_every_vessel(DataReaderQos qos) {
   return qos;
 }
 
+// In batches on loan: Fast DDS 2.9.1 walks the reader's history on every take, so one take per
+// sample costs the square of a backlog.
 template <typename Sample, typename Record, typename Convert>
 void take_all(DataReader* reader, std::vector<Record>& out, Convert convert) {
   if (reader == nullptr) return;
-  Sample sample;
-  SampleInfo info;
-  while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) out.push_back(convert(sample));
+  constexpr std::int32_t kBatch = 512;
+  LoanableSequence<Sample> samples;
+  SampleInfoSeq infos;
+  while (reader->take(samples, infos, kBatch) == ReturnCode_t::RETCODE_OK) {
+    for (LoanableCollection::size_type k = 0; k < infos.length(); ++k) {
+      if (infos[k].valid_data) out.push_back(convert(samples[k]));
+    }
+    const bool full = infos.length() == kBatch;
+    reader->return_loan(samples, infos);
+    if (!full) break;
   }
 }
 
@@ -92,6 +101,7 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   r.rejected_outside_window = s.rejected_outside_window();
   r.rejected_mission_refused = s.rejected_mission_refused();
   r.accepted_samples = s.accepted_samples();
+  r.nav_states_delivered = s.nav_states_delivered();
   r.controller_faults = s.controller_faults();
   r.saturated_steps = s.saturated_steps();
   r.reentries = s.reentries();
@@ -109,12 +119,12 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   dds::ParticipantOptions participant_options;
   participant_options.domain_id = options.domain_id;
   participant_options.transport = options.transport;
-  participant_options.participant_id = dds::kGatewayParticipantId;
+  participant_options.participant_id = options.participant_id;
   participant_options.name = "flotilla-gateway";
   participant_options.network_namespaces = options.network_namespaces;
   participant_options.security_dir = options.security_dir;
   participant_options.security_identity = "gateway";
-  participant_options.namespace_peers = dds::fleet_participant_ids(options.vessel_count);
+  participant_options.peers = dds::fleet_participant_ids(options.vessel_count);
   // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
   if (options.faults != nullptr && options.faults->run_has_network_faults && !options.network_namespaces &&
       !options.lockstep) {
@@ -131,7 +141,9 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   Topic* truth_topic = dds::make_topic<msg::PlantTruthPubSubType>(p, dds::kTruthTopic);
   Topic* telemetry_topic = dds::make_topic<msg::TelemetryPubSubType>(p, dds::kTelemetryTopic);
   Topic* nav_topic = dds::make_topic<msg::NavStatePubSubType>(p, dds::kNavTopic);
-  if (!formation_topic || !truth_topic || !telemetry_topic || !nav_topic) {
+  Topic* replay_topic = dds::make_topic<msg::PlantTruthPubSubType>(p, dds::kTruthReplayTopic);
+  Topic* request_topic = dds::make_topic<msg::TruthReplayRequestPubSubType>(p, dds::kTruthReplayRequestTopic);
+  if (!formation_topic || !truth_topic || !telemetry_topic || !nav_topic || !replay_topic || !request_topic) {
     error = "cannot create the gateway's DDS topics";
     return nullptr;  // the destructor destroys the participant
   }
@@ -143,17 +155,20 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
     return nullptr;
   }
   comms->formation_writer_ = publisher->create_datawriter(formation_topic, dds::formation_writer_qos());
-  comms->truth_reader_ =
-      plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos(options.truth_depth)));
+  comms->replay_request_writer_ = publisher->create_datawriter(request_topic, dds::replay_request_writer_qos());
+  comms->truth_reader_ = plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos()));
+  comms->replay_reader_ = plant_subscriber->create_datareader(replay_topic, for_every_vessel(dds::truth_reader_qos()));
   comms->telemetry_reader_ =
       vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));
   comms->nav_reader_ =
       vessel_subscriber->create_datareader(nav_topic, for_every_vessel(dds::state_reader_qos(options.lockstep)));
-  if (!comms->formation_writer_ || !comms->truth_reader_ || !comms->telemetry_reader_ || !comms->nav_reader_) {
+  if (!comms->formation_writer_ || !comms->replay_request_writer_ || !comms->truth_reader_ || !comms->replay_reader_ ||
+      !comms->telemetry_reader_ || !comms->nav_reader_) {
     error = "cannot create the gateway's DDS writer or readers";
     return nullptr;
   }
   comms->waitset_.add(comms->truth_reader_);
+  comms->waitset_.add(comms->replay_reader_);
   comms->waitset_.add(comms->telemetry_reader_);
   comms->waitset_.add(comms->nav_reader_);
   return comms;
@@ -165,8 +180,8 @@ void GatewayComms::shutdown() {
   waitset_.detach_all();
   if (participant_ != nullptr) dds::destroy_participant(participant_);
   participant_ = nullptr;
-  formation_writer_ = nullptr;
-  truth_reader_ = telemetry_reader_ = nav_reader_ = nullptr;
+  formation_writer_ = replay_request_writer_ = nullptr;
+  truth_reader_ = replay_reader_ = telemetry_reader_ = nav_reader_ = nullptr;
 }
 
 bool GatewayComms::publish(const msg::FormationCommand& command) {
@@ -193,6 +208,25 @@ int GatewayComms::formation_readers_matched() const {
 void GatewayComms::take_truth(std::vector<VesselTruth>& out) {
   take_all<msg::PlantTruth>(truth_reader_, out, to_vessel_truth);
   if (fault_schedule_ && !out.empty()) fault_schedule_->apply(out.back().stamp_s, *faults_);
+}
+void GatewayComms::take_truth_replay(std::vector<VesselTruth>& out) {
+  take_all<msg::PlantTruth>(replay_reader_, out, to_vessel_truth);
+}
+bool GatewayComms::request_truth_replay(std::uint32_t request_id, std::uint64_t first_seq, std::uint64_t last_seq) {
+  if (replay_request_writer_ == nullptr) return false;
+  msg::TruthReplayRequest request;
+  request.request_id(request_id);
+  request.first_seq(first_seq);
+  request.last_seq(last_seq);
+  return replay_request_writer_->write(&request);
+}
+bool GatewayComms::replay_server_matched() const {
+  if (replay_request_writer_ == nullptr || replay_reader_ == nullptr) return false;
+  PublicationMatchedStatus requests;
+  replay_request_writer_->get_publication_matched_status(requests);
+  SubscriptionMatchedStatus replay;
+  replay_reader_->get_subscription_matched_status(replay);
+  return requests.current_count > 0 && replay.current_count > 0;
 }
 void GatewayComms::take_telemetry(std::vector<TelemetryRecord>& out) {
   take_all<msg::Telemetry>(telemetry_reader_, out, to_telemetry_record);

@@ -1,10 +1,11 @@
 // The gateway's DDS side: one loopback participant (id kGatewayParticipantId) with
 //   writer  FormationCommand  flotilla/formation  partition "gateway"   reliable, transient local, keep last 1
-//   reader  PlantTruth        flotilla/truth      partition "plant"     reliable, transient local, keep last
-//                                                                        dds::truth_history_depth (>= 256)
+//   writer  TruthReplayRequest  flotilla/truth_replay_request  partition "gateway"   reliable, keep last 8
+//   reader  PlantTruth        flotilla/truth      partition "plant"     reliable, keep last 256
+//   reader  PlantTruth        flotilla/truth_replay  partition "plant"  reliable, keep last 256
 //   reader  Telemetry         flotilla/telemetry  partition "vessel_*"  reliable, keep last 64
 //   reader  NavState          flotilla/nav        partition "vessel_*"  state QoS (best effort / lockstep reliable)
-// and a WaitSet over the three readers. Samples leave as the pure records of gateway/recording.
+// and a WaitSet over the four readers. Samples leave as the pure records of gateway/recording.
 // One thread (the gateway's main loop) calls everything except wake(), which any thread may call.
 #pragma once
 
@@ -48,7 +49,7 @@ struct CommsOptions {
   bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
   std::string security_dir;         // DDS Security's key folder (identity "gateway"); empty: off
   std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers
-  std::int32_t truth_depth = 256;   // per vessel, as the plant's writer (dds::truth_history_depth)
+  std::int32_t participant_id = dds::kGatewayParticipantId;  // or kGatewayRejoinParticipantId
 };
 
 VesselTruth to_vessel_truth(const msg::PlantTruth& sample);
@@ -72,6 +73,12 @@ class GatewayComms {
   void take_truth(std::vector<VesselTruth>& out);
   void take_telemetry(std::vector<TelemetryRecord>& out);
   void take_nav(std::vector<NavRecord>& out);
+  // The truth a rejoining gateway missed (plant/comms/truth_replay_server.hpp): ask for ticks
+  // first..last, take what the plant sends again. Asking makes sense once the plant's request
+  // reader and replay writer are matched (replay_server_matched()).
+  bool request_truth_replay(std::uint32_t request_id, std::uint64_t first_seq, std::uint64_t last_seq);
+  void take_truth_replay(std::vector<VesselTruth>& out);
+  bool replay_server_matched() const;
 
   void wait(double timeout_s) { waitset_.wait(timeout_s); }
   void wake() { waitset_.wake(); }
@@ -84,7 +91,9 @@ class GatewayComms {
 
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::DataWriter* formation_writer_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* replay_request_writer_ = nullptr;
   eprosima::fastdds::dds::DataReader* truth_reader_ = nullptr;
+  eprosima::fastdds::dds::DataReader* replay_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* telemetry_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* nav_reader_ = nullptr;
   dds::ReaderWaitSet waitset_;

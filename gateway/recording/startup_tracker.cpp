@@ -1,13 +1,18 @@
 #include "gateway/recording/startup_tracker.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace flotilla::gateway {
 
-StartupTracker::StartupTracker(int vessel_count)
+StartupTracker::StartupTracker(int vessel_count, std::vector<int> expected)
     : vessel_count_(std::max(vessel_count, 1)),
+      expected_(std::move(expected)),
       neighbours_(static_cast<std::size_t>(vessel_count_), -1),
-      truth_(static_cast<std::size_t>(vessel_count_), false) {}
+      truth_(static_cast<std::size_t>(vessel_count_), false) {
+  if (expected_.empty()) expected_.assign(static_cast<std::size_t>(vessel_count_), vessel_count_ - 1);
+  expected_.resize(static_cast<std::size_t>(vessel_count_), 0);
+}
 
 void StartupTracker::note_telemetry(std::int32_t vessel_id, std::uint16_t neighbour_count) {
   if (vessel_id < 1 || vessel_id > vessel_count_) return;
@@ -20,7 +25,9 @@ void StartupTracker::note_truth(std::int32_t vessel_id) {
 }
 
 int StartupTracker::vessels_up() const {
-  return static_cast<int>(std::count(neighbours_.begin(), neighbours_.end(), vessel_count_ - 1));
+  int up = 0;
+  for (std::size_t i = 0; i < neighbours_.size(); ++i) up += neighbours_[i] >= 0 && neighbours_[i] == expected_[i];
+  return up;
 }
 
 int StartupTracker::vessels_heard() const {
@@ -46,9 +53,9 @@ std::string StartupTracker::missing() const {
     const int n = neighbours_[static_cast<std::size_t>(i)];
     if (n < 0) {
       append("vessel " + std::to_string(i + 1) + ": no telemetry");
-    } else if (n != vessel_count_ - 1) {
+    } else if (n != expected_[static_cast<std::size_t>(i)]) {
       append("vessel " + std::to_string(i + 1) + ": sees " + std::to_string(n) + "/" +
-             std::to_string(vessel_count_ - 1) + " neighbours");
+             std::to_string(expected_[static_cast<std::size_t>(i)]) + " neighbours");
     }
   }
   std::string no_truth;

@@ -1,6 +1,7 @@
 // Whether the fleet is up, before the mission starts: every vessel 1..N has sent Telemetry whose
-// neighbour_count is N - 1 (its newest sample; it sees every other vessel), and the plant has sent
-// PlantTruth of every vessel. Pure (no Fast DDS).
+// neighbour_count (its newest sample) is the count it must hear: N - 1, every other vessel, or
+// with a limited neighbourhood the vessels near its start; and the plant has sent PlantTruth of
+// every vessel. Pure (no Fast DDS).
 #pragma once
 
 #include <cstdint>
@@ -11,7 +12,8 @@ namespace flotilla::gateway {
 
 class StartupTracker {
  public:
-  explicit StartupTracker(int vessel_count);
+  // expected[i]: how many neighbours vessel i + 1 must hear; empty: every vessel all the others.
+  explicit StartupTracker(int vessel_count, std::vector<int> expected = {});
 
   void note_telemetry(std::int32_t vessel_id, std::uint16_t neighbour_count);
   void note_truth(std::int32_t vessel_id);
@@ -29,6 +31,7 @@ class StartupTracker {
 
  private:
   int vessel_count_;
+  std::vector<int> expected_;    // neighbours each vessel must hear
   std::vector<int> neighbours_;  // newest neighbour_count per vessel, -1: no telemetry yet
   std::vector<bool> truth_;
 };

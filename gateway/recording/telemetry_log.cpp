@@ -4,6 +4,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 namespace flotilla::gateway {
 
@@ -42,13 +43,14 @@ std::string telemetry_csv_row(const TelemetryRecord& r) {
   std::snprintf(line, sizeof(line),
                 "%.6f,%" PRId32 ",%s,%" PRIu64 ",%" PRIu64 ",%.3f,%.3f,%.3f,%u,%" PRIu64 ",%" PRIu64 ",%" PRIu64
                 ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 ",%" PRIu32 ",%d,%d,%u,%" PRIu64 ",%" PRIu32 ",%.3f,%.6g,%" PRIu64
-                ",%" PRIu64 ",%" PRIu64 "\n",
+                ",%" PRIu64 ",%" PRIu64 ",%" PRIu64 "\n",
                 r.stamp_s, r.vessel_id, mode_name(r.mode).c_str(), r.cycles, r.overruns, r.wakeup_latency_max_us,
                 r.compute_mean_us, r.compute_max_us, static_cast<unsigned>(r.neighbour_count), r.rejected_non_finite,
                 r.rejected_bad_id, r.rejected_bad_stamp, r.rejected_impossible, r.rejected_out_of_order,
                 r.accepted_samples, r.controller_faults, static_cast<int>(r.rt_fifo_priority), (r.rt_granted & 1) ? 1 : 0,
                 static_cast<unsigned>(r.obstacle_count), r.saturated_steps, r.reentries, r.reentry_left_s,
-                r.theta_hat_norm, r.rejected_repeated, r.rejected_outside_window, r.rejected_mission_refused);
+                r.theta_hat_norm, r.rejected_repeated, r.rejected_outside_window, r.rejected_mission_refused,
+                r.nav_states_delivered);
   return line;
 }
 
@@ -69,7 +71,9 @@ bool TelemetryLog::add(const TelemetryRecord& record) {
     v.carried_faults += v.latest->controller_faults;
     v.carried_cycles += v.latest->cycles;
     v.next_transition = 0;
+    v.first_running.reset();
   }
+  if (!v.first_running && record.mode != 0 && record.stamp_s > 0.0) v.first_running = record;  // 0: waiting
 
   const std::uint32_t recent = std::min<std::uint32_t>(
       std::min<std::uint32_t>(record.recent_transition_count, static_cast<std::uint32_t>(kMaxRecentTransitions)),
@@ -97,6 +101,20 @@ std::uint64_t TelemetryLog::rejected_total() const {
   for (const PerVessel& v : vessels_) sum += v.carried_rejected + (v.latest ? v.latest->rejected_total() : 0);
   return sum;
 }
+std::pair<double, double> TelemetryLog::nav_delivered_per_s() const {
+  double sum = 0.0, largest = std::numeric_limits<double>::quiet_NaN();
+  int counted = 0;
+  for (const PerVessel& v : vessels_) {
+    if (!v.first_running || !v.latest || v.latest->stamp_s <= v.first_running->stamp_s) continue;
+    const double rate = static_cast<double>(v.latest->nav_states_delivered - v.first_running->nav_states_delivered) /
+                        (v.latest->stamp_s - v.first_running->stamp_s);
+    sum += rate;
+    largest = counted == 0 ? rate : std::max(largest, rate);
+    ++counted;
+  }
+  return {counted > 0 ? sum / counted : std::numeric_limits<double>::quiet_NaN(), largest};
+}
+
 std::uint64_t TelemetryLog::overruns_total() const {
   std::uint64_t sum = 0;
   for (const PerVessel& v : vessels_) sum += v.carried_overruns + (v.latest ? v.latest->overruns : 0);

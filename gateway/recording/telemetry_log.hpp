@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flotilla::gateway {
@@ -50,6 +51,7 @@ struct TelemetryRecord {
   std::uint64_t rejected_outside_window = 0;   // outside the vessel's clock window, or beyond the mission
   std::uint64_t rejected_mission_refused = 0;  // FormationCommands refused (epoch reused, count or duration contradicted)
   std::uint64_t accepted_samples = 0;
+  std::uint64_t nav_states_delivered = 0;
   std::uint32_t controller_faults = 0;
   std::uint8_t rt_granted = 0;        // the control thread's real-time grant bits (idl Telemetry)
   std::int16_t rt_fifo_priority = 0;  // 0: normal scheduling
@@ -79,7 +81,8 @@ inline constexpr const char* kTelemetryHeader =
     "t_s,vessel,mode,cycles,overruns,wakeup_latency_max_us,compute_mean_us,compute_max_us,neighbour_count,"
     "rejected_non_finite,rejected_bad_id,rejected_bad_stamp,rejected_impossible,rejected_out_of_order,"
     "accepted_samples,controller_faults,rt_fifo_priority,rt_memory_locked,obstacle_count,saturated_steps,reentries,"
-    "reentry_left_s,theta_hat_norm,rejected_repeated,rejected_outside_window,rejected_mission_refused";
+    "reentry_left_s,theta_hat_norm,rejected_repeated,rejected_outside_window,rejected_mission_refused,"
+    "nav_states_delivered";
 inline constexpr const char* kModesHeader = "t_s,vessel,from_mode,to_mode,reason";
 
 // A telemetry.csv line (with the newline) for one sample.
@@ -107,6 +110,11 @@ class TelemetryLog {
   std::uint64_t overruns_total() const;
   std::uint64_t controller_faults_total() const;
   std::uint64_t cycles_total() const;
+  // Other vessels' NavStates the middleware delivered to a vessel per second of mission time,
+  // between its first and its newest Telemetry of the running mission (a restarted vessel from
+  // its restart on; one without two such samples is left out): the mean and the largest over the
+  // vessels; NaN if none.
+  std::pair<double, double> nav_delivered_per_s() const;
 
   // modes.csv: header, then the transitions ordered by (t_s, vessel, index).
   bool write_modes_csv(const std::string& path, std::string& error) const;
@@ -116,6 +124,7 @@ class TelemetryLog {
     std::optional<TelemetryRecord> latest;
     std::uint32_t next_transition = 0;  // transitions [0, next) are logged or missed
     std::uint64_t carried_rejected = 0, carried_overruns = 0, carried_faults = 0, carried_cycles = 0;
+    std::optional<TelemetryRecord> first_running;  // the first sample out of waiting (since a restart)
   };
   int vessel_count_;
   std::vector<PerVessel> vessels_;

@@ -11,6 +11,7 @@
 #include "common/config/plant_slice.hpp"
 #include "common/config/process_options.hpp"
 #include "common/rt/realtime_setup.hpp"
+#include "common/rt/shutdown_watchdog.hpp"
 #include "plant/app/plant_loop.hpp"
 #include "plant/comms/plant_comms.hpp"
 #include "plant/simulation/fleet_plant.hpp"
@@ -21,10 +22,8 @@ volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
 // The loop runs on this thread: raised once the participant exists (Fast DDS's threads stay at
-// the comms priority they were created with).
-void raise_loop_thread(const flotilla::rt::RealtimeRequest& request) {
-  flotilla::rt::RealtimeGrant grant;
-  flotilla::rt::lock_process_memory(request, grant);
+// the comms priority they were created with). `grant`: the memory locking's, done before.
+void raise_loop_thread(const flotilla::rt::RealtimeRequest& request, flotilla::rt::RealtimeGrant grant) {
   flotilla::rt::apply_thread_realtime(request, grant);
   for (const auto& warning : grant.warnings) spdlog::warn("{}", warning);
   spdlog::info("loop thread: SCHED_FIFO {}, memory locked {}", grant.fifo ? std::to_string(grant.fifo_priority) : "no",
@@ -48,6 +47,10 @@ int main(int argc, char** argv) {
   const std::string checkpoint = config.lockstep ? std::string() : option(*options, "--checkpoint");
   const std::string timing_out = option(*options, "--timing-out");
 
+  // Memory locked before any thread exists, so that every thread (Fast DDS's too) gets the
+  // default stack lock_process_memory sets instead of 8 MiB of locked stack each.
+  flotilla::rt::RealtimeGrant memory_grant;
+  flotilla::rt::lock_process_memory(config.realtime.loop, memory_grant);
   // Fast DDS's threads, created with the participant, inherit this thread's scheduling.
   flotilla::rt::RealtimeGrant comms_grant;
   flotilla::rt::apply_thread_realtime(config.realtime.comms, comms_grant);
@@ -64,7 +67,7 @@ int main(int argc, char** argv) {
   flotilla::plant::PlantLoop loop(config, water, *comms, g_stop);
   loop.write_checkpoints_to(checkpoint);
   if (const std::string record = option(*options, "--fault-record"); !record.empty()) loop.record_faults_to(record);
-  raise_loop_thread(config.realtime.loop);
+  raise_loop_thread(config.realtime.loop, memory_grant);
 
   // Read commands, step the water, write sensors and truth, on the scenario's clock.
   if (loop.wait_for_mission()) {
@@ -76,6 +79,9 @@ int main(int argc, char** argv) {
   loop.intake().log_rejections();
   if (!timing_out.empty() && !loop.intake().write_latency_report(timing_out, config.lockstep, flotilla::rt::process_rss_kib()))
     spdlog::error("cannot write {}", timing_out);
-  comms->shutdown();
+  {
+    const flotilla::rt::ShutdownWatchdog bounded(3.0, "the DDS participant's deletion");
+    comms->shutdown();
+  }
   return 0;
 }

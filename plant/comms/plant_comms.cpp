@@ -98,7 +98,7 @@ std::unique_ptr<PlantComms> PlantComms::create(const PlantConfig& config, std::s
   p.security_dir = config.dds.security_dir;
   p.security_identity = "plant";
   p.network_namespaces = config.dds.network_namespaces;
-  p.namespace_peers = dds::fleet_participant_ids(config.vessels.size());
+  p.peers = dds::fleet_participant_ids(config.vessels.size());
   // Network faults: nftables in namespaces; in lockstep each receiver at simulated time (the
   // plant's loop, and the vessels on theirs); otherwise the fault-injecting transport.
   if (config.dds.run_has_network_faults && !p.network_namespaces && !config.lockstep) {
@@ -123,12 +123,21 @@ bool PlantComms::make_entities(std::string& error) {
     if (!make_vessel_endpoints(id, error)) return false;
   }
   Topic* truth = dds::make_topic<msg::PlantTruthPubSubType>(participant_, dds::kTruthTopic);
+  Topic* replay = dds::make_topic<msg::PlantTruthPubSubType>(participant_, dds::kTruthReplayTopic);
+  Topic* requests = dds::make_topic<msg::TruthReplayRequestPubSubType>(participant_, dds::kTruthReplayRequestTopic);
   Topic* formation = dds::make_topic<msg::FormationCommandPubSubType>(participant_, dds::kFormationTopic);
-  if (truth == nullptr || formation == nullptr) return fail(error, "cannot create the truth and formation topics");
-  truth_writer_ = publisher_->create_datawriter(truth, dds::truth_writer_qos(dds::truth_history_depth(longest_gateway_outage_s(faults_), control_rate_hz_)));
+  if (truth == nullptr || replay == nullptr || requests == nullptr || formation == nullptr)
+    return fail(error, "cannot create the truth, truth replay and formation topics");
+  truth_writer_ = publisher_->create_datawriter(truth, dds::truth_writer_qos());
+  replay_writer_ = publisher_->create_datawriter(replay, dds::truth_writer_qos());
+  replay_request_reader_ = gateway_subscriber_->create_datareader(requests, dds::replay_request_reader_qos());
   formation_reader_ = gateway_subscriber_->create_datareader(formation, dds::formation_reader_qos());
-  if (truth_writer_ == nullptr || formation_reader_ == nullptr) return fail(error, "cannot create the truth/formation endpoints");
-  truth_publisher_ = std::make_unique<TruthPublisher>(truth_writer_, !lockstep_);
+  if (truth_writer_ == nullptr || replay_writer_ == nullptr || replay_request_reader_ == nullptr || formation_reader_ == nullptr)
+    return fail(error, "cannot create the truth, truth replay and formation endpoints");
+  const auto history_ticks = static_cast<std::uint64_t>(dds::truth_history_depth(longest_gateway_outage_s(faults_), control_rate_hz_));
+  truth_history_ = std::make_unique<TruthHistory<msg::PlantTruth>>(vessel_ids_, history_ticks);
+  truth_publisher_ = std::make_unique<TruthPublisher>(truth_writer_, *truth_history_, !lockstep_);
+  replay_server_ = std::make_unique<TruthReplayServer>(replay_request_reader_, replay_writer_, *truth_history_);
   waitset_.add(formation_reader_);
   return true;
 }
@@ -205,6 +214,13 @@ void PlantComms::shutdown() {
     spdlog::info("FormationCommands refused: {} with a lower epoch, {} mission_refused (epoch reused with other "
                  "content, or another vessel count or duration)",
                  formation_rejects_.of(RejectReason::kOutOfOrder), formation_rejects_.of(RejectReason::kMissionRefused));
+  if (replay_server_) {
+    replay_server_->stop();
+    if (replay_server_->requests_served() > 0)
+      spdlog::info("truth replay: {} requests served, {} samples replayed", replay_server_->requests_served(),
+                   replay_server_->samples_replayed());
+    replay_server_.reset();
+  }
   if (truth_publisher_) {
     truth_publisher_->stop();
     if (truth_publisher_->dropped() > 0)

@@ -2,16 +2,19 @@
 //   writer  SensorState      flotilla/sensor/vessel_<i>    partition "plant"     state QoS (best effort / lockstep reliable)
 //   reader  ActuatorCommand  flotilla/actuator/vessel_<i>  partition "vessel_*"  state QoS
 // and for the fleet
-//   writer  PlantTruth        flotilla/truth      partition "plant"    reliable, transient local, keep last
-//                                                                      dds::truth_history_depth (>= 256)
-//   reader  FormationCommand  flotilla/formation  partition "gateway"  reliable, transient local, keep last 1
+//   writer  PlantTruth          flotilla/truth                 partition "plant"    reliable, keep last 256
+//   writer  PlantTruth          flotilla/truth_replay          partition "plant"    reliable, keep last 256
+//   reader  TruthReplayRequest  flotilla/truth_replay_request  partition "gateway"  reliable, keep last 8
+//   reader  FormationCommand    flotilla/formation             partition "gateway"  reliable, transient local, keep last 1
 // and a WaitSet over the readers. Commands come out validated and converted (ReceivedCommand);
 // samples go in from the plant's own types. Network faults of the run (not in network namespaces,
 // where nftables applies them; not in lockstep, where the receivers apply them at simulated time):
 // the participant sends through the fault-injecting transport (harness/fault_transport.hpp), and
 // apply_network_faults() sets the plant's outgoing links at mission time.
 // One thread (the plant's loop) calls everything; in real time the truth is written by a thread
-// of its own (truth_publisher.hpp).
+// of its own (truth_publisher.hpp), which also keeps it in a TruthHistory of
+// dds::truth_history_depth ticks, and a rejoining gateway's requests for the ticks it missed are
+// served from there by another (truth_replay_server.hpp).
 #pragma once
 
 #include <cstdint>
@@ -24,7 +27,9 @@
 #include "harness/fault_table.hpp"
 #include "harness/fault_timeline.hpp"
 #include "harness/network_fault_schedule.hpp"
+#include "plant/comms/truth_history.hpp"
 #include "plant/comms/truth_publisher.hpp"
+#include "plant/comms/truth_replay_server.hpp"
 #include "plant/simulation/command_screen.hpp"
 #include "plant/simulation/fleet_plant.hpp"
 #include "plant/simulation/plant_config.hpp"
@@ -116,7 +121,11 @@ class PlantComms {
   std::vector<eprosima::fastdds::dds::DataReader*> actuator_readers_;
   eprosima::fastdds::dds::DataWriter* truth_writer_ = nullptr;
   eprosima::fastdds::dds::DataReader* formation_reader_ = nullptr;
+  eprosima::fastdds::dds::DataWriter* replay_writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* replay_request_reader_ = nullptr;
+  std::unique_ptr<TruthHistory<msg::PlantTruth>> truth_history_;
   std::unique_ptr<TruthPublisher> truth_publisher_;  // writes truth_writer_ (off the loop in real time)
+  std::unique_ptr<TruthReplayServer> replay_server_;
   dds::ReaderWaitSet waitset_;
   bool have_mission_ = false;
   msg::FormationCommand mission_command_;  // the one in force

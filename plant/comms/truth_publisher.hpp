@@ -1,8 +1,7 @@
 // Publishes the plant's ground truth (PlantTruth) from a thread of its own, so that the water's
-// loop never waits on the truth writer. The writer keeps a transient-local history for a gateway
-// that rejoins after its loss (dds::truth_history_depth), and handing that history to the new
-// gateway holds the writer for tens of milliseconds (measured: 50-65 ms for 1,500 ticks of 4
-// vessels): written from the loop, that stall paused the water and sent every vessel to failsafe.
+// loop never waits on the truth writer (a reliable writer can hold it for tens of milliseconds:
+// written from the loop, such a stall paused the water and sent every vessel to failsafe), and
+// keeps each sample in the TruthHistory a rejoining gateway's replay is served from.
 // The loop pushes each sample into a lock-free ring (no allocation, never blocks); this thread
 // writes them in order. A full ring drops the sample and counts it (dropped()). Lockstep, which
 // has no deadline to miss and must not lose a sample, writes on the loop's thread instead.
@@ -17,6 +16,7 @@
 #include "common/rt/latest_value.hpp"
 #include "common/rt/mono_clock.hpp"
 #include "flotilla.h"
+#include "plant/comms/truth_history.hpp"
 
 namespace flotilla::plant {
 
@@ -25,10 +25,12 @@ class TruthPublisher {
   // 2.5 s of 16 vessels at 100 Hz.
   static constexpr std::size_t kCapacity = 4096;
 
-  TruthPublisher(eprosima::fastdds::dds::DataWriter* writer, bool threaded) : writer_(writer) {
+  TruthPublisher(eprosima::fastdds::dds::DataWriter* writer, TruthHistory<msg::PlantTruth>& history, bool threaded)
+      : writer_(writer), history_(history) {
     if (!threaded) return;
     ring_ = std::make_unique<rt::EventRing<msg::PlantTruth, kCapacity>>();
     thread_ = std::thread([this] { run(); });
+    pthread_setname_np(thread_.native_handle(), "truth-publish");
   }
   ~TruthPublisher() { stop(); }
   TruthPublisher(const TruthPublisher&) = delete;
@@ -38,7 +40,7 @@ class TruthPublisher {
   void publish(const msg::PlantTruth& sample) {
     if (!ring_) {
       msg::PlantTruth copy = sample;  // write() takes a non-const pointer
-      writer_->write(&copy);
+      write(copy);
     } else if (ring_->push(sample)) {
       wake_.post();
     }
@@ -59,13 +61,18 @@ class TruthPublisher {
     msg::PlantTruth sample;
     while (true) {
       wake_.wait_for_ns(100'000'000);
-      while (ring_->pop(sample)) writer_->write(&sample);
+      while (ring_->pop(sample)) write(sample);
       if (stopping_.load()) break;
     }
-    while (ring_->pop(sample)) writer_->write(&sample);
+    while (ring_->pop(sample)) write(sample);
+  }
+  void write(msg::PlantTruth& sample) {
+    writer_->write(&sample);
+    history_.add(sample);
   }
 
   eprosima::fastdds::dds::DataWriter* writer_;
+  TruthHistory<msg::PlantTruth>& history_;
   std::unique_ptr<rt::EventRing<msg::PlantTruth, kCapacity>> ring_;
   rt::WakeSignal wake_;
   std::atomic<bool> stopping_{false};

@@ -41,7 +41,7 @@ struct PlantRealtime {
 
 // The fleet's DDS settings as the plant uses them (fleet.*).
 struct PlantDdsConfig {
-  std::uint32_t domain_id = 0;       // 0..232
+  std::uint32_t domain_id = 0;       // 0..kMaxDomainId (231)
   std::string transport = "both";    // shm | udp | both
   std::string security_dir;          // DDS Security's key folder (identity "plant"); empty: off
   bool network_namespaces = false;   // fleet.network: namespaces (UDP on the namespace's own address)

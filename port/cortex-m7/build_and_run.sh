@@ -35,7 +35,10 @@ mkdir -p "$(dirname "$outputs")"
 if [[ $build -eq 1 ]]; then
   launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  cmake -S "$here" -B "$m7_build" -DCMAKE_TOOLCHAIN_FILE="$root/cmake/toolchain-cortex-m7.cmake" "${launcher[@]}" >/dev/null || exit 4
+  # Not through ccache: a cache hit restores the object but not GCC's .ci call graph, and the
+  # footprint's static stack bound reads the .ci files (an empty launcher clears a cached one).
+  cmake -S "$here" -B "$m7_build" -DCMAKE_TOOLCHAIN_FILE="$root/cmake/toolchain-cortex-m7.cmake" \
+    -DCMAKE_CXX_COMPILER_LAUNCHER= >/dev/null || exit 4
   cmake --build "$m7_build" --target replay -j2 || exit 4
   cmake -S "$here/host_tools" -B "$host_build" "${launcher[@]}" >/dev/null || exit 4
   cmake --build "$host_build" -j2 || exit 4

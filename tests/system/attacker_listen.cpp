@@ -1,6 +1,6 @@
 // flotilla-attacker listen and unauthorised (attacker_main.cpp).
 //   listen: one subscriber in partition "*" with a reader on every fleet topic (nav, formation,
-//     telemetry, truth, sensor and actuator of vessels 1..N), each with the QoS that matches the
+//     telemetry, truth, truth replay, sensor and actuator of vessels 1..N), each with the QoS that matches the
 //     fleet's writers; for --seconds it takes and counts the samples per topic, and counts the
 //     remote participants, publications and subscriptions its participant discovered (listener
 //     callbacks, so SEDP of a fleet that hides its endpoints shows as 0).
@@ -132,7 +132,8 @@ bool make_readers(DomainParticipant* p, int vessels, std::vector<CountedReader>&
             add_reader<msg::FormationCommandPubSubType, msg::FormationCommand>(p, s, dds::kFormationTopic,
                                                                               dds::formation_reader_qos(), out) &&
             add_reader<msg::TelemetryPubSubType, msg::Telemetry>(p, s, dds::kTelemetryTopic, dds::record_reader_qos(64), out) &&
-            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthTopic, dds::truth_reader_qos(256), out);
+            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthTopic, dds::truth_reader_qos(), out) &&
+            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthReplayTopic, dds::truth_reader_qos(), out);
   for (int id = 1; ok && id <= vessels; ++id) {
     ok = add_reader<msg::SensorStatePubSubType, msg::SensorState>(p, s, dds::sensor_topic_name(id),
                                                                   dds::state_reader_qos(false), out) &&
@@ -148,7 +149,7 @@ void bind_takers(std::vector<CountedReader>& readers) {
     if (r.topic == dds::kNavTopic) r.take_one = taker<msg::NavState>(r.samples);
     else if (r.topic == dds::kFormationTopic) r.take_one = taker<msg::FormationCommand>(r.samples);
     else if (r.topic == dds::kTelemetryTopic) r.take_one = taker<msg::Telemetry>(r.samples);
-    else if (r.topic == dds::kTruthTopic) r.take_one = taker<msg::PlantTruth>(r.samples);
+    else if (r.topic == dds::kTruthTopic || r.topic == dds::kTruthReplayTopic) r.take_one = taker<msg::PlantTruth>(r.samples);
     else if (r.topic.find("sensor") != std::string::npos) r.take_one = taker<msg::SensorState>(r.samples);
     else r.take_one = taker<msg::ActuatorCommand>(r.samples);
   }

@@ -34,7 +34,7 @@ constexpr const char* kUsage =
     "                     FormationCommand writer; its own NavState writer as the control\n"
     "  forgeries          item 2's forgeries, every crafted sample sent (--kinds LIST, default all)\n"
     "options:\n"
-    "  --domain D              DDS domain, 0..232 (required)\n"
+    "  --domain D              DDS domain, 0..231 (required)\n"
     "  --transport T           shm | udp | both (default both)\n"
     "  --tool-index K          participant id 20 + K, K in 0..7 (default 0)\n"
     "  --vessels N             the fleet's vessels 1..N (default 4)\n"

@@ -27,7 +27,7 @@
 #define DISCOVERY_OFFSET 10
 #define MAX_PARTICIPANTS 28
 #define FIRST_TOOL_ID 20
-#define MAX_VESSELS 16
+#define MAX_VESSELS 64  /* kMaxVessels, common/fleet_capacity.hpp */
 #define MAX_GUIDS 512
 
 struct options {
@@ -107,9 +107,9 @@ static dds_entity_t reader_of(dds_entity_t pp, const dds_topic_descriptor_t *des
   dds_qset_partition(q, MAX_VESSELS + 2, parts);
   dds_entity_t sub = dds_create_subscriber(pp, q, NULL);
   dds_reset_qos(q);
-  if (keep_history) {  /* the transient-local writers' history: reliable and transient local */
+  if (keep_history) {  /* 1: the transient-local writers' history: reliable and transient local; 2: reliable */
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+    if (keep_history == 1) dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   } else {
     dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   }
@@ -172,7 +172,7 @@ static void take_builtin(dds_entity_t r, int endpoint, const dds_guid_t *own, st
 }
 
 static int run_listen(dds_entity_t pp, const struct options *o) {
-  enum { kTopics = 4 + 2 * MAX_VESSELS };
+  enum { kTopics = 5 + 2 * MAX_VESSELS };
   dds_entity_t readers[kTopics];
   char names[kTopics][40];
   size_t sizes[kTopics];
@@ -181,7 +181,8 @@ static int run_listen(dds_entity_t pp, const struct options *o) {
   readers[n] = reader_of(pp, &flotilla_msg_NavState_desc, "flotilla/nav", 0); sizes[n] = sizeof(flotilla_msg_NavState); strcpy(names[n++], "flotilla/nav");
   readers[n] = reader_of(pp, &flotilla_msg_FormationCommand_desc, "flotilla/formation", 1); sizes[n] = sizeof(flotilla_msg_FormationCommand); strcpy(names[n++], "flotilla/formation");
   readers[n] = reader_of(pp, &flotilla_msg_Telemetry_desc, "flotilla/telemetry", 0); sizes[n] = sizeof(flotilla_msg_Telemetry); strcpy(names[n++], "flotilla/telemetry");
-  readers[n] = reader_of(pp, &flotilla_msg_PlantTruth_desc, "flotilla/truth", 1); sizes[n] = sizeof(flotilla_msg_PlantTruth); strcpy(names[n++], "flotilla/truth");
+  readers[n] = reader_of(pp, &flotilla_msg_PlantTruth_desc, "flotilla/truth", 2); sizes[n] = sizeof(flotilla_msg_PlantTruth); strcpy(names[n++], "flotilla/truth");
+  readers[n] = reader_of(pp, &flotilla_msg_PlantTruth_desc, "flotilla/truth_replay", 2); sizes[n] = sizeof(flotilla_msg_PlantTruth); strcpy(names[n++], "flotilla/truth_replay");
   for (int v = 1; v <= o->vessels; ++v) {
     snprintf(names[n], sizeof names[n], "flotilla/sensor/vessel_%d", v);
     readers[n] = reader_of(pp, &flotilla_msg_SensorState_desc, names[n], 0); sizes[n++] = sizeof(flotilla_msg_SensorState);

@@ -20,6 +20,7 @@ restarted: the fleet keeps its mission and the record is whole. DDS domains 130.
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -146,12 +147,11 @@ class GatewayLost(unittest.TestCase):
         with open(PAPER) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + f"faults:\n  - {{kind: stop_gateway, start_s: {cls.LOSS[0]}, end_s: {cls.LOSS[1]}}}\n")
         cls.out = os.path.join(WORK, "gateway-lost")
-        # Security off: with DDS Security on, a restarted gateway gets no PlantTruth after it rejoins
-        # (Fast DDS 2.9.1 logs "Cannot find remote writer" for the plant's transient-local truth
-        # writer; README.md, "Security", known limits). The rejoin itself is what this tests.
+        # DDS Security on, as in the paper's scenario: the restarted gateway is a new participant
+        # with the gateway's identity, and the ticks it missed are replayed to it.
         cls.result = subprocess.run(
             [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(cls.DURATION_S), "--domain", "136",
-             "--set", "fleet.security=off", "--no-plots"], capture_output=True, text=True, timeout=300,
+             "--no-plots"], capture_output=True, text=True, timeout=300,
             stdin=subprocess.DEVNULL)
         with open(os.path.join(cls.out, "metrics.json")) as f:
             cls.metrics = json.load(f)
@@ -164,9 +164,18 @@ class GatewayLost(unittest.TestCase):
         self.assertEqual([(g["status"], g["signal"], g["exit_code"]) for g in gateways],
                          [("killed by fault", "SIGKILL", None), ("exited", None, 0)], gateways)
         self.assertIn("--rejoin", gateways[1]["argv"])
+        self.assertIn("--security-dir", gateways[1]["argv"])
         self.assertEqual([p["exit_code"] for p in processes if p["role"] != "gateway"], [0] * 5, processes)
         with open(gateways[1]["log"]) as f:
-            self.assertIn("rejoining the mission of epoch 2", f.read())
+            log = f.read()
+        self.assertIn("rejoining the mission of epoch 2", log)
+        # the ticks of the outage came from the plant's replay, every one of them (test_2)
+        caught_up = re.search(r"caught up: ticks (\d+)\.\.(\d+) missed, (\d+) samples filled", log)
+        self.assertIsNotNone(caught_up, log)
+        first, last, filled = (int(g) for g in caught_up.groups())
+        self.assertLessEqual(first, self.LOSS[0] * 100 + 50)
+        self.assertGreaterEqual(last, self.LOSS[1] * 100)
+        self.assertEqual(filled, 4 * (last - first + 1), log)
         self.assertEqual(self.metrics["gateway_rejoins"], 1)
         self.assertEqual(self.metrics["info"]["complete"], "true")
 

@@ -10,6 +10,7 @@ import csv
 import glob
 import json
 import math
+import re
 import os
 import shutil
 import signal
@@ -236,6 +237,28 @@ class FleetRun(unittest.TestCase):
             self.assertTrue(os.path.isfile(p["log"]), p["log"])
         return processes
 
+    def assert_threads_listed(self, processes):
+        """processes.json lists each process's threads (sampled during the mission): a vessel's
+        own four by name, its control thread at the SCHED_FIFO priority its log says was granted
+        (else normal scheduling), and no thread but the main one with a stack over the 512 KiB
+        every vessel thread gets."""
+        for p in processes:
+            self.assertTrue(p["threads"], f"{p['role']} {p['vessel_id']}: no threads listed")
+        for p in (p for p in processes if p["role"] == "vessel"):
+            by_name = {t["name"]: t for t in p["threads"]}
+            for name in ("control", "receive", "transmit", "record-writer"):
+                self.assertIn(name, by_name, f"vessel {p['vessel_id']}: {sorted(by_name)}")
+            with open(p["log"]) as f:
+                granted = re.search(r"control thread: .*SCHED_FIFO (\d+)", f.read())
+            control = by_name["control"]
+            if granted and int(granted.group(1)) > 0:
+                self.assertEqual((control["policy"], control["rt_priority"]), ("SCHED_FIFO", int(granted.group(1))))
+            else:
+                self.assertEqual(control["policy"], "SCHED_OTHER")
+            for t in p["threads"]:
+                if t["tid"] != p["pid"] and t["stack_kib"] is not None:
+                    self.assertLessEqual(t["stack_kib"], 512, f"vessel {p['vessel_id']}: {t}")
+
     # a. bad command lines and configs: exit 2, a clear message, nothing started
     def test_a_bad_usage_and_config_exit_2_and_start_nothing(self):
         self.domain = 101
@@ -277,7 +300,7 @@ class FleetRun(unittest.TestCase):
         processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
-            self.assert_clean_fleet(d, [1, 2, 3, 4])
+            self.assert_threads_listed(self.assert_clean_fleet(d, [1, 2, 3, 4]))
             with open(os.path.join(d, "trajectory.csv")) as f:
                 lines = f.read().splitlines()
             self.assertEqual(lines[0], HEADER)
@@ -419,7 +442,8 @@ class FleetRun(unittest.TestCase):
         self.assertTrue(all(p["status"] != "running" for p in processes))
         self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
 
-    # g. 16 vessels (the neighbour table's capacity) in lockstep: 18 processes, exit 0
+    # g. 16 vessels in lockstep: 18 processes, exit 0, every tick recorded (on a loaded machine one
+    # slow tick once stalled such a fleet for good; lockstep_gate_test has the cases)
     def test_g_sixteen_vessels_lockstep(self):
         self.domain = 107
         scenario = os.path.join(WORK, "fleet16.yaml")
@@ -439,6 +463,48 @@ class FleetRun(unittest.TestCase):
         finally:
             self.assert_nothing_left(d, [p["pid"] for p in processes])
 
+
+    # h. 32 vessels with the local potential: each vessel is delivered only its neighbourhood's
+    # NavStates, and the lockstep fleet still computes exactly the offline sampled run.
+    def test_h_thirty_two_vessels_hear_only_their_neighbourhood(self):
+        self.domain = 108
+        fleet32 = os.path.join(support.SOURCE_DIR, "configs", "fleet32.yaml")
+        # Equal to the offline run only if no tick times out (the plant then holds a late vessel's
+        # last command). On a loaded machine a lost shared-memory sample waits for Fast DDS's
+        # reliable repair, seconds after a heartbeat: the clean-clone run once had one command
+        # 5 s late at the default timeout. A 30 s timeout waits for the repair instead.
+        overrides = ["--set", "fleet.security=off", "--set", "fleet.startup_timeout_s=120",
+                     "--set", "fleet.lockstep_timeout_ms=30000"]
+        offline_dir = out_dir("h-offline-5s")
+        result = flotilla("reproduce", fleet32, "--mode", "sampled", "--out", offline_dir, "--no-plots",
+                          "--set", "duration_s=5", *overrides)
+        self.assertEqual(result.returncode, 0, describe(result))
+        d = out_dir("h-thirty-two")
+        result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
+                          "--no-plots", *overrides)
+        processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
+        try:
+            self.assertEqual(result.returncode, 0, describe(result, d))
+            self.assert_clean_fleet(d, list(range(1, 33)))
+            fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
+            offline = trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
+            self.assertEqual(len(offline), 11 * 32)
+            self.assertEqual(sorted(fleet), sorted(offline))
+            differing = [k for k in sorted(offline) if fleet[k] != offline[k]]
+            with open(os.path.join(d, "logs", "plant.log")) as f:
+                plant_end = [line.strip() for line in f if "lockstep timeouts" in line]
+            self.assertEqual(differing, [], f"{len(differing)} rows differ from the offline run; plant: {plant_end}")
+            with open(os.path.join(d, "metrics.json")) as f:
+                metrics = json.load(f)
+            delivered = metrics["nav_states_delivered_per_vessel_per_s"]
+            everyone = 31 * 100.0  # all N - 1 vessels at the 100 Hz control rate
+            # A vessel of the 8 x 4 grid has 2 to 4 vessels within the 7 m filter radius.
+            self.assertGreater(delivered, 2 * 100.0 * 0.9, "the filter passes too little")
+            self.assertLess(metrics["nav_states_delivered_per_vessel_per_s_max"], 6 * 100.0)
+            print(f"\n  32 vessels: {delivered:.0f} NavStates delivered per vessel per s (all 31 would be "
+                  f"{everyone:.0f}); lockstep equal to the offline run, {len(offline)} rows", file=sys.stderr)
+        finally:
+            self.assert_nothing_left(d, [p["pid"] for p in processes])
 
 if __name__ == "__main__":
     support.main(WORK)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/config/scenario_loader.hpp"
+#include "tools/reproduce/continuous_fleet.hpp"
 #include "tools/reproduce/offline_fleet.hpp"
 
 namespace flotilla {
@@ -111,6 +112,42 @@ TEST(Reproduction, SampledLawAt50HzWithPaperGainsHoldsWithTheFirmwaresSaturation
     EXPECT_GE(scalar(m, "min_pairwise_distance_m"), 3.5);
     EXPECT_LE(scalar(m, "max_pos_error_after_30s_m"), 0.01);
   }
+}
+
+TEST(Reproduction, RosenbrockJacobianGroupedColumnsEqualOneColumnAtATime) {
+  // GIVEN the paper's fleet 0.05 s into its start-up (speeds of tens of m/s, Theta_hat large)
+  const Scenario scenario = load();
+  ContinuousFleet fleet(scenario);
+  FleetStateVector x = fleet.initial_state();
+  FleetStateVector dxdt(x.size());
+  for (int k = 0; k < 50000; ++k) {  // explicit Euler, 1 us steps: any state of the transient will do
+    fleet(x, dxdt, k * 1e-6);
+    for (std::size_t r = 0; r < x.size(); ++r) x[r] += 1e-6 * dxdt[r];
+  }
+  const double t_s = 0.05;
+  const std::size_t n = x.size();
+  FleetStateVector f0(n), f1(n), dfdt;
+  fleet(x, f0, t_s);
+  // WHEN the Jacobian is formed with Theta_hat's columns grouped across vessels
+  std::vector<double> grouped;
+  const long long before = fleet.rhs_calls();
+  fleet.jacobian(x, t_s, f0, grouped, dfdt);
+  // THEN it costs 6 N + 19 + 1 evaluations, and equals forward differences one column at a time
+  EXPECT_EQ(fleet.rhs_calls() - before, 6 * fleet.count() + kParameterCount + 1);
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t c = 0; c < n; ++c) {
+    FleetStateVector xp = x;
+    const double h = 1.5e-8 * std::max(1.0, std::abs(x[c]));
+    xp[c] += h;
+    fleet(xp, f1, t_s);
+    for (std::size_t r = 0; r < n; ++r) {
+      const double single = (f1[r] - f0[r]) / h;
+      worst = std::max(worst, std::abs(single - grouped[r * n + c]));
+      scale = std::max(scale, std::abs(single));
+    }
+  }
+  EXPECT_GT(scale, 1.0);
+  EXPECT_LE(worst, 1e-9 * scale);
 }
 
 }  // namespace

@@ -90,6 +90,14 @@ set_tests_properties(flotilla_timing_test PROPERTIES
   TIMEOUT 600
   RUN_SERIAL TRUE)
 
+# The timing report's attribution of overruns and late wake-ups to the baselines' stalls, on
+# synthetic inputs (no fleet).
+add_test(NAME flotilla_timing_attribution_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/timing_attribution_test.py)
+set_tests_properties(flotilla_timing_attribution_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 60)
+
 # Network faults from a scenario's timeline on a real-time fleet: 20% loss on every vessel link
 # and vessel 2 partitioned for 6 s; detection, recovery and the formation asserted.
 add_test(NAME flotilla_fault_test

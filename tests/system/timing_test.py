@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -31,13 +32,21 @@ def flotilla(*args):
                           stdin=subprocess.DEVNULL)
 
 
+def flotilla_timed(*args):
+    """flotilla(*args), and CLOCK_MONOTONIC (ns, the clock of every event and stall of a timing
+    run) just before and just after it."""
+    started_ns = time.monotonic_ns()
+    result = flotilla(*args)
+    return result, started_ns, time.monotonic_ns()
+
 
 def leftover_processes():
     """Processes of a timing run still alive (baselines, hogs, fleet)."""
     names = ("cyclictest", "flotilla-dds-pin", "flotilla-vessel", "flotilla-plant", "flotilla-gatewa")
     out = subprocess.run(["ps", "-eo", "pid,comm,args"], capture_output=True, text=True).stdout
-    return [line for line in out.splitlines()
-            if any(n in line for n in names) or "while True: pass" in line]
+    # by program name (comm), not by arguments: a build of flotilla-gateway is not a leftover
+    return [line for line in out.splitlines()[1:]
+            if any(line.split(None, 2)[1:2] == [n[:15]] for n in names) or "while True: pass" in line]
 
 
 class ReportBuilderOnKnownInputs(unittest.TestCase):
@@ -97,7 +106,8 @@ class TimingRun(unittest.TestCase):
 
     def test_a_realtime_report_of_ten_seconds_with_baselines(self):
         out = os.path.join(WORK, "realtime")
-        result = flotilla("timing", PAPER, "--out", out, "--duration", "10", "--domain", "120")
+        result, started_ns, ended_ns = flotilla_timed("timing", PAPER, "--out", out, "--duration", "10",
+                                                      "--domain", "120")
         # Verdicts on timing may fail on a loaded machine (exit 1); the report must still be whole.
         self.assertIn(result.returncode, (0, 1), describe(result))
         with open(os.path.join(out, "timing.json")) as f:
@@ -152,7 +162,55 @@ class TimingRun(unittest.TestCase):
             self.assertGreater(os.path.getsize(os.path.join(out, png)), 1000, png)
         self.assertIn("check", result.stdout)
         self.assertIn("cyclictest wake-up (baseline)", result.stdout)
+        self.check_attribution(out, report, result, started_ns, ended_ns)
         self.assertEqual(leftover_processes(), [])
+
+    def check_attribution(self, out, report, result, started_ns, ended_ns):
+        """Overruns and late wake-ups time-stamped in this run and matched with the baselines'
+        stalls: the raw counts kept, the unexplained ones no more than those, every explained one
+        in reach of its stall, the verdict on the unexplained ones. No machine-dependent number."""
+        a = report["attribution"]
+        margin_s = a["margin_us"] * 1e-6
+        self.assertEqual(a["margin_us"], report["control_period_us"])
+        self.assertEqual(a["cyclictest_spike_threshold_us"], report["control_period_us"] // 10)
+        self.assertGreater(a["dds_slow_threshold_us"], 0)
+        stalls = {(s["start"], s["end"]) for s in a["stalls"]}
+        for s in a["stalls"]:
+            self.assertLessEqual(s["start"], s["end"], s)
+            self.assertTrue(started_ns / 1e9 <= s["start"] and s["end"] <= ended_ns / 1e9, (s, started_ns, ended_ns))
+        self.assertGreaterEqual(sum(a["stall_sources"].values()), len(a["stalls"]), a["stall_sources"])
+        verdicts = {r["vessel"]: r for r in report["verdicts"] if r["check"] == "unexplained_overruns"}
+        for v in report["vessels"]:
+            name = f"vessel {v['id']}"
+            with open(os.path.join(out, "timing", f"vessel-{v['id']}.json")) as f:
+                raw = json.load(f)
+            threshold_ns = raw["late_wakeup_threshold_us"] * 1e3
+            self.assertEqual(threshold_ns, 1e9 / report["control_rate_hz"] / 10, name)
+            for e in raw["events"]:
+                self.assertTrue(started_ns <= e["t_ns"] <= ended_ns, (name, e))
+                if e["kind"] == "late_wakeup":
+                    self.assertGreater(e["late_ns"], threshold_ns, (name, e))
+                else:
+                    self.assertGreaterEqual(e["missed"], 1, (name, e))
+            # every overrun is logged or counted as dropped; explained + unexplained = raw
+            logged = sum(e["missed"] for e in raw["events"] if e["kind"] == "overrun")
+            self.assertEqual(logged + raw["events_dropped_overruns"], raw["overruns"], name)
+            self.assertEqual(v["overruns"], raw["overruns"], name)
+            self.assertLessEqual(0, v["unexplained_overruns"])
+            self.assertLessEqual(v["unexplained_overruns"], v["overruns"], name)
+            self.assertEqual(v["unexplained_overruns"] + sum(e["missed"] for e in v["explained_overruns"]),
+                             v["overruns"], name)
+            self.assertLessEqual(v["unexplained_late_wakeups"], v["late_wakeups"], name)
+            self.assertEqual(v["unexplained_late_wakeups"] + len(v["explained_late_wakeups"]), v["late_wakeups"], name)
+            self.assertGreaterEqual(v["late_wakeup_limit_us"], raw["late_wakeup_threshold_us"], name)
+            for e in v["explained_overruns"] + v["explained_late_wakeups"]:
+                stall = e["stall"]
+                self.assertIn((stall["start"], stall["end"]), stalls, (name, e))
+                # the event's span [t - magnitude, t] reaches the stall widened by the margin
+                self.assertLessEqual(stall["start"] - margin_s, e["t"] + 1e-9, (name, e))
+                self.assertLessEqual(e["t"] - e["magnitude"] * 1e-6, stall["end"] + margin_s + 1e-9, (name, e))
+            self.assertEqual(verdicts[v["id"]]["value"], v["unexplained_overruns"], name)
+        self.assertIn("unexplained", result.stdout)
 
     def test_a_lockstep_report_has_compute_time_only_and_says_so(self):
         out = os.path.join(WORK, "lockstep")

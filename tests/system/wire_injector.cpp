@@ -58,7 +58,7 @@ constexpr const char* kUsage =
     "usage: flotilla-wire-injector --domain D --vessels N --duration-s S [--transport shm|udp|both]\n"
     "                              [--seed K] [--reliable] [--rate-hz R] [--control-rate-hz F]\n"
     "                              [--kinds LIST]\n"
-    "  --domain D            DDS domain, 0..232\n"
+    "  --domain D            DDS domain, 0..231\n"
     "  --vessels N           the fleet's vessels are 1..N, N in 1..16\n"
     "  --duration-s S        how long to inject, (0, 1e5] s\n"
     "  --transport T         shm | udp | both (default both)\n"
@@ -204,7 +204,7 @@ int parse_options(int argc, char** argv, Options& o, bool& help) {
     const std::string value = argv[++k];
     std::uint64_t whole = 0;
     if (arg == "--domain") {
-      if (!parse_unsigned(value, 232, whole)) return usage_error("--domain must be a whole number in [0, 232] (got '" + value + "')");
+      if (!parse_unsigned(value, flotilla::kMaxDomainId, whole)) return usage_error("--domain must be a whole number in [0, 231] (got '" + value + "')");
       o.domain_id = static_cast<std::uint32_t>(whole);
       have_domain = true;
     } else if (arg == "--vessels") {

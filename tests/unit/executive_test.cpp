@@ -339,6 +339,111 @@ TEST(ExecutiveNominal, OwnIdAndIdsOutsideTheMissionAreNotNeighbours) {
   EXPECT_EQ(report.diagnostics.faults & fault_bit(ControllerFault::kNeighbourRejected), 0u);
 }
 
+// ---- a limited neighbourhood (the local potential) --------------------------------------------
+// Own vessel at about (3.5, 1.8); vessel 2 about 4.4 m away, vessel 4 about 4.7 m, vessel 3 about
+// 7.6 m: with a 5 m table radius, 2 and 4 are within it and 3 is not.
+
+ExecutiveConfig limited_config(double table_radius_m) {
+  ExecutiveConfig config = make_config();
+  config.controller.potential = PotentialSpec{PotentialKind::kLocal, false, 5.0};
+  config.neighbourhood = neighbourhood_for(table_radius_m, config.controller.obstacle_radius_m, 3.0);
+  return config;
+}
+
+TEST(ExecutiveNeighbourhood, ALimitedTableHoldsOnlyTheVesselsWithinItsRadiusAndTheLawGivesTheSameCommand) {
+  // GIVEN a limited executive (table radius 5 m) and an unlimited one, with the same local potential
+  VesselExecutive limited(limited_config(5.0));
+  VesselExecutive unlimited(limited_config(0.0));
+  ASSERT_FALSE(limited_config(0.0).neighbourhood.limited());
+  const MissionSnapshot mission = running_mission();
+
+  // WHEN both step on the same fresh samples of vessels 2, 3 and 4
+  const StepReport a = limited.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+  const StepReport b = unlimited.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), mission, now_at(kFirstSeq));
+
+  // THEN the limited table holds vessels 2 and 4, and the vessel is nominal without vessel 3
+  EXPECT_EQ(a.mode, VesselMode::kNominal);
+  ASSERT_EQ(a.neighbour_count, 2);
+  EXPECT_EQ(a.neighbour_ids[0], 2);
+  EXPECT_EQ(a.neighbour_ids[1], 4);
+  EXPECT_EQ(a.diagnostics.neighbours_used, 2);
+  EXPECT_EQ(b.neighbour_count, 3);
+  // AND vessel 3, beyond the sensing radius, adds exactly nothing: the commands are equal to the bit
+  ASSERT_GT(a.tau_n.norm(), 0.0);
+  for (int axis = 0; axis < 3; ++axis) EXPECT_EQ(a.tau_n(axis), b.tau_n(axis)) << axis;
+  EXPECT_EQ(a.theta_hat, b.theta_hat);
+}
+
+TEST(ExecutiveNeighbourhood, AVesselNeverHeardIsNotLostButASilentOneWithinTheRadiusIs) {
+  VesselExecutive executive(limited_config(5.0));
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  // WHEN the snapshot holds only vessels 2 and 4 (the middleware does not deliver vessel 3)
+  NeighbourSnapshot near = fresh_neighbours(seq);
+  near.entries[1] = near.entries[2];
+  near.count = 2;
+  // THEN the vessel is nominal: no vessel within its radius is missing
+  EXPECT_EQ(executive.step(sensor_at(seq), near, mission, now_at(seq)).mode, VesselMode::kNominal);
+
+  // WHEN vessel 4, within the radius, falls silent
+  ++seq;
+  const StepReport report =
+      executive.step(sensor_at(seq), neighbours_at(seq, {kTransportDelayNs, kTransportDelayNs, kNavTimeoutNs + 1}), mission,
+                     now_at(seq));
+  // THEN it is an obstacle and the vessel degraded for a lost neighbour
+  EXPECT_EQ(report.mode, VesselMode::kDegraded);
+  EXPECT_EQ(report.mode_reasons, kNeighbourLost);
+  EXPECT_EQ(report.neighbour_count, 1);
+  EXPECT_EQ(report.obstacle_count, 1);
+  EXPECT_EQ(report.neighbour_ids[1], 4);
+}
+
+TEST(ExecutiveNeighbourhood, ASilentVesselBeyondTheRadiusIsForgottenUntilItIsHeardAgain) {
+  VesselExecutive executive(limited_config(5.0));
+  const MissionSnapshot mission = running_mission();
+  std::uint64_t seq = kFirstSeq;
+  executive.step(sensor_at(seq), fresh_neighbours(seq), mission, now_at(seq));
+  // GIVEN vessel 3 silent while beyond the radius (it left the neighbourhood: no longer delivered)
+  ++seq;
+  const NeighbourSnapshot silent_3 = neighbours_at(seq, {kTransportDelayNs, 2 * kNavTimeoutNs, kTransportDelayNs});
+  StepReport report = executive.step(sensor_at(seq), silent_3, mission, now_at(seq));
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+  EXPECT_EQ(report.obstacle_count, 0);
+
+  // WHEN this vessel then comes within the radius of vessel 3's last state, still not hearing it
+  ++seq;
+  SensorSample near_3 = sensor_at(seq);
+  near_3.eta.head<2>() = silent_3.entries[1].eta.head<2>() + Vector2(2.5, 0.0);
+  NeighbourSnapshot still_silent = silent_3;
+  for (int k = 0; k < still_silent.count; ++k) still_silent.entries[static_cast<std::size_t>(k)].received_ns -= kPeriodNs;
+  still_silent.entries[0].received_ns = now_at(seq) - kTransportDelayNs;
+  still_silent.entries[2].received_ns = now_at(seq) - kTransportDelayNs;
+  report = executive.step(near_3, still_silent, mission, now_at(seq));
+  // THEN vessel 3 is not an obstacle (forgotten, not lost) and the vessel stays nominal
+  EXPECT_EQ(report.obstacle_count, 0);
+  EXPECT_EQ(report.mode, VesselMode::kNominal);
+
+  // WHEN vessel 3 is heard again there THEN it is a neighbour at once
+  ++seq;
+  NeighbourSnapshot heard = fresh_neighbours(seq);
+  report = executive.step(near_3, heard, mission, now_at(seq));
+  EXPECT_EQ(report.obstacle_count, 0);
+  bool has_3 = false;
+  for (int k = 0; k < report.neighbour_count; ++k) has_3 = has_3 || report.neighbour_ids[static_cast<std::size_t>(k)] == 3;
+  EXPECT_TRUE(has_3);
+}
+
+TEST(ExecutiveNeighbourhood, BeforeTheMissionTheTableShowsEveryVesselWithinTheFilterRadius) {
+  // GIVEN a limited executive (table 5 m, margin 3 m: filter radius 8 m) and no running mission
+  VesselExecutive executive(limited_config(5.0));
+  MissionSnapshot waiting = running_mission();
+  waiting.state = 0;
+  // WHEN it steps THEN its table holds vessel 3 too (7.6 m): the gateway's start-up check counts it
+  const StepReport report = executive.step(sensor_at(kFirstSeq), fresh_neighbours(kFirstSeq), waiting, now_at(kFirstSeq));
+  EXPECT_EQ(report.mode, VesselMode::kWaiting);
+  EXPECT_EQ(report.neighbour_count, 3);
+}
+
 // ---- failsafe: stale own sensor ----------------------------------------------------------------
 
 TEST(ExecutiveFailsafe, AStaleOwnSensorZeroesThrustAndAFreshOneRestoresNominal) {

@@ -387,7 +387,7 @@ const BadFaults kBadFaults[] = {
     {"LinkWithoutTo",
      "  - {kind: partition, start_s: 0, links: [{from: vessel_2}]}\n",
      {": faults[0].links[0].to: missing required key", "allowed: vessel_1 to vessel_4"}},
-    {"EmptyLinks", "  - {kind: partition, start_s: 0, links: []}\n", {": faults[0].links: found a list of 0 items", "allowed: a list of 1 to 306 directed links"}},
+    {"EmptyLinks", "  - {kind: partition, start_s: 0, links: []}\n", {": faults[0].links: found a list of 0 items", "allowed: a list of 1 to " + std::to_string(kFaultEndpointCount * (kFaultEndpointCount - 1)) + " directed links"}},
     {"NoTarget", "  - {kind: partition, start_s: 0}\n", {": faults[0]: no links or isolate given", "allowed: exactly one of links"}},
     {"LinksAndIsolate",
      "  - {kind: partition, start_s: 0, isolate: vessel_1, links: [{from: vessel_2, to: vessel_3}]}\n",

@@ -8,3 +8,8 @@ add_executable(fault_transport_test ${CMAKE_CURRENT_LIST_DIR}/fault_transport_te
 target_link_libraries(fault_transport_test PRIVATE flotilla_fault_transport flotilla_allocation_counter GTest::gtest_main
                       flotilla_warnings)
 gtest_discover_tests(fault_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+# The lockstep tick gate of one vessel (harness/lockstep_gate.hpp).
+add_executable(lockstep_gate_test ${CMAKE_CURRENT_LIST_DIR}/lockstep_gate_test.cpp)
+target_link_libraries(lockstep_gate_test PRIVATE flotilla_vessel_harness GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(lockstep_gate_test DISCOVERY_TIMEOUT 60)

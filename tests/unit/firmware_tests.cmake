@@ -16,13 +16,21 @@ flotilla_firmware_test(sample_validation_test flotilla_sample_validation)
 flotilla_firmware_test(forgery_validation_test flotilla_sample_validation)
 # The plant's screening of ActuatorCommands (answered sensor_seq among those sent).
 flotilla_firmware_test(plant_command_screen_test flotilla_plant_simulation)
+# The plant's truth history for a rejoining gateway's replay (header only, no DDS).
+flotilla_firmware_test(truth_history_test Threads::Threads)
+target_include_directories(truth_history_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(mailbox_test Threads::Threads)
 target_include_directories(mailbox_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The bound on a process's last step, its DDS participant's deletion.
+flotilla_firmware_test(shutdown_watchdog_test Threads::Threads)
+target_include_directories(shutdown_watchdog_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
 # The plant's slice of a scenario (common/config/plant_slice.hpp).
 flotilla_firmware_test(plant_slice_test flotilla_config)
 # Histograms and their JSON, and the control loop's own accounting over real lockstep ticks.
 flotilla_firmware_test(timing_test flotilla_control_loop flotilla_results flotilla_allocation_counter)
+# The control thread's time-stamped overruns and late wake-ups: fixed capacity, overflow counted, no heap.
+flotilla_firmware_test(timing_event_log_test flotilla_control_loop flotilla_allocation_counter)
 # The vessel's checkpoint on disk: round trip, refused corruptions, a writer killed mid-write.
 flotilla_firmware_test(checkpoint_test flotilla_checkpoint)
 flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_faults)

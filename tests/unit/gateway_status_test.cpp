@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
@@ -139,10 +140,39 @@ TEST(GatewayStartupTracker, VesselsHeardCountsAnyTelemetry) {
   EXPECT_EQ(tracker.vessels_up(), 1);
 }
 
-Scenario load_paper(const std::vector<std::string>& overrides) {
-  auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml", overrides);
+TEST(GatewayStartupTracker, AVesselIsUpWhenItHearsTheCountExpectedOfIt) {
+  // GIVEN 3 vessels of a limited neighbourhood: vessel 1 must hear 1, vessel 2 two, vessel 3 one
+  StartupTracker tracker(3, {1, 2, 1});
+  tracker.note_telemetry(1, 1);
+  tracker.note_telemetry(2, 1);
+  tracker.note_telemetry(3, 1);
+  // THEN vessels 1 and 3 are up, vessel 2 is missing one
+  EXPECT_EQ(tracker.vessels_up(), 2);
+  EXPECT_NE(tracker.missing().find("vessel 2: sees 1/2 neighbours"), std::string::npos) << tracker.missing();
+}
+
+Scenario load_config(const std::string& name, const std::vector<std::string>& overrides) {
+  auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/" + name, overrides);
   if (const auto* error = std::get_if<ConfigError>(&loaded)) ADD_FAILURE() << error->message;
   return std::get<Scenario>(loaded);
+}
+
+Scenario load_paper(const std::vector<std::string>& overrides) { return load_config("paper.yaml", overrides); }
+
+TEST(GatewaySlice, StartUpExpectsEveryVesselOrTheVesselsNearEachStart) {
+  // GIVEN the paper's fleet (the global potential) THEN each vessel must hear the 3 others
+  EXPECT_EQ(expected_neighbours_at_start(load_paper({})), (std::vector<int>{3, 3, 3, 3}));
+  // GIVEN the 8 x 4 grid, 5 m apart, with the local potential (4 m) and a 3 m margin: a filter
+  // radius of 7 m takes the grid neighbours (5 m) and not the diagonal ones (7.07 m)
+  const Scenario grid = load_config("fleet32.yaml", {});
+  const std::vector<int> expected = expected_neighbours_at_start(grid);
+  ASSERT_EQ(expected.size(), 32u);
+  EXPECT_EQ(expected[0], 2);   // a corner
+  EXPECT_EQ(expected[1], 3);   // an edge
+  EXPECT_EQ(expected[9], 4);   // inside
+  EXPECT_EQ(expected[31], 2);  // the other corner
+  // AND with fleet.neighbourhood all, every other vessel
+  EXPECT_EQ(expected_neighbours_at_start(load_config("fleet32.yaml", {"fleet.neighbourhood=all"}))[0], 31);
 }
 
 TEST(GatewaySlice, CarriesTheMissionTheGatewayNeeds) {

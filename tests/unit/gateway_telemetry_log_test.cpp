@@ -2,11 +2,14 @@
 // de-duplicating mode transitions from Telemetry, counting restarts, telemetry.csv and modes.csv
 // rows, and deciding when the fleet is up.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "gateway/recording/startup_tracker.hpp"
@@ -79,6 +82,32 @@ TEST(TelemetryLog, ARestartedVesselCountsAfreshAndItsCountersAreCarried) {
   EXPECT_EQ(log.rejected_total(), 4u);
 }
 
+TEST(TelemetryLog, NavStatesDeliveredPerSecondCountOnlyTheRunningMission) {
+  TelemetryLog log(2);
+  EXPECT_TRUE(std::isnan(log.nav_delivered_per_s().first));
+  // vessel 1: 500 delivered while waiting, then 300 more in 1 s of the running mission, then 600 in 2 s
+  const auto sample = [](std::int32_t vessel, std::uint64_t seq, std::uint8_t mode, double t_s, std::uint64_t delivered) {
+    TelemetryRecord r = telemetry(vessel, seq, 0, {});
+    r.mode = mode;
+    r.stamp_s = t_s;
+    r.nav_states_delivered = delivered;
+    return r;
+  };
+  log.add(sample(1, 1, 0, 0.0, 500));
+  log.add(sample(1, 2, 1, 1.0, 800));
+  log.add(sample(1, 3, 1, 3.0, 1400));
+  // vessel 2: one running sample only, left out
+  log.add(sample(2, 1, 1, 1.0, 100));
+  auto [mean, largest] = log.nav_delivered_per_s();
+  EXPECT_DOUBLE_EQ(mean, 300.0);
+  EXPECT_DOUBLE_EQ(largest, 300.0);
+  // vessel 2: 100 more in 0.5 s
+  log.add(sample(2, 2, 2, 1.5, 200));
+  std::tie(mean, largest) = log.nav_delivered_per_s();
+  EXPECT_DOUBLE_EQ(mean, 250.0);
+  EXPECT_DOUBLE_EQ(largest, 300.0);
+}
+
 TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   TelemetryLog log(2);
   EXPECT_FALSE(log.add(telemetry(3, 1, 0, {})));
@@ -96,8 +125,9 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   r.rejected_repeated = 5;
   r.rejected_outside_window = 6;
   r.rejected_mission_refused = 7;
+  r.nav_states_delivered = 8;
   EXPECT_TRUE(log.add(r));
-  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2,12,2,4.250,7.5,5,6,7\n");
+  EXPECT_EQ(telemetry_csv_row(r), "1.500000,2,degraded,140,0,0.000,0.000,0.000,1,3,0,0,0,0,0,0,0,0,2,12,2,4.250,7.5,5,6,7,8\n");
   EXPECT_EQ(std::string(kTelemetryHeader).find("t_s,vessel,mode,cycles,overruns,"), 0u);
   EXPECT_EQ(mode_name(0), "waiting");
   EXPECT_EQ(mode_name(3), "failsafe");
@@ -107,7 +137,7 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   // modes.csv: ordered by time, mode names
   log.add(telemetry(1, 1, 2, {transition(2.0, 1, 2), transition(3.0, 2, 3)}));
   log.add(telemetry(2, 8, 1, {transition(0.5, 0, 1)}));
-  const std::string path = (std::filesystem::temp_directory_path() / "gateway_recording_test_modes.csv").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("gateway_recording_test_modes." + std::to_string(::getpid()) + ".csv")).string();
   std::string error;
   ASSERT_TRUE(log.write_modes_csv(path, error)) << error;
   std::ifstream file(path);

@@ -34,3 +34,7 @@ add_executable(gateway_status_test ${CMAKE_CURRENT_LIST_DIR}/gateway_status_test
 target_link_libraries(gateway_status_test PRIVATE flotilla_gateway_recording flotilla_config GTest::gtest_main flotilla_warnings)
 target_compile_definitions(gateway_status_test PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(gateway_status_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)
+
+add_executable(truth_gap_filler_test ${CMAKE_CURRENT_LIST_DIR}/truth_gap_filler_test.cpp)
+target_link_libraries(truth_gap_filler_test PRIVATE flotilla_gateway_recording GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(truth_gap_filler_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)

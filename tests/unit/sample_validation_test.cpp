@@ -7,6 +7,7 @@
 #include <ostream>
 #include <vector>
 
+#include "common/fleet_capacity.hpp"
 #include "firmware/comms/sample_validation.hpp"
 
 namespace flotilla {
@@ -24,7 +25,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int32_t kSender = 2;      // the vessel a sample comes from
 constexpr std::int32_t kReceiver = 1;    // the vessel validating a neighbour's NavState
 constexpr int kMissionVessels = 4;
-constexpr int kMaxIdBeforeMission = 16;  // kMaxVessels
+constexpr int kMaxIdBeforeMission = ::flotilla::kMaxVessels;
 constexpr std::uint64_t kSeq = 1000;
 constexpr double kStampS = 10.0;         // kSeq * control period
 constexpr double kOwnTimeS = 10.0;       // the receiver's own latest stamp
@@ -188,7 +189,7 @@ TEST(ValidateNavState, IdsMustBeAnotherVesselOfTheMission) {
       {2, kMissionVessels, RejectReason::kAccepted},
       {kMissionVessels, kMissionVessels, RejectReason::kAccepted},
       {kMissionVessels + 1, kMissionVessels, RejectReason::kBadId},
-      // before the mission is known (vessel_count 0): any of 2..16
+      // before the mission is known (vessel_count 0): any of 2..kMaxVessels
       {kReceiver, 0, RejectReason::kBadId},
       {0, 0, RejectReason::kBadId},
       {9, 0, RejectReason::kAccepted},

@@ -540,7 +540,7 @@ TEST_F(ScenarioFileTest, EmptyFileIsRefused) {
 }
 
 TEST_F(ScenarioFileTest, MoreVesselsThanTheNeighbourTableHoldsAreRefused) {
-  // GIVEN the paper's file with 17 vessels (the table holds 15 neighbours: fleets of up to 16)
+  // GIVEN the paper's file with kMaxVessels + 1 vessels (the table holds kMaxNeighbours neighbours)
   std::string vessels = "vessels:\n";
   for (int k = 0; k < kMaxNeighbours + 2; ++k) {
     const std::string x = std::to_string(3 * k);
@@ -556,7 +556,8 @@ TEST_F(ScenarioFileTest, MoreVesselsThanTheNeighbourTableHoldsAreRefused) {
   const std::string message = error_of(load_text(text));
 
   // THEN the vessel count is refused with the allowed count
-  expect_message(message, {": vessels: found a list of 17 items", "allowed: a list of 1 to 16 vessels"});
+  expect_message(message, {": vessels: found a list of " + std::to_string(kMaxVessels + 1) + " items",
+                           "allowed: a list of 1 to " + std::to_string(kMaxVessels) + " vessels"});
 }
 
 TEST_F(ScenarioFileTest, ZeroVesselsAreRefused) {
@@ -568,7 +569,8 @@ TEST_F(ScenarioFileTest, ZeroVesselsAreRefused) {
   const std::string message =
       error_of(load_text(paper_.substr(0, begin) + "vessels: []\n" + paper_.substr(end)));
   // THEN at least one vessel is required
-  expect_message(message, {": vessels: found a list of 0 items", "allowed: a list of 1 to 16 vessels"});
+  expect_message(message, {": vessels: found a list of 0 items",
+                           "allowed: a list of 1 to " + std::to_string(kMaxVessels) + " vessels"});
 }
 
 TEST_F(ScenarioFileTest, MissingFileIsRefused) {
@@ -660,6 +662,13 @@ const BadOverride kBadOverrides[] = {
     {"ObstacleRadiusZero",
      "fleet.obstacle_radius_m=0",
      {"fleet.obstacle_radius_m (override 'fleet.obstacle_radius_m=0'): 0 is out of range", "allowed: [0.1, 100]"}},
+    {"BadNeighbourhood",
+     "fleet.neighbourhood=cell",
+     {"fleet.neighbourhood (override 'fleet.neighbourhood=cell'): found 'cell'", "allowed: one of sensing, all"}},
+    {"NeighbourhoodMarginTooSmall",
+     "fleet.neighbourhood_margin_m=0.1",
+     {"fleet.neighbourhood_margin_m (override 'fleet.neighbourhood_margin_m=0.1'): 0.1 is out of range",
+      "allowed: [0.5, 100]"}},
     {"CommsCpuOutOfRange",
      "firmware.realtime.comms_cpu=-2",
      {"firmware.realtime.comms_cpu (override 'firmware.realtime.comms_cpu=-2'): -2 is out of range", "allowed: [-1, 1023]"}},

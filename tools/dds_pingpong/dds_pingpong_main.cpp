@@ -1,13 +1,18 @@
 // flotilla-dds-pingpong: the bare DDS round trip, as the baseline of the timing report.
 //   flotilla-dds-pingpong --role pong --domain D --transport shm|udp|both [--duration S] [--fifo-priority P]
 //   flotilla-dds-pingpong --role ping --domain D --transport shm|udp|both --rate-hz F --duration S
-//                         --out FILE [--warmup S] [--fifo-priority P]
+//                         --out FILE [--warmup S] [--fifo-priority P] [--slow-us T]
 // The ping side writes a SensorState at a fixed rate (the plant's type, QoS and transport); the
 // pong side answers each with an ActuatorCommand from its reader thread (the vessel's type and
 // QoS, nothing in between: no mailbox, no control thread). The ping side records the round trip
 // from its send to the answer's DDS reception time into a fixed-bucket histogram and writes
 //   {"role": "ping", "transport", "rate_hz", "sent", "answered", "unanswered",
-//    "round_trip_us": {count, mean, p50, p90, p99, p999, max, ...}}
+//    "round_trip_us": {count, mean, p50, p90, p99, p999, max, ...},
+//    "slow_threshold_us", "stalls": [{"kind", "start_ns", "end_ns"}], "stalls_dropped"}
+// where stalls are what the timing report matches the vessels' overruns with, on CLOCK_MONOTONIC
+// (ns, one clock for every process): each round trip longer than --slow-us T (default 2000 us;
+// kind "round_trip", from the ping's send to the answer's reception) and each send that woke
+// more than T late (kind "send_wakeup", from its deadline to its wake-up); the first 4096 of each.
 // --fifo-priority P runs every thread of the process (Fast DDS's included) at SCHED_FIFO P, as
 // the fleet's comms threads run (firmware.realtime.comms_fifo_priority); 0 or absent: normal.
 // --security-dir DIR joins a secured fleet's domain with the fleet's keys (tools/security/): the
@@ -49,7 +54,7 @@ namespace msg = flotilla::msg;
 constexpr const char* kUsage =
     "usage: flotilla-dds-pingpong --role ping|pong --domain D --transport shm|udp|both\n"
     "                             [--rate-hz F] [--duration S] [--warmup S] [--out FILE] [--fifo-priority P]\n"
-    "                             [--security-dir DIR]\n";
+    "                             [--security-dir DIR] [--slow-us T]\n";
 using flotilla::dds::kPingTopic;  // SensorState, ping -> pong
 using flotilla::dds::kPongTopic;  // ActuatorCommand, pong -> ping
 using flotilla::dds::kPingPartition;
@@ -57,6 +62,45 @@ using flotilla::dds::kPongPartition;
 constexpr std::int32_t kPingParticipantId = flotilla::dds::kFirstToolParticipantId + 4;
 constexpr std::int32_t kPongParticipantId = flotilla::dds::kFirstToolParticipantId + 5;
 constexpr std::int32_t kPingKey = 1;
+constexpr std::size_t kMaxStalls = 4096;  // per kind
+
+// A stretch of CLOCK_MONOTONIC time in which the ping-pong was held up (see the header).
+struct Stall {
+  const char* kind;
+  std::int64_t start_ns;
+  std::int64_t end_ns;
+};
+
+// The stalls of one thread: the first kMaxStalls, the others counted.
+struct StallLog {
+  std::vector<Stall> stalls;
+  std::uint64_t dropped = 0;
+  StallLog() { stalls.reserve(kMaxStalls); }
+  void add(const char* kind, std::int64_t start_ns, std::int64_t end_ns) {
+    if (stalls.size() < kMaxStalls) stalls.push_back(Stall{kind, start_ns, end_ns});
+    else ++dropped;
+  }
+};
+
+// CLOCK_REALTIME minus CLOCK_MONOTONIC now: maps DDS's wall-clock stamps to CLOCK_MONOTONIC.
+std::int64_t realtime_minus_monotonic_ns() {
+  const std::int64_t mono_ns = flotilla::rt::monotonic_now_ns();
+  return flotilla::rt::realtime_now_ns() - mono_ns;
+}
+
+void write_stalls(std::ofstream& file, double slow_us, const StallLog& sends, const StallLog& round_trips) {
+  file << ",\n \"slow_threshold_us\": " << flotilla::json_number(slow_us)
+       << ", \"stalls_dropped\": " << sends.dropped + round_trips.dropped << ",\n \"stalls\": [";
+  bool first = true;
+  for (const StallLog* log : {&sends, &round_trips}) {
+    for (const Stall& s : log->stalls) {
+      file << (first ? "" : ",\n  ") << "{\"kind\": \"" << s.kind << "\", \"start_ns\": " << s.start_ns
+           << ", \"end_ns\": " << s.end_ns << "}";
+      first = false;
+    }
+  }
+  file << "]";
+}
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
@@ -140,8 +184,8 @@ int run_pong(Endpoints& e, double duration_s) {
   return 0;
 }
 
-int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, const std::string& out,
-             const std::string& transport, int fifo_priority) {
+int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, double slow_us,
+             const std::string& out, const std::string& transport, int fifo_priority) {
   const std::int64_t give_up_ns = flotilla::rt::monotonic_now_ns() + 15'000'000'000;
   while (!e.matched()) {
     if (g_stop || flotilla::rt::monotonic_now_ns() > give_up_ns) {
@@ -158,6 +202,9 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
   // answer twice, or to a ping never sent, is counted as unexpected, not as answered.
   std::vector<std::uint8_t> answered_seq(static_cast<std::size_t>(total) + 1, 0);
   std::uint64_t unexpected = 0;
+  const std::int64_t slow_ns = std::llround(slow_us * 1e3);
+  StallLog send_stalls;        // the ping thread's
+  StallLog round_trip_stalls;  // the receiver thread's
 
   std::thread receiver([&] {
     flotilla::dds::ReaderWaitSet waitset;
@@ -176,7 +223,13 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
           continue;
         }
         answered_seq[static_cast<std::size_t>(seq)] = 1;
-        round_trip.record_ns(info.reception_timestamp.to_ns() - pong.sensor_plant_send_ns());
+        const std::int64_t trip_ns = info.reception_timestamp.to_ns() - pong.sensor_plant_send_ns();
+        round_trip.record_ns(trip_ns);
+        if (trip_ns > slow_ns) {
+          const std::int64_t offset_ns = realtime_minus_monotonic_ns();
+          round_trip_stalls.add("round_trip", pong.sensor_plant_send_ns() - offset_ns,
+                                info.reception_timestamp.to_ns() - offset_ns);
+        }
       }
     }
     waitset.detach_all();
@@ -189,6 +242,8 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
   for (std::uint64_t k = 1; k <= total && !g_stop; ++k) {
     deadline_ns += period_ns;
     flotilla::rt::sleep_until_ns(deadline_ns);
+    const std::int64_t woke_ns = flotilla::rt::monotonic_now_ns();
+    if (woke_ns - deadline_ns > slow_ns) send_stalls.add("send_wakeup", deadline_ns, woke_ns);
     ping.seq(k);
     ping.stamp_s(static_cast<double>(k) / rate_hz);
     ping.plant_send_ns(flotilla::rt::realtime_now_ns());  // the clock of DDS's reception stamps
@@ -207,7 +262,9 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, c
        << ", \"sent\": " << measured
        << ", \"answered\": " << round_trip.count()
        << ", \"unanswered\": " << unanswered << ", \"unexpected\": " << unexpected
-       << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip) << "}\n";
+       << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip);
+  write_stalls(file, slow_us, send_stalls, round_trip_stalls);
+  file << "}\n";
   if (!file) {
     std::fprintf(stderr, "flotilla-dds-pingpong: cannot write %s\n", out.c_str());
     return 1;
@@ -229,7 +286,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (arg != "--role" && arg != "--domain" && arg != "--transport" && arg != "--rate-hz" && arg != "--duration" &&
-        arg != "--warmup" && arg != "--out" && arg != "--fifo-priority" && arg != "--security-dir")
+        arg != "--warmup" && arg != "--out" && arg != "--fifo-priority" && arg != "--security-dir" &&
+        arg != "--slow-us")
       return usage_error("unknown option " + arg);
     if (k + 1 >= argc) return usage_error(arg + " needs a value");
     args[arg] = argv[++k];
@@ -237,8 +295,8 @@ int main(int argc, char** argv) {
   const std::string role = args["--role"];
   if (role != "ping" && role != "pong") return usage_error("--role must be ping or pong");
   double domain = 0, rate_hz = 100, duration_s = 0, warmup_s = 1;
-  if (!parse_number(args["--domain"], 0, 232, domain) || domain != std::floor(domain))
-    return usage_error("--domain must be a whole number in 0..232");
+  if (!parse_number(args["--domain"], 0, flotilla::kMaxDomainId, domain) || domain != std::floor(domain))
+    return usage_error("--domain must be a whole number in 0..231");
   flotilla::dds::TransportMode transport;
   if (!flotilla::dds::parse_transport_mode(args["--transport"], transport))
     return usage_error("--transport must be shm, udp or both");
@@ -248,6 +306,9 @@ int main(int argc, char** argv) {
     return usage_error("--duration must be in [0, 86400] s");
   if (args.count("--warmup") && !parse_number(args["--warmup"], 0, 3600, warmup_s))
     return usage_error("--warmup must be in [0, 3600] s");
+  double slow_us = 2000;
+  if (args.count("--slow-us") && !parse_number(args["--slow-us"], 1, 1e7, slow_us))
+    return usage_error("--slow-us must be in [1, 1e7] us");
   double fifo_priority = 0;
   if (args.count("--fifo-priority") && (!parse_number(args["--fifo-priority"], 0, 99, fifo_priority) ||
                                         fifo_priority != std::floor(fifo_priority)))
@@ -268,8 +329,8 @@ int main(int argc, char** argv) {
   if (!endpoints.make(role == "ping", static_cast<std::uint32_t>(domain), transport, args["--security-dir"], error)) {
     std::fprintf(stderr, "flotilla-dds-pingpong: %s\n", error.c_str());
   } else {
-    rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, args["--out"], args["--transport"],
-                                   static_cast<int>(fifo_priority))
+    rc = role == "ping" ? run_ping(endpoints, rate_hz, duration_s, warmup_s, slow_us, args["--out"],
+                                   args["--transport"], static_cast<int>(fifo_priority))
                         : run_pong(endpoints, duration_s);
   }
   if (endpoints.participant != nullptr) flotilla::dds::destroy_participant(endpoints.participant);

@@ -23,6 +23,7 @@ std::string constants_json() {
     << "  \"max_formation_phases\": " << kMaxFormationPhases << ",\n"
     << "  \"plant_participant_id\": " << kPlantParticipantId << ",\n"
     << "  \"gateway_participant_id\": " << kGatewayParticipantId << ",\n"
+    << "  \"gateway_rejoin_participant_id\": " << kGatewayRejoinParticipantId << ",\n"
     << "  \"vessel_participant_id_offset\": " << vessel_participant_id(0) << ",\n"
     << "  \"first_tool_participant_id\": " << kFirstToolParticipantId << ",\n"
     << "  \"max_participants\": " << kMaxParticipants << ",\n"
@@ -39,7 +40,8 @@ std::string constants_json() {
     << "  \"namespace_prefix_length\": " << kNamespacePrefixLength << ",\n"
     << "  \"topics\": {\"sensor_prefix\": \"" << dds::kSensorTopicPrefix << "\", \"actuator_prefix\": \""
     << dds::kActuatorTopicPrefix << "\", \"nav\": \"" << dds::kNavTopic << "\", \"formation\": \"" << dds::kFormationTopic
-    << "\", \"telemetry\": \"" << dds::kTelemetryTopic << "\", \"truth\": \"" << dds::kTruthTopic << "\", \"ping\": \""
+    << "\", \"telemetry\": \"" << dds::kTelemetryTopic << "\", \"truth\": \"" << dds::kTruthTopic << "\", \"truth_replay_request\": \""
+    << dds::kTruthReplayRequestTopic << "\", \"truth_replay\": \"" << dds::kTruthReplayTopic << "\", \"ping\": \""
     << dds::kPingTopic << "\", \"pong\": \"" << dds::kPongTopic << "\"},\n"
     << "  \"partitions\": {\"vessel_prefix\": \"" << dds::kVesselPartitionPrefix << "\", \"any_vessel\": \""
     << dds::kAnyVesselPartition << "\", \"plant\": \"" << dds::kPlantPartition << "\", \"gateway\": \""

@@ -8,7 +8,7 @@ import sys
 import threading
 import time
 
-from launcher import paths, security
+from launcher import paths, security, threads
 from launcher.common import describe_end, run_err, signal_name, write_json
 
 RUN_POLL_S = 0.05          # supervision period
@@ -65,6 +65,7 @@ class FleetChild:
         self.frozen = False           # SIGSTOPped by the fault timeline
         self.max_rss_kib = None       # once reaped: peak resident memory, KiB (getrusage)
         self.cpu_s = None             # once reaped: user + system CPU time, s
+        self.threads = None           # the last sample of its threads while it ran (threads.py)
 
     @property
     def label(self):
@@ -130,6 +131,11 @@ class FleetChild:
         self.ended_mono = time.monotonic()
         return True
 
+    def sample_threads(self):
+        """Read the running process's threads (name, policy, priority, stack) from /proc."""
+        if self.returncode is None and self.popen is not None:
+            self.threads = threads.read_threads(self.popen.pid) or self.threads
+
     def signal(self, signum):
         if self.returncode is None:
             try:
@@ -156,6 +162,7 @@ class FleetChild:
             "status": self.status(),
             "max_rss_kib": self.max_rss_kib,  # peak resident memory (getrusage), null while running
             "cpu_s": self.cpu_s,              # user + system CPU seconds, null while running
+            "threads": self.threads,          # sampled while the mission ran, null if it never did
         }
 
     def last_words(self):

@@ -13,7 +13,7 @@ FILE_NAME = "fleet_constants.json"
 
 REQUIRED_KEYS = (
     "max_vessels", "max_neighbours", "max_formation_phases",
-    "plant_participant_id", "gateway_participant_id", "vessel_participant_id_offset",
+    "plant_participant_id", "gateway_participant_id", "gateway_rejoin_participant_id", "vessel_participant_id_offset",
     "first_tool_participant_id", "max_participants", "max_domain_id",
     "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
     "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",

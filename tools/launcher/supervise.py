@@ -16,6 +16,7 @@ from launcher.process_faults import ProcessFaults, apply_process_fault
 
 RUN_CLEAN_EXIT_GRACE_S = 3.0  # a fleet process that exits 0 this long before the gateway is fine
 HANDLED_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+THREAD_SAMPLE_S = 5.0  # processes.json's thread lists are refreshed this often during the mission
 
 
 class FleetRun:
@@ -40,6 +41,7 @@ class FleetRun:
         self.outcome = None
         self.network_left = []
         self.run_started = None
+        self.next_thread_sample = 0.0
 
     def _on_signal(self, signum, _frame):
         self.signals["count"] += 1
@@ -110,6 +112,7 @@ class FleetRun:
             now = time.monotonic()
             changed |= self._apply_timeline(now)
             changed |= self._judge_deaths(now)
+            changed |= self._sample_threads(now)
             if changed:
                 fleet.write_processes_json(self.processes_json, self.children)
             if self.outcome is None and now > deadline:
@@ -118,6 +121,16 @@ class FleetRun:
                 self.outcome = "timeout"
             if self.outcome is None:
                 time.sleep(fleet.RUN_POLL_S)
+
+    def _sample_threads(self, now):
+        """Every process's threads, 1 s into the mission and every THREAD_SAMPLE_S after."""
+        mission_t = self.clock.mission_time(now)
+        if mission_t is None or mission_t < 1.0 or now < self.next_thread_sample:
+            return False
+        self.next_thread_sample = now + THREAD_SAMPLE_S
+        for c in self.children:
+            c.sample_threads()
+        return True
 
     def _apply_timeline(self, now):
         """The process and network faults due at the mission time the gateway's status gives."""

@@ -57,7 +57,10 @@ def add_parser(subparsers):
 
 
 def _cyclictest(info, timing_dir, logs, duration_s):
-    """cyclictest at the control period and the vessels' SCHED_FIFO priority."""
+    """cyclictest at the control period and the vessels' SCHED_FIFO priority; every wake-up later
+    than a tenth of the period time-stamped (--spike: its wake-up on CLOCK_MONOTONIC, in us, on
+    stdout at the end: DIR/timing/cyclictest_spikes.txt), the stalls the report attributes
+    the vessels' overruns to."""
     rt = info["realtime"]
     period_us = int(round(1e6 / float(info["control_rate_hz"])))
     cyclictest = shutil.which("cyclictest") or "/usr/bin/cyclictest"
@@ -66,13 +69,14 @@ def _cyclictest(info, timing_dir, logs, duration_s):
     argv = [cyclictest, "-t1", f"-p{int(rt['fifo_priority'])}", f"-i{period_us}",
             f"-D{int(math.ceil(duration_s + 5))}", "-q", "--default-system",
             "-h", "100000", "--histfile", os.path.join(timing_dir, "cyclictest_histogram.txt"),
-            "--json", os.path.join(timing_dir, "cyclictest.json")]
+            "--json", os.path.join(timing_dir, "cyclictest.json"),
+            f"--spike={max(1, period_us // 10)}", "--spike-nodes=4096"]
     if rt["lock_memory"]:
         argv.append("-m")
     if int(rt["cpu"]) >= 0:
         argv += ["-a", str(int(rt["cpu"]))]
-    return subprocess.Popen(argv, stdout=open(os.path.join(logs, "cyclictest.log"), "w"),
-                            stderr=subprocess.STDOUT, start_new_session=True)
+    return subprocess.Popen(argv, stdout=open(os.path.join(timing_dir, "cyclictest_spikes.txt"), "w"),
+                            stderr=open(os.path.join(logs, "cyclictest.log"), "w"), start_new_session=True)
 
 
 def observe_fifo_priority(pid, wait_s=3.0):
@@ -114,6 +118,8 @@ def _pingpong(args, info, timing_dir, logs, duration_s):
     ping = subprocess.Popen(
         [pingpong, "--role", "ping", "--rate-hz", str(info["control_rate_hz"]),
          "--duration", str(duration_s), "--warmup", "1",
+         # round trips and sends held up longer than a fifth of the period: the report's stalls
+         "--slow-us", str(max(1, int(round(2e5 / float(info["control_rate_hz"]))))),
          "--out", os.path.join(timing_dir, "dds_pingpong.json")] + common,
         stdout=subprocess.DEVNULL, stderr=open(os.path.join(logs, "dds-ping.log"), "w"),
         start_new_session=True)
@@ -196,6 +202,8 @@ def _print_report(args, report, timing, path):
     if "cyclictest" in report:
         print(f"  {'cyclictest wake-ups later than one period':<54} "
               f"{report['cyclictest']['wakeups_later_than_period']}")
+    for line in timing.stall_attribution.attribution_table(report):
+        print("  " + line)
     print()
     for line in timing.verdict_table(report):
         print("  " + line)

@@ -28,7 +28,7 @@ TRAJECTORY_COLUMNS = (
 )
 LYAPUNOV_COLUMNS = ("t_s", "v2")
 DPI = 110
-MAX_VESSELS = 16
+MAX_VESSELS = 64  # kMaxVessels (common/fleet_capacity.hpp)
 
 
 class PlotInputError(Exception):
@@ -104,6 +104,9 @@ def wrap_angle(a):
 # ----------------------------------------------------------------------------------- helpers
 
 def _colors(n):
+    if n > 20:  # beyond the qualitative maps: evenly along a continuous one
+        cmap = matplotlib.colormaps["turbo"]
+        return [cmap(i / (n - 1)) for i in range(n)]
     cmap = matplotlib.colormaps["tab10" if n <= 10 else "tab20"]
     return [cmap(i % cmap.N) for i in range(n)]
 
@@ -131,8 +134,8 @@ def _snapshot_step(duration):
 
 
 def _legend_kwargs(n_entries):
-    ncol = 1 if n_entries <= 8 else 2
-    return dict(fontsize="small" if n_entries <= 8 else "x-small", ncol=ncol)
+    ncol = 1 if n_entries <= 8 else 2 if n_entries <= 20 else 4
+    return dict(fontsize="small" if n_entries <= 8 else "x-small" if n_entries <= 20 else "xx-small", ncol=ncol)
 
 
 # ----------------------------------------------------------------------------------- figures

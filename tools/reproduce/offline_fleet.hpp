@@ -14,21 +14,32 @@ namespace flotilla {
 // Called now and then with the simulated time, for progress lines.
 using ProgressFn = std::function<void(double t_s)>;
 
+// The continuous reproduction's integrator (tools/reproduce/README.md has both measured).
+enum class ContinuousIntegrator {
+  kDopri5,       // explicit Dormand-Prince 5(4), dense output (the default)
+  kRosenbrock4,  // linearly implicit Rosenbrock 4(3) with a finite-difference Jacobian
+};
+
 struct ContinuousOptions {
-  double abs_tolerance = 1e-9;
+  ContinuousIntegrator integrator = ContinuousIntegrator::kDopri5;
+  double abs_tolerance = 1e-9;  // dopri5; Rosenbrock4 uses its own two below
   double rel_tolerance = 1e-9;
+  double rosenbrock_abs_tolerance = 1e-8;
+  double rosenbrock_rel_tolerance = 1e-8;
 };
 
 struct OfflineRunStats {
   long long steps = 0;       // integrator steps (continuous) or control ticks (sampled)
-  long long rhs_calls = 0;   // right-hand-side evaluations (continuous) or plant RK4 steps (sampled)
+  long long rhs_calls = 0;   // right-hand-side evaluations (continuous) or plant RK4 steps (sampled),
+                             // those of the finite-difference Jacobians included
+  long long jacobian_calls = 0;  // continuous, Rosenbrock4: Jacobians formed (each rhs_calls too)
   int controller_fault_ticks = 0;  // evaluations with any controller fault bit
   long long saturated_steps = 0;   // sampled: vessel steps whose tau the firmware saturated
   double theta_hat_max_norm = 0.0; // sampled: the largest |Theta_hat| of any vessel at any tick
 };
 
 // The paper's continuous-time closed loop (plant + law + adaptation as one ODE), integrated by
-// an adaptive Dormand-Prince 5(4) method with dense output (Boost.Odeint).
+// options.integrator with dense output (Boost.Odeint).
 OfflineRunStats run_continuous(const Scenario& scenario, const ContinuousOptions& options,
                                RunRecorder& recorder, const ProgressFn& progress);
 

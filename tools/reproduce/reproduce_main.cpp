@@ -1,5 +1,5 @@
 // flotilla-reproduce: the offline reproduction behind `tools/flotilla reproduce`.
-//   flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--set KEY=VALUE]...
+//   flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--integrator dopri5|rosenbrock4] [--set KEY=VALUE]...
 // Writes DIR/trajectory.csv, DIR/lyapunov.csv and DIR/metrics.json. Exit codes: 0 the run met
 // the scenario's checks, 1 it did not, 2 bad usage or config.
 #include <chrono>
@@ -16,7 +16,8 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--set KEY=VALUE]...\n";
+    "usage: flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F]\n"
+    "       [--integrator dopri5|rosenbrock4] [--set KEY=VALUE]...\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla reproduce: %s\n%s", message.c_str(), kUsage);
@@ -28,6 +29,7 @@ struct Arguments {
   std::string mode;
   std::string out_dir;
   std::vector<std::string> overrides;
+  flotilla::ContinuousOptions continuous;
 };
 
 }  // namespace
@@ -44,12 +46,18 @@ int main(int argc, char** argv) {
     if (arg == "--help" || arg == "-h") {
       std::printf("%s", kUsage);
       return 0;
-    } else if (arg == "--mode" || arg == "--out" || arg == "--rate-hz" || arg == "--set") {
+    } else if (arg == "--mode" || arg == "--out" || arg == "--rate-hz" || arg == "--set" || arg == "--integrator") {
       const char* v = value(arg.c_str());
       if (v == nullptr) return usage_error(arg + " needs a value");
       if (arg == "--mode") args.mode = v;
       if (arg == "--out") args.out_dir = v;
       if (arg == "--set") args.overrides.emplace_back(v);
+      if (arg == "--integrator") {
+        const std::string name = v;
+        if (name != "dopri5" && name != "rosenbrock4") return usage_error("--integrator must be dopri5 or rosenbrock4 (got '" + name + "')");
+        args.continuous.integrator =
+            name == "dopri5" ? flotilla::ContinuousIntegrator::kDopri5 : flotilla::ContinuousIntegrator::kRosenbrock4;
+      }
       if (arg == "--rate-hz") {
         char* end = nullptr;
         const double rate = std::strtod(v, &end);
@@ -85,7 +93,7 @@ int main(int argc, char** argv) {
   const bool continuous = args.mode == "continuous";
   std::fprintf(stderr, "[reproduce] %s: %zu vessels, %s mode, %.1f s%s\n", scenario.name.c_str(),
                scenario.vessels.size(), args.mode.c_str(), scenario.duration_s,
-               continuous ? ", adaptive Dormand-Prince 5(4)"
+               continuous ? (args.continuous.integrator == flotilla::ContinuousIntegrator::kDopri5 ? ", adaptive Dormand-Prince 5(4)" : ", Rosenbrock 4(3)")
                           : (", control " + std::to_string(scenario.firmware.control_rate_hz) + " Hz").c_str());
   const auto progress = [&](double t_s) {
     std::fprintf(stderr, "[reproduce] t = %6.1f / %.1f s\n", t_s, scenario.duration_s);
@@ -93,7 +101,7 @@ int main(int argc, char** argv) {
 
   const auto wall_start = std::chrono::steady_clock::now();
   const flotilla::OfflineRunStats stats =
-      continuous ? flotilla::run_continuous(scenario, flotilla::ContinuousOptions{}, recorder, progress)
+      continuous ? flotilla::run_continuous(scenario, args.continuous, recorder, progress)
                  : flotilla::run_sampled(scenario, recorder, progress);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
@@ -102,6 +110,7 @@ int main(int argc, char** argv) {
   metrics.push_back({"realtime_factor", {scenario.duration_s / wall_s}, false, {}, 0.0});
   metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false, {}, 0.0});
   metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false, {}, 0.0});
+  if (continuous) metrics.push_back({"jacobian_evaluations", {static_cast<double>(stats.jacobian_calls)}, false, {}, 0.0});
   metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false, {}, 0.0});
   if (!continuous) {
     metrics.push_back({"saturated_steps", {static_cast<double>(stats.saturated_steps)}, false, {}, 0.0});

@@ -62,11 +62,13 @@ def fleet_grants(names, vessels, domain, tool_domain):
     the next domain, beside the fleet)."""
     t, p = names["topics"], names["partitions"]
     grants = {
-        "plant": {"publish": [(t["sensor_prefix"] + "*", p["plant"]), (t["truth"], p["plant"])],
-                  "subscribe": [(t["actuator_prefix"] + "*", p["any_vessel"]), (t["formation"], p["gateway"])]},
-        "gateway": {"publish": [(t["formation"], p["gateway"])],
-                    "subscribe": [(t["truth"], p["plant"]), (t["telemetry"], p["any_vessel"]),
-                                  (t["nav"], p["any_vessel"])]},
+        "plant": {"publish": [(t["sensor_prefix"] + "*", p["plant"]), (t["truth"], p["plant"]),
+                              (t["truth_replay"], p["plant"])],
+                  "subscribe": [(t["actuator_prefix"] + "*", p["any_vessel"]), (t["formation"], p["gateway"]),
+                                (t["truth_replay_request"], p["gateway"])]},
+        "gateway": {"publish": [(t["formation"], p["gateway"]), (t["truth_replay_request"], p["gateway"])],
+                    "subscribe": [(t["truth"], p["plant"]), (t["truth_replay"], p["plant"]),
+                                  (t["telemetry"], p["any_vessel"]), (t["nav"], p["any_vessel"])]},
     }
     for k in range(1, vessels + 1):
         own = p["vessel_prefix"] + str(k)

@@ -6,7 +6,10 @@ Inputs (in the run's timing folder):
   vessel-<id>.json   each vessel's control thread (flotilla-vessel --timing-out)
   plant.json         sensor-to-actuator latency per vessel, measured by the plant
   cyclictest.json    cyclictest --json (real time only)
-  dds_pingpong.json  the bare DDS round trip (flotilla-dds-pingpong)
+  cyclictest_spikes.txt  cyclictest's output: its --spike wake-ups, time-stamped (real time only)
+  dds_pingpong.json  the bare DDS round trip (flotilla-dds-pingpong), its slow round trips too
+Each vessel's overruns and late wake-ups are matched with the stalls that the baselines saw
+(stall_attribution.py); the overrun verdict is on the unexplained ones, the raw count kept.
 Percentiles everywhere are the upper edge of the fixed bucket that holds the p-th sample, capped
 at the largest sample (the histograms' own rule; cyclictest's 1 us buckets are read the same way).
 Only the standard library is used.
@@ -17,6 +20,10 @@ import os
 import platform
 import re
 import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import stall_attribution  # noqa: E402
 
 PERCENTILES = (("p50", 0.50), ("p90", 0.90), ("p99", 0.99), ("p999", 0.999))
 SUMMARY_KEYS = ("count", "mean", "p50", "p90", "p99", "p999", "max")
@@ -180,7 +187,10 @@ def verdicts(report, budget):
                      v["control_thread_page_faults"] <= budget["max_page_faults"]))
         if not realtime:
             continue
-        rows.append(("overruns", vid, v["overruns"], budget["max_overruns"], v["overruns"] <= budget["max_overruns"]))
+        # the overruns that no baseline's stall explains (the raw count if nothing was attributed)
+        unexplained = v.get("unexplained_overruns", v["overruns"])
+        rows.append(("unexplained_overruns", vid, unexplained, budget["max_overruns"],
+                     unexplained <= budget["max_overruns"]))
         if cyc_p99:
             limit = budget["wakeup_p99_vs_cyclictest"] * cyc_p99
             p99 = v["wakeup_latency_us"]["p99"]
@@ -221,6 +231,7 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
     }
     histograms = {"vessels": {}}
     missing = []
+    raws = {}
     for vid in info["vessel_ids"]:
         path = os.path.join(timing_dir, f"vessel-{int(vid)}.json")
         if not os.path.exists(path):
@@ -236,6 +247,7 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
                         "sensor_delivery_us", "command_sent_us", "transmit_cycle_us"):
                 entry.pop(key, None)
         report["vessels"].append(entry)
+        raws[entry["id"]] = raw
         histograms["vessels"][entry["id"]] = {"wakeup": wake, "compute": compute, "s2a": s2a}
     report["vessels_missing"] = missing
     report["plant_rss_kib"] = plant.get("rss_kib")
@@ -249,14 +261,16 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             late = sum(c for lo, _, c in cyc["buckets"] if lo >= period_us)
             # the priority asked for on its command line, and the one its thread ran at (the
             # kernel's word, read by the launcher while it ran; None if not read)
-            requested = [int(a[2:]) for a in str(read_json(cyc_path).get("cmdline:", "")).split()
-                         if a.startswith("-p") and a[2:].isdigit()]
+            cmdline = str(read_json(cyc_path).get("cmdline:", "")).split()
+            requested = [int(a[2:]) for a in cmdline if a.startswith("-p") and a[2:].isdigit()]
+            spike = [float(a[8:]) for a in cmdline if a.startswith("--spike=") and a[8:].isdigit()]
             sched_path = os.path.join(timing_dir, "cyclictest_sched.json")
             observed = read_json(sched_path).get("observed_fifo_priority") if os.path.exists(sched_path) else None
             report["cyclictest"] = {"priority": observed, "priority_requested": requested[0] if requested else None,
                                     "interval_us": period_us,
                                     "cycles": cyc["cycles"], "wakeups_later_than_period": late,
-                                    "wakeup_latency_us": _clean(cyc)}
+                                    "wakeup_latency_us": _clean(cyc),
+                                    "spike_threshold_us": spike[0] if spike else None}
         dds_path = os.path.join(timing_dir, "dds_pingpong.json")
         if os.path.exists(dds_path):
             dds = read_json(dds_path)
@@ -268,6 +282,7 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
             # answers twice or to a ping never sent (each ping's answer is flagged on its own)
             report["dds_pingpong"]["unexpected"] = dds.get("unexpected")
         report["ratios"] = ratios(report)
+        attribute_stalls(report, raws, timing_dir, budget, period_us)
     if extra:
         report.update(extra)
     rows = verdicts(report, budget)
@@ -275,6 +290,49 @@ def build_report(timing_dir, info, clock, load, duration_s, transport, extra=Non
                           for c, v, val, lim, ok in rows]
     report["pass"] = bool(rows) and all(r[4] for r in rows) and not missing
     return report, histograms
+
+
+def attribute_stalls(report, raws, timing_dir, budget, period_us):
+    """Real time: the baselines' stalls merged (report["attribution"]), and each vessel's
+    overruns and late wake-ups matched with them (stall_attribution.py). A late wake-up is one
+    later than the budget's wake-up limit (wakeup_p99_vs_cyclictest x cyclictest's p99) or the
+    vessel's logging threshold (a tenth of the period), whichever is larger."""
+    stalls = []
+    spikes_path = os.path.join(timing_dir, "cyclictest_spikes.txt")
+    if os.path.exists(spikes_path):
+        with open(spikes_path, encoding="utf-8", errors="replace") as f:
+            stalls += stall_attribution.cyclictest_stalls(f.read())
+    dds_path = os.path.join(timing_dir, "dds_pingpong.json")
+    dds = read_json(dds_path) if os.path.exists(dds_path) else {}
+    try:
+        stalls += stall_attribution.pingpong_stalls(dds)
+    except (KeyError, TypeError, ValueError) as e:
+        raise TimingInputError(f"{dds_path}: malformed stalls ({e})") from None
+    merged = stall_attribution.merge_stalls(stalls)
+    margin_ns = int(round(period_us * 1e3))
+    sources = {}
+    for _, _, source, _ in stalls:
+        sources[source] = sources.get(source, 0) + 1
+    cyc = report.get("cyclictest", {})
+    report["attribution"] = {
+        "clock": "CLOCK_MONOTONIC", "units": "t, start, end: s; magnitude: us",
+        "margin_us": margin_ns / 1e3,
+        "cyclictest_spike_threshold_us": cyc.get("spike_threshold_us"),
+        "dds_slow_threshold_us": dds.get("slow_threshold_us"),
+        "dds_stalls_dropped": dds.get("stalls_dropped"),
+        "stall_sources": sources,
+        "covered_s": stall_attribution.covered_ns(merged, margin_ns) / 1e9,  # widened by the margin
+        "stalls": [stall_attribution.stall_json(m) for m in merged],
+    }
+    cyc_p99 = cyc.get("wakeup_latency_us", {}).get("p99")
+    budget_limit_us = budget["wakeup_p99_vs_cyclictest"] * cyc_p99 if cyc_p99 else 0.0
+    for v in report["vessels"]:
+        raw = raws[v["id"]]
+        limit_us = max(budget_limit_us, float(raw.get("late_wakeup_threshold_us", period_us / 10.0)))
+        try:
+            v.update(stall_attribution.vessel_attribution(raw, merged, margin_ns, limit_us))
+        except (KeyError, TypeError, ValueError) as e:
+            raise TimingInputError(f"vessel {v['id']}: malformed events ({e})") from None
 
 
 def ratios(report):

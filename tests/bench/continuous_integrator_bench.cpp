@@ -1,0 +1,92 @@
+// The continuous reproduction's two integrators side by side on the paper's 120 s scenario
+// (tools/reproduce/README.md): wall time, right-hand-side evaluations (those of the
+// finite-difference Jacobians included), Jacobians, and the largest position difference of any
+// vessel from the Dormand-Prince run at 10, 60 and 120 s. One iteration each; for a JSON file:
+//   continuous_integrator_bench --benchmark_out=integrators.json --benchmark_out_format=json
+// FLOTILLA_ROSENBROCK_TOL (default 1e-6) sets the Rosenbrock tolerances.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/config/scenario_loader.hpp"
+#include "tools/reproduce/offline_fleet.hpp"
+
+namespace flotilla {
+namespace {
+
+const Scenario& paper_scenario() {
+  static const Scenario scenario = [] {
+    auto loaded = load_scenario(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml", {});
+    if (const auto* error = std::get_if<ConfigError>(&loaded)) {
+      std::fprintf(stderr, "%s\n", error->message.c_str());
+      std::exit(2);
+    }
+    return std::get<Scenario>(loaded);
+  }();
+  return scenario;
+}
+
+// Positions (x, y) of every vessel at t in {10, 60, 120} s, in row order.
+std::vector<double> positions_at_checkpoints(const RunRecorder& recorder) {
+  std::vector<double> out;
+  for (const TrajectoryRow& row : recorder.rows()) {
+    if (row.t_s == 10.0 || row.t_s == 60.0 || row.t_s == 120.0) {
+      out.push_back(row.eta(0));
+      out.push_back(row.eta(1));
+    }
+  }
+  return out;
+}
+
+std::vector<double>& dopri5_positions() {
+  static std::vector<double> positions;
+  return positions;
+}
+
+void BM_ContinuousPaperRun(benchmark::State& state) {
+  const Scenario& scenario = paper_scenario();
+  ContinuousOptions options;
+  options.integrator = state.range(0) == 0 ? ContinuousIntegrator::kDopri5 : ContinuousIntegrator::kRosenbrock4;
+  if (const char* tol = std::getenv("FLOTILLA_ROSENBROCK_TOL")) {
+    options.rosenbrock_abs_tolerance = options.rosenbrock_rel_tolerance = std::atof(tol);
+  } else {
+    options.rosenbrock_abs_tolerance = options.rosenbrock_rel_tolerance = 1e-6;
+  }
+  OfflineRunStats stats;
+  std::vector<double> positions;
+  for (auto _ : state) {
+    RunRecorder recorder(scenario.formation);
+    stats = run_continuous(scenario, options, recorder, nullptr);
+    positions = positions_at_checkpoints(recorder);
+  }
+  if (state.range(0) == 0) dopri5_positions() = positions;
+  state.SetLabel(state.range(0) == 0 ? "dopri5 tol 1e-9" : "rosenbrock4 tol " + std::to_string(options.rosenbrock_rel_tolerance));
+  state.counters["steps"] = static_cast<double>(stats.steps);
+  state.counters["rhs_evaluations"] = static_cast<double>(stats.rhs_calls);
+  state.counters["jacobian_evaluations"] = static_cast<double>(stats.jacobian_calls);
+  const std::vector<double>& reference = dopri5_positions();
+  if (reference.size() == positions.size() && !positions.empty()) {
+    const std::size_t per_time = positions.size() / 3;
+    const char* names[3] = {"max_dpos_10s_m", "max_dpos_60s_m", "max_dpos_120s_m"};
+    for (std::size_t k = 0; k < 3; ++k) {
+      double worst = 0.0;
+      for (std::size_t v = k * per_time; v < (k + 1) * per_time; v += 2) {
+        worst = std::max(worst, std::hypot(positions[v] - reference[v], positions[v + 1] - reference[v + 1]));
+      }
+      state.counters[names[k]] = worst;
+    }
+  }
+}
+// Dormand-Prince first: its positions are the reference of the Rosenbrock row.
+BENCHMARK(BM_ContinuousPaperRun)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
+}  // namespace
+}  // namespace flotilla
+
+BENCHMARK_MAIN();
