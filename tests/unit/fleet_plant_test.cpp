@@ -3,6 +3,7 @@
 // tick arithmetic, RK4 substeps with the command held, the actuator watchdog, and the seeded
 // sensor noise.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -283,7 +284,7 @@ TEST_F(FleetPlantTest, ARestoredCheckpointContinuesBitForBitAsTheOriginal) {
   FleetPlant original(config_);
   for (std::size_t i = 0; i < original.vessel_count(); ++i) original.apply_command(i, i % 2 ? kTauA : kTauB, 0.0);
   for (int k = 0; k < 37; ++k) original.advance_tick();
-  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_test.ckpt").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("flotilla_plant_ckpt_test." + std::to_string(::getpid()) + ".ckpt")).string();
   std::string error;
   ASSERT_TRUE(write_plant_checkpoint(path, original.checkpoint(), error)) << error;
 
@@ -310,7 +311,7 @@ TEST_F(FleetPlantTest, AMissingOrDamagedCheckpointIsRefused) {
   const FleetPlant plant(config_);
   std::vector<std::int32_t> ids;
   for (std::size_t i = 0; i < plant.vessel_count(); ++i) ids.push_back(plant.vessel(i).id);
-  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_plant_ckpt_bad.ckpt").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("flotilla_plant_ckpt_bad." + std::to_string(::getpid()) + ".ckpt")).string();
   std::remove(path.c_str());
   PlantCheckpoint out;
   std::string why;

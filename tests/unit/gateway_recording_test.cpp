@@ -2,6 +2,7 @@
 // truth into complete ticks and turning ticks into trajectory rows. The telemetry log and the
 // start-up tracker: gateway_telemetry_log_test.cpp.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -217,7 +218,7 @@ TEST_F(MissionRecorderTest, RowsAtSampleTimesVesselOneFirstWithTheReference) {
 TEST_F(MissionRecorderTest, TrajectoryCsvHasTheCommonHeader) {
   MissionRecorder recorder(gateway_config(scenario_, ClockMode::kLockstep));
   feed_ideal_fleet(recorder);
-  const std::string path = (std::filesystem::temp_directory_path() / "gateway_recording_test_trajectory.csv").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("gateway_recording_test_trajectory." + std::to_string(::getpid()) + ".csv")).string();
   std::string error;
   ASSERT_TRUE(recorder.run().write_trajectory_csv(path, error)) << error;
   std::ifstream file(path);
@@ -330,7 +331,7 @@ TEST(RunMetrics, AWindowWithNoDataIsNullAndFailsItsCheckUnlessTheRunWasPlannedSh
   EXPECT_NE(planned_short.note.find("not applicable"), std::string::npos) << planned_short.note;
 
   // AND metrics.json writes the value as null, the check's pass false and its note
-  const std::string path = (std::filesystem::temp_directory_path() / "flotilla_run_metrics_test.json").string();
+  const std::string path = (std::filesystem::temp_directory_path() / ("flotilla_run_metrics_test." + std::to_string(::getpid()) + ".json")).string();
   std::string error;
   ASSERT_TRUE(write_metrics_json(path, "t", {}, metrics, {planned_long}, error)) << error;
   std::ifstream in(path);

@@ -4,6 +4,7 @@
 // plant's samples, only the faulted links touched, every decision made once, and the same
 // decisions from the same seed.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -24,7 +25,7 @@ class LockstepLinkFaultsTest : public ::testing::Test {
     std::ifstream paper(std::string(FLOTILLA_SOURCE_DIR) + "/configs/paper.yaml");
     const std::string text((std::istreambuf_iterator<char>(paper)), std::istreambuf_iterator<char>());
     const std::string path = (std::filesystem::temp_directory_path() /
-                              ("lockstep_link_faults_test." + std::to_string(++files_) + ".yaml"))
+                              ("lockstep_link_faults_test." + std::to_string(::getpid()) + "." + std::to_string(++files_) + ".yaml"))
                                  .string();
     std::ofstream(path) << text << "\nfaults:\n" << faults;
     auto loaded = load_scenario(path);
