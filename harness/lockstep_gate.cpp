@@ -36,7 +36,15 @@ void LockstepGate::on_sensor(const SensorSample& sample, bool new_tick, std::int
 }
 
 void LockstepGate::on_neighbour(const NeighbourSample& sample) {
-  if (sample.vessel_id >= 1 && sample.vessel_id <= kMaxVessels) neighbours_[static_cast<std::size_t>(sample.vessel_id)].add(sample);
+  if (sample.vessel_id < 1 || sample.vessel_id > kMaxVessels) return;
+  History<NeighbourSample>& history = neighbours_[static_cast<std::size_t>(sample.vessel_id)];
+  const NeighbourSample* latest = history.latest();
+  if (latest != nullptr && sample.seq < latest->seq) {  // delivered after a newer one: the first of its seq counts
+    for (int k = 0; k < history.size(); ++k) {
+      if (history.samples[static_cast<std::size_t>(k)].seq == sample.seq) return;
+    }
+  }
+  history.add(sample);
 }
 
 NeighbourSnapshot LockstepGate::latest_snapshot() const {
@@ -81,18 +89,25 @@ bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourS
   for (int id = 1; id <= mission.vessel_count; ++id) {
     if (id == vessel_id_) continue;
     const History<NeighbourSample>& history = neighbours_[static_cast<std::size_t>(id)];
-    // NavState k - 1, or a newer one: a neighbour whose tick k - 1 was overtaken (on_sensor)
-    // never sends k - 1, and waiting for it would time every later tick out as well. A limited
+    // NavState k - 1 itself. A newer one stands in for it only once the tick has waited its
+    // timeout (counted): a neighbour whose tick k - 1 was overtaken (on_sensor) never sends k - 1,
+    // but one that did may have its k delivered first (seen on a loaded machine: taking the newer
+    // one at once made a run differ from the offline one without any timeout). A limited
     // neighbourhood waits only for the vessels heard within the last silent_after ticks, last
     // within its gate radius: the others cannot be within the law's table radius at this tick,
     // and the middleware does not deliver them (a vessel's start, heard before the mission, is
     // long stale once the fleet has moved).
     bool has_needed = !awaited(history.latest(), needed);
-    for (int k = 0; k < history.size(); ++k) has_needed = has_needed || history.samples[static_cast<std::size_t>(k)].seq >= needed;
+    bool has_newer = false;
+    for (int k = 0; k < history.size(); ++k) {
+      const std::uint64_t seq = history.samples[static_cast<std::size_t>(k)].seq;
+      has_needed = has_needed || seq == needed;
+      has_newer = has_newer || seq > needed;
+    }
     if (!has_needed) {
       if (complete) first_missing_ = id;
       complete = false;
-      continue;
+      if (!has_newer) continue;  // at the timeout: left out; with a newer one: its older visible state
     }
     std::optional<NeighbourSample>& seen = visible_[static_cast<std::size_t>(id)];
     for (int k = 0; k < history.size(); ++k) {

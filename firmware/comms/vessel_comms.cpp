@@ -119,6 +119,7 @@ bool VesselComms::start(std::string& error) {
   p.security_dir = d.config.security_dir;
   p.security_identity = dds::vessel_partition(d.config.vessel_id);  // "vessel_3": its identity in the keys
   p.network_namespaces = d.config.network_namespaces;
+  p.discovery_server = d.config.discovery_server;
   p.peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
   if (d.harness != nullptr && !d.harness->prepare_participant(p, error)) return false;
   d.participant = dds::make_participant(p, error);
@@ -240,12 +241,15 @@ bool VesselComms::take_nav_states() {
     const RejectReason verdict = validate_nav_sample(fields, d.config.vessel_id, vessel_count, last,
                                                      d.nav_clock(rt::monotonic_now_ns()), d.config.limits);
     rejects_.count(verdict);
-    if (verdict != RejectReason::kAccepted) continue;
-    last.accept(fields);  // a repeat never gets here: it refreshes no freshness
     // Lockstep ages samples in mission time (the executive's now is the tick's), real time in wall time.
     const std::int64_t received_ns = d.lockstep ? d.harness->neighbour_arrival_ns(nav.vessel_id(), nav.seq())
                                                 : rt::monotonic_now_ns();
     const NeighbourSample sample{nav.vessel_id(), nav.seq(), nav.stamp_s(), received_ns, to_pose(nav.eta()), to_pose(nav.nu())};
+    // Lockstep: a NavState delivered after a newer one of its vessel (it passed every check but
+    // the order) is still the one its tick needs (harness/lockstep_gate.cpp); it refreshes nothing.
+    if (verdict == RejectReason::kOutOfOrder && d.lockstep) d.harness->on_neighbour(sample);
+    if (verdict != RejectReason::kAccepted) continue;
+    last.accept(fields);  // a repeat never gets here: it refreshes no freshness
     d.neighbours[static_cast<std::size_t>(fields.vessel_id)] = sample;
     if (d.lockstep) d.harness->on_neighbour(sample);
     changed = true;

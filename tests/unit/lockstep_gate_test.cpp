@@ -1,6 +1,7 @@
 // Tests of LockstepGate (harness/lockstep_gate.hpp), the lockstep tick gate of one vessel: a tick
-// waits for every neighbour's NavState of the previous tick, a newer NavState stands in for one a
-// neighbour never sent (its tick overtaken), an overtaken tick is counted, and the wait runs out
+// waits for every neighbour's NavState of the previous tick, even one delivered after a newer one;
+// a newer NavState stands in for one a neighbour never sent (its tick overtaken) only at the
+// timeout; an overtaken tick is counted, and the wait runs out
 // at the timeout the gate was given; with a limited neighbourhood, a tick waits only for the
 // vessels recently heard within the gate radius.
 #include <gtest/gtest.h>
@@ -65,17 +66,31 @@ TEST_F(LockstepGateTest, TickWaitsForEveryNeighboursPreviousNavState) {
   EXPECT_FALSE(release(kSecondNs)) << "a tick is released once";
 }
 
-TEST_F(LockstepGateTest, ANewerNavStateStandsInForOneANeighbourNeverSent) {
+TEST_F(LockstepGateTest, ANewerNavStateStandsInForOneANeighbourNeverSentAtTheTimeout) {
   gate.on_sensor(sensor(5), true, 0);
   gate.on_neighbour(nav(2, 4));
   gate.on_neighbour(nav(3, 3));
-  gate.on_neighbour(nav(3, 5));  // vessel 3 skipped tick 4 (overtaken there)
-  ASSERT_TRUE(release(kSecondNs)) << "waiting for a NavState 4 that never comes would time the tick out";
-  EXPECT_EQ(gate.timeouts(), 0u);
+  gate.on_neighbour(nav(3, 5));  // vessel 3 skipped tick 4 (overtaken there), or its 4 is still on the way
+  EXPECT_FALSE(release(kTimeoutNs - 1)) << "NavState 4 may still come: a newer one does not stand in before the timeout";
+  ASSERT_TRUE(release(kTimeoutNs));
+  EXPECT_EQ(gate.timeouts(), 1u);
   ASSERT_EQ(out_neighbours.count, 2);
   // The control law still sees only what had arrived by the tick: vessel 3's NavState 3.
   EXPECT_EQ(out_neighbours.entries[1].vessel_id, 3);
   EXPECT_EQ(out_neighbours.entries[1].seq, 3u);
+}
+
+TEST_F(LockstepGateTest, ANavStateDeliveredAfterANewerOneIsWaitedForAndUsed) {
+  gate.on_sensor(sensor(5), true, 0);
+  gate.on_neighbour(nav(2, 4));
+  gate.on_neighbour(nav(3, 3));
+  gate.on_neighbour(nav(3, 5));
+  EXPECT_FALSE(release(kSecondNs));
+  gate.on_neighbour(nav(3, 4));  // delivered out of order
+  ASSERT_TRUE(release(kSecondNs));
+  EXPECT_EQ(gate.timeouts(), 0u);
+  ASSERT_EQ(out_neighbours.count, 2);
+  EXPECT_EQ(out_neighbours.entries[1].seq, 4u) << "the tick uses the NavState the offline run uses";
 }
 
 TEST_F(LockstepGateTest, ATickOvertakenByTheNextSensorStateIsCounted) {
