@@ -40,6 +40,16 @@ inline constexpr std::uint32_t discovery_port(std::uint32_t domain_id, std::uint
 }
 // The first port of a domain's range [first, first + kDomainIdGain).
 inline constexpr std::uint32_t domain_first_port(std::uint32_t domain_id) { return kPortBase + kDomainIdGain * domain_id; }
+// fleet.discovery: server (tools/launcher/discovery.py): the launcher starts kDiscoveryServerCount
+// Fast DDS discovery servers (fast-discovery-server, `fastdds discovery`'s program) per fleet, on
+// 127.0.0.1, server k with the GUID prefix of `fastdds discovery -i k`. Server k listens for
+// discovery on discovery_server_port(domain, k) and keeps the next port for its own data; both
+// lie in the domain's range, above every participant's ports.
+inline constexpr std::uint32_t kDiscoveryServerCount = 2;  // the primary and its backup
+inline constexpr std::uint32_t kDiscoveryServerPortOffset = 200;
+inline constexpr std::uint32_t discovery_server_port(std::uint32_t domain_id, std::uint32_t server) {
+  return domain_first_port(domain_id) + kDiscoveryServerPortOffset + 2 * server;
+}
 
 // ---- Addresses ------------------------------------------------------------------------------
 inline constexpr const char* kLoopbackAddress = "127.0.0.1";
@@ -59,6 +69,9 @@ static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <
               "a domain's ports overflow into the next domain's");
 static_assert(domain_first_port(kMaxDomainId) + kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <= 65535u,
               "ports beyond 16 bits");
+static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kDiscoveryServerPortOffset &&
+                  kDiscoveryServerPortOffset + 2 * kDiscoveryServerCount <= kDomainIdGain,
+              "the discovery servers' ports overlap a participant's or the next domain's");
 static_assert(kNamespaceHostOffset + kMaxParticipants <= 254u, "namespace host addresses beyond the /24");
 static_assert(kMaxDomainId <= 255u, "the domain is an address octet");
 

@@ -12,7 +12,7 @@
 namespace flotilla::scenario_yaml {
 namespace {
 
-// domain_id, transport, network, security, keys_dir.
+// domain_id, transport, network, security, keys_dir, discovery.
 void read_fleet_network(const Section& section, FleetSpec& spec) {
   constexpr double kMaxDomain = static_cast<double>(kMaxDomainId);
   spec.domain_id = static_cast<std::uint32_t>(optional_number(section, "domain_id", closed(0.0, kMaxDomain), spec.domain_id));
@@ -32,6 +32,16 @@ void read_fleet_network(const Section& section, FleetSpec& spec) {
   if (section.has("keys_dir")) {
     spec.keys_dir = section["keys_dir"].text("a folder path (the fleet's DDS Security keys)");
     if (spec.keys_dir.empty()) fail(section.child_path("keys_dir"), "empty", "a folder path (the fleet's DDS Security keys)");
+  }
+  if (section.has("discovery")) {
+    spec.discovery = section["discovery"].choice<std::string>({{"simple", "simple"}, {"server", "server"}});
+    const std::string allowed = "simple, or server with fleet.security off, fleet.transport udp or both, fleet.network loopback";
+    if (spec.discovery == "server" && spec.security)
+      fail(section.child_path("discovery"), "server with fleet.security on (Fast DDS 2.9.1's discovery server has no DDS Security)", allowed);
+    if (spec.discovery == "server" && spec.transport == "shm")
+      fail(section.child_path("discovery"), "server with fleet.transport shm (the servers are reached over UDP)", allowed);
+    if (spec.discovery == "server" && spec.network == "namespaces")
+      fail(section.child_path("discovery"), "server with fleet.network namespaces (not built: the servers listen on loopback)", allowed);
   }
 }
 
@@ -100,7 +110,7 @@ void check_phase_lock(const Section& section, const FleetSpec& spec, double peri
 }  // namespace
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
-  const Section section(field, {"domain_id", "transport", "network", "security", "keys_dir", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+  const Section section(field, {"domain_id", "transport", "network", "security", "keys_dir", "discovery", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
                                 "sensor_recovery_ms", "nav_recovery_ms",
                                 "obstacle_radius_m", "neighbourhood", "neighbourhood_margin_m",

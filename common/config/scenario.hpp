@@ -84,6 +84,11 @@ struct FleetSpec {
   // applied to the real packets by nftables (loss, partition) and tc netem (delay), not by the
   // fault-injecting DDS transport.
   std::string network = "loopback";
+  // simple: every participant announces itself to the fleet's others (unicast peers). server: the
+  // launcher starts the fleet's two Fast DDS discovery servers (tools/launcher/discovery.py) and
+  // every process discovers through them; UDP on loopback, security off (Fast DDS 2.9.1's
+  // discovery server has no DDS Security).
+  std::string discovery = "simple";
   // DDS Security (tools/security/README.md): every participant authenticated by the fleet's CA,
   // allowed only its own topics and partitions, discovery and data encrypted. keys_dir: the
   // fleet's key folder (made by tools/security/make_fleet_pki.py); empty: tools/flotilla makes

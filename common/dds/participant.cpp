@@ -9,6 +9,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/log/Log.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPFinder.h>
@@ -32,6 +33,8 @@ Duration_t to_duration(double seconds) {
 }
 
 using ::flotilla::discovery_port;  // common/fleet_capacity.hpp
+using ::flotilla::discovery_server_port;
+using ::flotilla::kDiscoveryServerCount;
 
 // Shared-memory locators carry a 16-bit host id in address[1..2], and a participant drops SHM
 // locators of another host id. Fast DDS 2.9 keeps Host::compute_id() private; this is the same
@@ -110,6 +113,54 @@ bool add_security_properties(const ParticipantOptions& options, eprosima::fastdd
   properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
   properties.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
   properties.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  return true;
+}
+
+// Simple discovery: announce to the well-known discovery ports of `options.peers` (every id when
+// empty, outside namespaces).
+void add_initial_peers(const ParticipantOptions& options, bool shm_discovery, bool use_udp,
+                       eprosima::fastrtps::rtps::BuiltinAttributes& builtin) {
+  std::vector<std::int32_t> peers = options.peers;
+  if (peers.empty() && !options.network_namespaces) {
+    for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) peers.push_back(static_cast<std::int32_t>(pid));
+  }
+  for (const std::int32_t pid : peers) {
+    if (pid == options.participant_id || pid < 0 || pid >= static_cast<std::int32_t>(kMaxParticipants)) continue;
+    const std::uint32_t port = discovery_port(options.domain_id, static_cast<std::uint32_t>(pid));
+    if (options.network_namespaces) {
+      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid), port));
+      continue;
+    }
+    if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
+    if (use_udp) builtin.initialPeersList.push_back(udp_locator(kLoopbackAddress, port));
+  }
+}
+
+// fleet.discovery: server: a client of the fleet's discovery servers (127.0.0.1, the ports of
+// common/fleet_capacity.hpp, the GUID prefixes of `fastdds discovery -i k`), pinging them at the
+// announcement period until each answers.
+bool become_discovery_client(const ParticipantOptions& options, TransportMode transport,
+                             eprosima::fastdds::dds::DomainParticipantQos& qos, std::string& error) {
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  if (transport == TransportMode::kShm || options.network_namespaces || !options.security_dir.empty()) {
+    error = "a discovery server's client needs UDP on loopback without DDS Security (transport " +
+            std::string(transport_mode_name(transport)) + (options.network_namespaces ? ", network namespaces" : "") +
+            (options.security_dir.empty() ? "" : ", security on") + ")";
+    return false;
+  }
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
+  discovery.discoveryServer_client_syncperiod = to_duration(options.announce_period_s);
+  for (std::uint32_t k = 0; k < kDiscoveryServerCount; ++k) {
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    if (!eprosima::fastdds::rtps::get_server_client_default_guidPrefix(static_cast<int>(k), server.guidPrefix)) {
+      error = "no discovery server GUID prefix for server " + std::to_string(k);
+      return false;
+    }
+    server.metatrafficUnicastLocatorList.push_back(
+        udp_locator(kLoopbackAddress, discovery_server_port(options.domain_id, k)));
+    discovery.m_DiscoveryServers.push_back(server);
+  }
   return true;
 }
 
@@ -216,20 +267,8 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   builtin.initialPeersList.clear();
   if (shm_discovery) builtin.metatrafficUnicastLocatorList.push_back(shm_locator(0));
   if (use_udp) builtin.metatrafficUnicastLocatorList.push_back(udp_locator(host_address, 0));
-  std::vector<std::int32_t> peers = options.peers;
-  if (peers.empty() && !options.network_namespaces) {
-    for (std::uint32_t pid = 0; pid < kMaxParticipants; ++pid) peers.push_back(static_cast<std::int32_t>(pid));
-  }
-  for (const std::int32_t pid : peers) {
-    if (pid == options.participant_id || pid < 0 || pid >= static_cast<std::int32_t>(kMaxParticipants)) continue;
-    const std::uint32_t port = discovery_port(options.domain_id, static_cast<std::uint32_t>(pid));
-    if (options.network_namespaces) {
-      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid), port));
-      continue;
-    }
-    if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
-    if (use_udp) builtin.initialPeersList.push_back(udp_locator(kLoopbackAddress, port));
-  }
+  if (options.discovery_server && !become_discovery_client(options, transport, qos, error)) return nullptr;
+  if (!options.discovery_server) add_initial_peers(options, shm_discovery, use_udp, builtin);
   qos.wire_protocol().default_multicast_locator_list.clear();
   qos.wire_protocol().default_unicast_locator_list.clear();
   if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));

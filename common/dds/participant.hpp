@@ -84,6 +84,12 @@ struct ParticipantOptions {
   // so a tool is still found; announcing to every possible id made discovery traffic grow with
   // the capacity, not the fleet. Namespaces need the list.
   std::vector<std::int32_t> peers;
+  // fleet.discovery: server: discover through the fleet's kDiscoveryServerCount discovery servers
+  // (common/fleet_capacity.hpp, started by tools/flotilla) as their client, over UDP on
+  // 127.0.0.1, instead of announcing to every peer. `peers` is then unused. Data still flows
+  // peer to peer on `transport`. Not with network namespaces or DDS Security (Fast DDS 2.9.1's
+  // discovery server has no security).
+  bool discovery_server = false;
   // DDS Security (fleet.security, tools/security/README.md): the fleet's key folder made by
   // tools/security/make_fleet_pki.py and this participant's identity in it ("plant", "gateway",
   // "vessel_3", a tool's name). Empty security_dir: security off, a plain participant.

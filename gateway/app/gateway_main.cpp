@@ -204,6 +204,7 @@ std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gate
   options.faults = &config.faults;
   options.duration_s = config.duration_s;
   options.network_namespaces = config.fleet.network_namespaces;
+  options.discovery_server = config.fleet.discovery_server;
   options.security_dir = config.fleet.security_dir;
   options.vessel_count = static_cast<std::size_t>(config.vessel_count);
   if (rejoins % 2 == 1 && !config.fleet.network_namespaces) options.participant_id = flotilla::dds::kGatewayRejoinParticipantId;

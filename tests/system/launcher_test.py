@@ -227,12 +227,14 @@ class FleetConstants(unittest.TestCase):
 class SubcommandTable(unittest.TestCase):
     def test_every_subcommand_parses_and_the_table_is_the_parsers(self):
         names = [m.__name__.rsplit(".", 1)[1] for m in cli.SUBCOMMANDS]
-        self.assertEqual(names, ["reproduce", "run", "timing", "faults", "replay", "port_report"])
+        self.assertEqual(names, ["reproduce", "run", "timing", "faults", "replay", "port_report", "discovery_report"])
         parser = cli.build_parser()
         args = parser.parse_args(["run", PAPER, "--out", "/tmp/x", "--clock", "lockstep"])
         self.assertEqual((args.command, args.clock, args.func.__name__), ("run", "lockstep", "cmd_run"))
         args = parser.parse_args(["faults", "c.yaml", "--out", "/tmp/x"])
         self.assertEqual((args.domain, args.func.__name__), (150, "cmd_faults"))
+        args = parser.parse_args(["discovery-report", "--out", "/tmp/x", "--sizes", "16,32"])
+        self.assertEqual((args.sizes, args.domain, args.func.__name__), ("16,32", 175, "cmd_discovery_report"))
 
 
 if __name__ == "__main__":

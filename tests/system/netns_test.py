@@ -20,7 +20,6 @@ DDS domains 160..162.
 import csv
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -51,31 +50,14 @@ def namespaces(domain):
     return [line.split()[0] for line in listed.splitlines() if line.startswith(f"flt{domain}-")]
 
 
-def can_make_namespaces():
-    probe = "flotilla-netns-probe"
-    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True).returncode == 0
-    if made:
-        subprocess.run(["ip", "netns", "del", probe], capture_output=True)
-    return made
+CAN_MAKE_NAMESPACES = support.can_make_namespaces("flotilla-netns-probe")
 
 
-def namespaces_required():
-    """In CI (CI=true), as root with `ip` installed, the namespaces must work: a skip there would
-    hide a broken set-up, so the tests run and fail instead."""
-    return os.environ.get("CI") == "true" and os.geteuid() == 0 and shutil.which("ip") is not None
-
-
-CAN_MAKE_NAMESPACES = can_make_namespaces()
-
-
-@unittest.skipUnless(CAN_MAKE_NAMESPACES or namespaces_required(),
-                     "network namespaces cannot be made here (needs root and iproute2)")
+@support.needs_namespaces(CAN_MAKE_NAMESPACES)
 class FleetInNamespaces(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not CAN_MAKE_NAMESPACES:  # CI, root, ip: not a reason to skip
-            raise AssertionError("CI=true, running as root with `ip` installed, yet `ip netns add` failed: "
-                                 "the namespace tests must run here, not be skipped")
+        support.require_namespaces(CAN_MAKE_NAMESPACES, "the namespace tests")
         cls.scenario = os.path.join(WORK, "netns.yaml")
         with open(PAPER) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + FAULTS)

@@ -4,6 +4,7 @@ that runs a test module, keeps its outputs for a failure and removes them otherw
 import glob
 import os
 import shutil
+import subprocess
 import sys
 import unittest
 
@@ -32,6 +33,33 @@ def processes_on_domain(domain, binaries):
         if any(a == "--domain" and b == str(domain) for a, b in zip(argv, argv[1:])):
             found.append(int(os.path.basename(proc)))
     return found
+
+
+def can_make_namespaces(probe):
+    """Whether a network namespace can be made here (root, iproute2): `probe` made and removed."""
+    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True).returncode == 0
+    if made:
+        subprocess.run(["ip", "netns", "del", probe], capture_output=True)
+    return made
+
+
+def namespaces_required():
+    """In CI (CI=true), as root with `ip` installed, the namespaces must work: a skip there would
+    hide a broken set-up, so the tests run and fail instead."""
+    return os.environ.get("CI") == "true" and os.geteuid() == 0 and shutil.which("ip") is not None
+
+
+def needs_namespaces(can_make):
+    """A test class's decorator: skipped where namespaces cannot be made, unless CI requires them
+    (then its setUpClass calls require_namespaces, which fails)."""
+    return unittest.skipUnless(can_make or namespaces_required(),
+                               "network namespaces cannot be made here (needs root and iproute2)")
+
+
+def require_namespaces(can_make, what):
+    if not can_make:  # CI, root, ip: not a reason to skip
+        raise AssertionError(f"CI=true, running as root with `ip` installed, yet `ip netns add` failed: {what} "
+                             "must run here, not be skipped")
 
 
 # The exit code of a test program whose every test was skipped: ctest's SKIP_RETURN_CODE

@@ -128,6 +128,18 @@ set_tests_properties(flotilla_netns_test PROPERTIES
   TIMEOUT 300
   RUN_SERIAL TRUE)
 
+# Discovery through the fleet's two discovery servers (fleet.discovery: server): a 16-vessel
+# lockstep run on loopback (servers bound to 127.0.0.1, stopped cleanly), the discovery report of
+# simple against server in network namespaces (packets counted by nftables), the three runs'
+# trajectories equal to the bit; servers with security on refused.
+add_test(NAME flotilla_discovery_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/discovery_test.py)
+set_tests_properties(flotilla_discovery_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  SKIP_RETURN_CODE 77
+  TIMEOUT 600
+  RUN_SERIAL TRUE)
+
 # Static checks of the source tree (tools/lint/): the include graph against the layering rules,
 # the size limits (400 lines a file, 60 a function, unless a README lists a reasoned exception),
 # and the checkers' own self-test on planted violations (so that the two checks can fail).

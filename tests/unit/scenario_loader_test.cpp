@@ -669,6 +669,13 @@ const BadOverride kBadOverrides[] = {
      "fleet.neighbourhood_margin_m=0.1",
      {"fleet.neighbourhood_margin_m (override 'fleet.neighbourhood_margin_m=0.1'): 0.1 is out of range",
       "allowed: [0.5, 100]"}},
+    {"BadDiscovery",
+     "fleet.discovery=multicast",
+     {"fleet.discovery (override 'fleet.discovery=multicast'): found 'multicast'", "allowed: one of simple, server"}},
+    {"DiscoveryServerWithSecurity",
+     "fleet.discovery=server",
+     {"fleet.discovery", "server with fleet.security on (Fast DDS 2.9.1's discovery server has no DDS Security)",
+      "allowed: simple, or server with fleet.security off, fleet.transport udp or both, fleet.network loopback"}},
     {"CommsCpuOutOfRange",
      "firmware.realtime.comms_cpu=-2",
      {"firmware.realtime.comms_cpu (override 'firmware.realtime.comms_cpu=-2'): -2 is out of range", "allowed: [-1, 1023]"}},
@@ -701,6 +708,28 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(held.fleet.neighbour_forget_s, 5.0);
   EXPECT_EQ(held.fleet.network, "namespaces");
   EXPECT_EQ(held.firmware.realtime.comms_cpu, 0);
+}
+
+TEST_F(ScenarioFileTest, DiscoveryServerNeedsSecurityOffUdpAndLoopback) {
+  // GIVEN the paper's file WHEN loaded as is THEN simple discovery
+  const auto paper = load_variant("name: paper-section-iv", "name: paper-section-iv");
+  ASSERT_TRUE(std::holds_alternative<Scenario>(paper)) << std::get<ConfigError>(paper).message;
+  EXPECT_EQ(std::get<Scenario>(paper).fleet.discovery, "simple");
+  // WHEN the servers are asked for with security off THEN they are taken
+  const auto served = load_variant("name: paper-section-iv", "name: paper-section-iv",
+                                   {"fleet.security=off", "fleet.discovery=server"});
+  ASSERT_TRUE(std::holds_alternative<Scenario>(served)) << std::get<ConfigError>(served).message;
+  EXPECT_EQ(std::get<Scenario>(served).fleet.discovery, "server");
+  // WHEN with shared memory only, or in network namespaces THEN refused, naming the key and why
+  for (const auto& [setting, why] : {std::pair<std::string, std::string>{"fleet.transport=shm", "server with fleet.transport shm"},
+                                     {"fleet.network=namespaces", "server with fleet.network namespaces"}}) {
+    const auto refused = load_variant("name: paper-section-iv", "name: paper-section-iv",
+                                      {"fleet.security=off", setting, "fleet.discovery=server"});
+    ASSERT_TRUE(std::holds_alternative<ConfigError>(refused)) << setting;
+    const std::string& message = std::get<ConfigError>(refused).message;
+    EXPECT_NE(message.find("fleet.discovery"), std::string::npos) << message;
+    EXPECT_NE(message.find(why), std::string::npos) << message;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ScenarioLoader, BadOverrideTest, ::testing::ValuesIn(kBadOverrides),

@@ -33,6 +33,8 @@ std::string constants_json() {
     << "  \"participant_id_gain\": " << kParticipantIdGain << ",\n"
     << "  \"discovery_unicast_offset\": " << kDiscoveryUnicastOffset << ",\n"
     << "  \"user_unicast_offset\": " << kUserUnicastOffset << ",\n"
+    << "  \"discovery_server_count\": " << kDiscoveryServerCount << ",\n"
+    << "  \"discovery_server_port_offset\": " << kDiscoveryServerPortOffset << ",\n"
     << "  \"loopback_address\": \"" << kLoopbackAddress << "\",\n"
     << "  \"namespace_octet0\": " << kNamespaceOctet0 << ",\n"
     << "  \"namespace_octet1\": " << kNamespaceOctet1 << ",\n"

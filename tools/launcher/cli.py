@@ -7,7 +7,7 @@ the order `flotilla --help` shows them.
 
 import argparse
 
-from launcher import faults, port_report, replay, reproduce, run, timing
+from launcher import discovery_report, faults, port_report, replay, reproduce, run, timing
 from launcher.common import EXIT_INTERRUPTED, EXIT_USAGE, UsageError, err
 
 SUBCOMMANDS = [
@@ -17,6 +17,7 @@ SUBCOMMANDS = [
     faults,
     replay,
     port_report,
+    discovery_report,
 ]
 
 

@@ -36,6 +36,15 @@ def describe_end(returncode):
             else f"exited with code {returncode}")
 
 
+def read_json(path):
+    """The JSON document at path, or None if it is missing or unreadable."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
 def write_json(path, doc):
     """doc as JSON at path, replaced atomically: a reader never sees a half-written file."""
     tmp = path + ".tmp"

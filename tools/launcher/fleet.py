@@ -8,7 +8,7 @@ import sys
 import threading
 import time
 
-from launcher import paths, security, threads
+from launcher import discovery, paths, security, threads
 from launcher.common import describe_end, run_err, signal_name, write_json
 
 RUN_POLL_S = 0.05          # supervision period
@@ -35,13 +35,20 @@ def load_libc():
     return _libc
 
 
-def _child_preexec(launcher_pid):
+def _child_preexec(launcher_pid, fifo_priority=None):
     """In the forked child, before exec: die with the launcher (no orphans even if the
-    launcher itself is SIGKILLed). Linux prctl(PR_SET_PDEATHSIG)."""
+    launcher itself is SIGKILLed). Linux prctl(PR_SET_PDEATHSIG). With fifo_priority, SCHED_FIFO
+    at it, for the program and every thread it makes (where not allowed it stays as it is; its
+    thread list in processes.json shows which)."""
     if _libc is not None:
         _libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
     if os.getppid() != launcher_pid:  # the launcher died before prctl took effect
         os._exit(127)
+    if fifo_priority is not None:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo_priority))
+        except OSError:
+            pass
 
 
 class FleetChild:
@@ -66,6 +73,8 @@ class FleetChild:
         self.max_rss_kib = None       # once reaped: peak resident memory, KiB (getrusage)
         self.cpu_s = None             # once reaped: user + system CPU time, s
         self.threads = None           # the last sample of its threads while it ran (threads.py)
+        self.stop_signal = signal.SIGTERM  # how the launcher asks it to stop
+        self.fifo_priority = None          # SCHED_FIFO from its start (a program that sets none itself)
 
     @property
     def label(self):
@@ -84,7 +93,7 @@ class FleetChild:
                 stdout=subprocess.PIPE if tee else log_f,
                 stderr=log_f if tee else subprocess.STDOUT,
                 close_fds=True, start_new_session=False,
-                preexec_fn=lambda pid=os.getpid(): _child_preexec(pid))
+                preexec_fn=lambda pid=os.getpid(), prio=self.fifo_priority: _child_preexec(pid, prio))
         finally:
             log_f.close()  # the child holds its own copy
         self.started_s = time.time()
@@ -212,7 +221,8 @@ def fleet_children(args, info, overrides, out_dir, timing_dir=None):
         common += ["--security-dir", keys]
     sets = [x for kv in overrides for x in ("--set", kv)]
     logs = os.path.join(out_dir, "logs")
-    children = [FleetChild("plant", None,
+    children = discovery.discovery_children(info, out_dir, lambda role, argv, log: FleetChild(role, None, argv, log))
+    children += [FleetChild("plant", None,
                            [plant, "--scenario", args.scenario] + common + sets
                            + timing("plant.json") + checkpoint("plant.ckpt") + fault_record("plant"),
                            os.path.join(logs, "plant.log"))]
@@ -240,8 +250,8 @@ def stop_fleet(children, state):
     for c in live:
         if c.frozen:  # a stopped process cannot act on SIGTERM
             c.signal(signal.SIGCONT)
-        c.stopped_by_launcher = "SIGTERM"
-        c.signal(signal.SIGTERM)
+        c.stopped_by_launcher = signal_name(c.stop_signal)
+        c.signal(c.stop_signal)
     signals_at_start = state["count"]
     deadline = time.monotonic() + RUN_STOP_GRACE_S
     while time.monotonic() < deadline and state["count"] == signals_at_start:
@@ -282,6 +292,6 @@ def judge_after_stop(children, gateway):
             why = None
             if c.stopped_by_launcher == "SIGKILL":
                 why = c.stop_note
-            elif c.stopped_by_launcher == "SIGTERM":
-                why = "did not exit cleanly on SIGTERM"
+            elif c.stopped_by_launcher is not None:
+                why = f"did not exit cleanly on {c.stopped_by_launcher}"
             c.report_death(why)

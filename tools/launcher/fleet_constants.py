@@ -16,6 +16,7 @@ REQUIRED_KEYS = (
     "plant_participant_id", "gateway_participant_id", "gateway_rejoin_participant_id", "vessel_participant_id_offset",
     "first_tool_participant_id", "max_participants", "max_domain_id",
     "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
+    "discovery_server_count", "discovery_server_port_offset",
     "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",
     "namespace_prefix_length", "topics", "partitions",
 )
@@ -50,6 +51,13 @@ def discovery_port(constants, domain, participant_id):
     c = constants
     return (c["port_base"] + c["domain_id_gain"] * int(domain) + c["discovery_unicast_offset"]
             + c["participant_id_gain"] * int(participant_id))
+
+
+def discovery_server_port(constants, domain, server):
+    """common/fleet_capacity.hpp discovery_server_port: server k's discovery port; k's data port is
+    the next one."""
+    first, _ = domain_port_range(constants, domain)
+    return first + constants["discovery_server_port_offset"] + 2 * int(server)
 
 
 def domain_port_range(constants, domain):

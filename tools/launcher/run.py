@@ -7,7 +7,7 @@ cmd_run is: prepare (everything checked, nothing started, nothing written), Flee
 import os
 import shutil
 
-from launcher import constants, fleet, netns, paths
+from launcher import constants, discovery, fleet, netns, paths
 from launcher.common import (EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UsageError,
                              describe_end, run_err)
 from launcher.options import domain_id, existing_file, key_value, make_out_dir, positive_float
@@ -72,6 +72,9 @@ def _fleet_settings(args, info):
         args.domain = int(info["domain_id"])
     if args.transport is None:
         args.transport = str(info["transport"])
+    if info.get("discovery") == "server" and args.transport == "shm":
+        raise UsageError("--transport shm: the discovery servers are reached over UDP; allowed with "
+                         "fleet.discovery server: udp or both; nothing started")
     if info.get("network") == "namespaces":
         if args.transport == "shm":
             raise UsageError("--transport shm: shared memory would bypass the network namespaces; "
@@ -106,6 +109,7 @@ def prepare(args):
     children = fleet.fleet_children(args, info, overrides, args.out, timing_dir)
     network = netns.fleet_network(info, args.domain, children)
     _make_run_dirs(args.out)
+    discovery.write_profiles(info, args.domain, args.out)
     fleet.load_libc()
     return info, children, network
 

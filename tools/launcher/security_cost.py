@@ -7,20 +7,11 @@ process (processes.json: getrusage), and the start-up time (gateway start to mis
 
 import copy
 import csv
-import json
 import os
 
-from launcher.common import EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, run_err, write_json
+from launcher.common import EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, read_json, run_err, write_json
 
 MODES = ("on", "off")
-
-
-def _read(path):
-    try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
 
 
 def _worst(vessels, key, p):
@@ -30,9 +21,9 @@ def _worst(vessels, key, p):
 
 def _rows(run_dir):
     """[(quantity, unit, value)] of one of the two runs (None where it is missing)."""
-    timing = _read(os.path.join(run_dir, "timing.json")) or {}
-    metrics = _read(os.path.join(run_dir, "metrics.json")) or {}
-    processes = _read(os.path.join(run_dir, "processes.json")) or []
+    timing = read_json(os.path.join(run_dir, "timing.json")) or {}
+    metrics = read_json(os.path.join(run_dir, "metrics.json")) or {}
+    processes = read_json(os.path.join(run_dir, "processes.json")) or []
     dds = timing.get("dds_round_trip_us") or {}
     vessels = timing.get("vessels", [])
     rows = [("bare DDS round trip p50", "us", dds.get("p50")), ("bare DDS round trip p99", "us", dds.get("p99")),
@@ -95,7 +86,7 @@ def cmd_security_cost(args, cmd_timing):
     table = _table(args.out)
     _write(args.out, table, exit_codes)
     _print(args.out, table)
-    failed = [m for m in MODES if (_read(os.path.join(args.out, f"security_{m}", "timing.json")) or {})
+    failed = [m for m in MODES if (read_json(os.path.join(args.out, f"security_{m}", "timing.json")) or {})
               .get("run_exit_code", 1) != EXIT_OK]
     if failed:
         run_err(f"the fleet run with security {', '.join(failed)} failed; see its folder")

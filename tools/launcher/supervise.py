@@ -9,7 +9,7 @@ import signal
 import sys
 import time
 
-from launcher import fleet, netns, shm
+from launcher import discovery, fleet, netns, shm
 from launcher.common import run_err, signal_name, write_json
 from launcher.gateway_status import MissionClock
 from launcher.process_faults import ProcessFaults, apply_process_fault
@@ -72,7 +72,10 @@ class FleetRun:
         args, network = self.args, self.network
         where = ("loopback" if network is None else
                  f"network namespaces {network.prefix}* (UDP, one host per process)")
-        print(f"flotilla run: {self.info.get('name', '?')}: plant, {len(self.fleet) - 1} vessels, gateway; "
+        vessels = sum(1 for c in self.fleet if c.role == "vessel")
+        servers = sum(1 for c in self.fleet if c.role.startswith(discovery.ROLE_PREFIX))
+        print(f"flotilla run: {self.info.get('name', '?')}: plant, {vessels} vessels, gateway"
+              f"{f', {servers} discovery servers' if servers else ''}; "
               f"{args.clock} clock, {self.duration_s:g} s, DDS domain {args.domain}, "
               f"transport {args.transport} on {where}; "
               f"logs in {os.path.join(args.out, 'logs')}",
