@@ -3,6 +3,8 @@
 // no multicast locator anywhere, no XML profile read. Fast DDS's default (multicast on every
 // interface) is never used. The one exception to loopback is a fleet in network namespaces made
 // by tools/flotilla (tools/netns/): UDP on the namespace's own private address, unicast peers.
+// With fleet.discovery: server a participant discovers through the fleet's two discovery servers
+// on 127.0.0.1 (tools/launcher/discovery.py) instead of announcing itself to every peer.
 #pragma once
 
 #include <cstddef>
