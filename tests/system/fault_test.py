@@ -329,38 +329,45 @@ cases:
   - name: thruster_lost
     duration_s: 35
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: thruster_lost, vessel: 2, start_s: 23, end_s: 27, params: {{axis: surge}}}}]
     verdict: {{min_separation_m: 2.0, converged_after_s: 21, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
   - name: sensor_bias
     duration_s: 35
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: sensor_bias, vessel: 1, start_s: 23, end_s: 27, params: {{x_m: 0.5}}}}]
     verdict: {{min_separation_m: 2.0, converged_after_s: 21, max_error_after_fault_m: 0.05, recovery_within_s: 8}}
   - name: bias_breaks_tracking
     duration_s: 29
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: sensor_bias, vessel: 1, start_s: 23, end_s: 27, params: {{x_m: 0.5}}}}]
     verdict: {{converged_after_s: 21, max_error_after_convergence_m: 0.05}}
   - name: partition
     duration_s: 31
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: partition, start_s: 23, end_s: 26, isolate: vessel_2}}]
     verdict: {{min_separation_m: 3.0, detect_within_s: 0.5, back_within_s: 1.0, watchers: [1, 3, 4],
               min_obstacle_time_s: 2.5}}
   - name: loss_20
     duration_s: 31
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: loss, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{probability: 0.2}}}}]
     verdict: {{min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}}
   - name: sensor_dropout
     duration_s: 31
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: sensor_dropout, vessel: 1, start_s: 23, end_s: 24}}]
     verdict: {{min_separation_m: 3.0, detect_mode: failsafe, detect_within_s: 0.1, back_within_s: 0.3, watchers: [1],
               failsafe_thrust: zero}}
   - name: plant_links_loss_20
     duration_s: 31
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults:
       # from 0 s: before the thrusters had limits and the law a re-entry ramp, this loss during the
       # start-up (thrusts of 200-370 N) made the paper's law diverge; now it must converge
@@ -369,6 +376,7 @@ cases:
   - name: delay_50ms_jitter_20ms
     duration_s: 31
     clock: lockstep
+    set: {{fleet.lockstep_timeout_ms: 30000}}
     faults: [{{kind: delay, start_s: 0, links: [{{from: vessels, to: vessels}}], params: {{delay_ms: 50, jitter_ms: 20}}}}]
     verdict: {{min_separation_m: 3.0, converged_after_s: 21, max_error_after_convergence_m: 0.1}}
 """)
@@ -412,7 +420,12 @@ cases:
         def repeatable(verdict):
             during = [m for m in verdict["mode_timeline"] if m["to"] != "waiting"]
             return {**{k: v for k, v in verdict.items() if k != "mode_timeline"}, "mode_timeline": during}
+        # The equality holds while no tick times out. On a loaded machine a sample held up by a
+        # reliable repair once made the plant give up on tick 0 at the default 5 s; the cases wait 30 s.
         for name in verdicts:
+            for domain in ("133", "134"):
+                with open(os.path.join(WORK, f"lockstep-campaign-{domain}", name, "logs", "plant.log")) as f:
+                    self.assertIn("; 0 lockstep timeouts", f.read(), f"{name}, domain {domain}")
             self.assertEqual(repeatable(runs[0][name]), repeatable(runs[1][name]), name)
 
     def test_d_lockstep_refuses_faults_it_cannot_apply(self):
