@@ -93,15 +93,17 @@ bool LockstepGate::neighbours_at_tick(const MissionSnapshot& mission, NeighbourS
     // timeout (counted): a neighbour whose tick k - 1 was overtaken (on_sensor) never sends k - 1,
     // but one that did may have its k delivered first (seen on a loaded machine: taking the newer
     // one at once made a run differ from the offline one without any timeout). A limited
-    // neighbourhood waits only for the vessels heard within the last silent_after ticks, last
-    // within its gate radius: the others cannot be within the law's table radius at this tick,
-    // and the middleware does not deliver them (a vessel's start, heard before the mission, is
-    // long stale once the fleet has moved).
+    // neighbourhood takes a newer one at once, as the middleware's filter may have withheld k - 1
+    // (evaluated by the writer on a centre of this vessel's that had not reached it yet), and waits
+    // only for the vessels heard within the last silent_after ticks, last within its gate radius:
+    // the others cannot be within the law's table radius at this tick, and the middleware does
+    // not deliver them (a vessel's start, heard before the mission, is long stale once the fleet
+    // has moved).
     bool has_needed = !awaited(history.latest(), needed);
     bool has_newer = false;
     for (int k = 0; k < history.size(); ++k) {
       const std::uint64_t seq = history.samples[static_cast<std::size_t>(k)].seq;
-      has_needed = has_needed || seq == needed;
+      has_needed = has_needed || seq == needed || (seq > needed && neighbourhood_.limited());
       has_newer = has_newer || seq > needed;
     }
     if (!has_needed) {

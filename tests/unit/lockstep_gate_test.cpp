@@ -140,6 +140,21 @@ TEST(LockstepGateNeighbourhood, ATickWaitsOnlyForTheVesselsRecentlyHeardWithinTh
   EXPECT_EQ(out_neighbours.count, 3);  // what had arrived of 2, 3 and 4 (the law's table takes those in range)
 }
 
+TEST(LockstepGateNeighbourhood, LimitedANewerNavStateStandsInAtOnce) {
+  // The writer's filter may have withheld NavState 19 (on an older centre of this vessel's): it never comes.
+  LockstepGate gate{1, kPeriodNs, kTimeoutNs, nullptr, neighbourhood_for(4.0, 2.0, 3.0), 10};
+  const MissionSnapshot mission = running_mission(2);
+  SensorSample out_sensor;
+  NeighbourSnapshot out_neighbours;
+  gate.on_sensor(sensor(20), true, 0);
+  gate.on_neighbour(nav_at(2, 18, 5.0));
+  gate.on_neighbour(nav_at(2, 20, 5.0));
+  ASSERT_TRUE(gate.release(mission, kSecondNs, out_sensor, out_neighbours));
+  EXPECT_EQ(gate.timeouts(), 0u);
+  ASSERT_EQ(out_neighbours.count, 1);
+  EXPECT_EQ(out_neighbours.entries[0].seq, 18u) << "the law sees only what had arrived by the tick";
+}
+
 TEST(LockstepGateNeighbourhood, NotLimitedEveryVesselOfTheMissionIsAwaited) {
   LockstepGate gate{1, kPeriodNs, kTimeoutNs, nullptr, Neighbourhood{}, 10};
   const MissionSnapshot mission = running_mission(3);
