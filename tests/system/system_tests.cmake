@@ -99,12 +99,14 @@ set_tests_properties(flotilla_timing_attribution_test PROPERTIES
   TIMEOUT 60)
 
 # Network faults from a scenario's timeline on a real-time fleet: 20% loss on every vessel link
-# and vessel 2 partitioned for 6 s; detection, recovery and the formation asserted.
+# and vessel 2 partitioned for 6 s; detection, recovery and the formation asserted. It takes 280 s
+# on a quiet machine; here it took 597 s, then ran past 600 s, under 8-28 % CPU steal: a limit,
+# not a speed check.
 add_test(NAME flotilla_fault_test
   COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/fault_test.py)
 set_tests_properties(flotilla_fault_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-  TIMEOUT 600
+  TIMEOUT 1200
   RUN_SERIAL TRUE)
 
 # tools/flotilla faults without a fleet: sweeps ($x substitution, vessels/count expansion, empty
