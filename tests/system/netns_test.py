@@ -61,7 +61,10 @@ class FleetInNamespaces(unittest.TestCase):
         cls.scenario = os.path.join(WORK, "netns.yaml")
         with open(PAPER) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + FAULTS)
-        subprocess.run(["ip", "netns", "add", "flt160-v1"], check=True)  # as a crashed run would leave it
+        # A namespace as a crashed run would leave it (it may be there already, from a run cut short
+        # on this machine: then that one is the stale namespace the launcher must remove).
+        subprocess.run(["ip", "netns", "add", "flt160-v1"], capture_output=True)
+        assert "flt160-v1" in namespaces(160), "the stale namespace flt160-v1 could not be made"
         cls.out = os.path.join(WORK, "run")
         cls.result = subprocess.run(
             [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "15", "--domain", "160",
