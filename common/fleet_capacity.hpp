@@ -46,9 +46,17 @@ inline constexpr std::uint32_t domain_first_port(std::uint32_t domain_id) { retu
 // discovery on discovery_server_port(domain, k) and keeps the next port for its own data; both
 // lie in the domain's range, above every participant's ports.
 inline constexpr std::uint32_t kDiscoveryServerCount = 2;  // the primary and its backup
-inline constexpr std::uint32_t kDiscoveryServerPortOffset = 200;
+inline constexpr std::uint32_t kDiscoveryServerPortOffset = 240;
 inline constexpr std::uint32_t discovery_server_port(std::uint32_t domain_id, std::uint32_t server) {
   return domain_first_port(domain_id) + kDiscoveryServerPortOffset + 2 * server;
+}
+
+// Network namespaces: a participant's UDP output sockets are bound to this port of the domain's
+// range, so that the hosts' nftables rules know the sender by (address, port) when several
+// processes share a host (tools/netns/).
+inline constexpr std::uint32_t kNamespaceOutputPortOffset = 160;
+inline constexpr std::uint32_t namespace_output_port(std::uint32_t domain_id, std::uint32_t participant_id) {
+  return domain_first_port(domain_id) + kNamespaceOutputPortOffset + participant_id;
 }
 
 // ---- Addresses ------------------------------------------------------------------------------
@@ -59,6 +67,16 @@ inline constexpr std::uint32_t kNamespaceOctet0 = 10;
 inline constexpr std::uint32_t kNamespaceOctet1 = 231;
 inline constexpr std::uint32_t kNamespaceHostOffset = 10;
 inline constexpr std::uint32_t kNamespacePrefixLength = 24;
+// With fleet.vessels_per_host n > 1, vessels share hosts by id (1..n, n+1..2n, ...) and a host
+// has the address of its first vessel's participant id; the plant, the gateway and the tools keep
+// hosts of their own.
+inline constexpr std::int32_t namespace_host_participant_id(std::int32_t participant_id, std::int32_t vessels_per_host) {
+  if (vessels_per_host <= 1 || participant_id < vessel_participant_id(1) || participant_id > vessel_participant_id(kMaxVessels)) {
+    return participant_id;
+  }
+  const std::int32_t vessel_id = participant_id - vessel_participant_id(0);
+  return vessel_participant_id((vessel_id - 1) / vessels_per_host * vessels_per_host + 1);
+}
 
 // ---- Consistency ------------------------------------------------------------------------------
 static_assert(kMaxNeighbours >= 1 && kMaxFormationPhases >= 1);
@@ -69,7 +87,10 @@ static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <
               "a domain's ports overflow into the next domain's");
 static_assert(domain_first_port(kMaxDomainId) + kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <= 65535u,
               "ports beyond 16 bits");
-static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kDiscoveryServerPortOffset &&
+static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kNamespaceOutputPortOffset &&
+                  kNamespaceOutputPortOffset + kMaxParticipants <= kDiscoveryServerPortOffset,
+              "the namespaces' output ports overlap a participant's or the discovery servers'");
+static_assert(kNamespaceOutputPortOffset + kMaxParticipants <= kDiscoveryServerPortOffset &&
                   kDiscoveryServerPortOffset + 2 * kDiscoveryServerCount <= kDomainIdGain,
               "the discovery servers' ports overlap a participant's or the next domain's");
 static_assert(kNamespaceHostOffset + kMaxParticipants <= 254u, "namespace host addresses beyond the /24");

@@ -58,6 +58,7 @@ gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock)
   config.fleet.security_dir = scenario.fleet.security ? scenario.fleet.keys_dir : std::string();
   config.fleet.network_namespaces = scenario.fleet.network == "namespaces";
   config.fleet.discovery_server = scenario.fleet.discovery == "server";
+  config.fleet.vessels_per_host = scenario.fleet.vessels_per_host;
   config.fleet.startup_timeout_s = scenario.fleet.startup_timeout_s;
   config.fleet.lockstep_timeout_ms = scenario.fleet.lockstep_timeout_ms;
 

@@ -45,6 +45,18 @@ void read_fleet_network(const Section& section, FleetSpec& spec) {
   }
 }
 
+// vessels_per_host: a whole number in [1, kMaxVessels], above 1 only on separate hosts.
+void read_fleet_hosts(const Section& section, FleetSpec& spec) {
+  if (!section.has("vessels_per_host")) return;
+  const std::string allowed = "a whole number in [1, " + std::to_string(kMaxVessels) + "]";
+  const double n = section["vessels_per_host"].number(closed(1.0, static_cast<double>(kMaxVessels)));
+  if (n != std::floor(n)) fail(section.child_path("vessels_per_host"), "not a whole number", allowed);
+  spec.vessels_per_host = static_cast<int>(n);
+  if (spec.vessels_per_host > 1 && spec.network != "namespaces")
+    fail(section.child_path("vessels_per_host"), "hosts are made only with fleet.network namespaces (the network is " + spec.network + ")",
+         "1 with fleet.network loopback; " + allowed + " with fleet.network namespaces");
+}
+
 // The firmware's links: telemetry rate, timeouts, the stale-sensor action, a silent neighbour's
 // prediction, forgetting and obstacle radius.
 void read_fleet_links(const Section& section, double control_rate_hz, double period_ms, FleetSpec& spec) {
@@ -110,7 +122,7 @@ void check_phase_lock(const Section& section, const FleetSpec& spec, double peri
 }  // namespace
 
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count) {
-  const Section section(field, {"domain_id", "transport", "network", "security", "keys_dir", "discovery", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
+  const Section section(field, {"domain_id", "transport", "network", "vessels_per_host", "security", "keys_dir", "discovery", "telemetry_rate_hz", "nav_timeout_ms", "sensor_timeout_ms",
                                 "sensor_stale_action", "hold_last_command_ms", "neighbour_predict_ms", "neighbour_forget_s",
                                 "sensor_recovery_ms", "nav_recovery_ms",
                                 "obstacle_radius_m", "neighbourhood", "neighbourhood_margin_m",
@@ -119,6 +131,7 @@ FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t ves
   FleetSpec spec;
   const double period_ms = 1000.0 / control_rate_hz;
   read_fleet_network(section, spec);
+  read_fleet_hosts(section, spec);
   read_fleet_links(section, control_rate_hz, period_ms, spec);
   read_fleet_timing(section, period_ms, spec);
   check_phase_lock(section, spec, period_ms, vessel_count);

@@ -54,6 +54,7 @@ PlantConfig plant_config(const Scenario& s, ClockMode clock) {
   c.dds.security_dir = s.fleet.security ? s.fleet.keys_dir : std::string();
   c.dds.network_namespaces = s.fleet.network == "namespaces";
   c.dds.discovery_server = s.fleet.discovery == "server";
+  c.dds.vessels_per_host = s.fleet.vessels_per_host;
   c.dds.lockstep_timeout_ms = s.fleet.lockstep_timeout_ms;
   c.dds.fault_seed = s.fleet.fault_seed;
   for (const FaultSpec& f : s.faults) {

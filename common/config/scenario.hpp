@@ -84,6 +84,9 @@ struct FleetSpec {
   // applied to the real packets by nftables (loss, partition) and tc netem (delay), not by the
   // fault-injecting DDS transport.
   std::string network = "loopback";
+  // namespaces: how many vessels share one network host (vessels in id order, hosts flt<D>-h<k>;
+  // the plant and the gateway always on hosts of their own). 1: every vessel its own host.
+  int vessels_per_host = 1;
   // simple: every participant announces itself to the fleet's others (unicast peers). server: the
   // launcher starts the fleet's two Fast DDS discovery servers (tools/launcher/discovery.py) and
   // every process discovers through them; UDP on loopback, security off (Fast DDS 2.9.1's

@@ -67,6 +67,7 @@ VesselConfig vessel_config(const Scenario& s, std::int32_t vessel_id, ClockMode 
   comms.security_dir = s.fleet.security ? s.fleet.keys_dir : std::string();
   comms.network_namespaces = s.fleet.network == "namespaces";
   comms.discovery_server = s.fleet.discovery == "server";
+  comms.vessels_per_host = s.fleet.vessels_per_host;
   comms.fleet_vessel_count = s.vessels.size();
   comms.neighbourhood = scenario_neighbourhood(s);
   comms.lockstep = lockstep;

@@ -128,7 +128,7 @@ void add_initial_peers(const ParticipantOptions& options, bool shm_discovery, bo
     if (pid == options.participant_id || pid < 0 || pid >= static_cast<std::int32_t>(kMaxParticipants)) continue;
     const std::uint32_t port = discovery_port(options.domain_id, static_cast<std::uint32_t>(pid));
     if (options.network_namespaces) {
-      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid), port));
+      builtin.initialPeersList.push_back(udp_locator(namespace_host_address(options.domain_id, pid, options.vessels_per_host), port));
       continue;
     }
     if (shm_discovery) builtin.initialPeersList.push_back(shm_locator(port));
@@ -202,9 +202,9 @@ void harden_fastdds_environment() {
   }
 }
 
-std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id) {
+std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id, std::int32_t vessels_per_host) {
   return std::to_string(kNamespaceOctet0) + "." + std::to_string(kNamespaceOctet1) + "." + std::to_string(domain_id) + "." +
-         std::to_string(static_cast<std::int32_t>(kNamespaceHostOffset) + participant_id);
+         std::to_string(static_cast<std::int32_t>(kNamespaceHostOffset) + namespace_host_participant_id(participant_id, vessels_per_host));
 }
 
 eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error) {
@@ -221,7 +221,7 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   }
   const TransportMode transport = options.wrap_udp || options.network_namespaces ? TransportMode::kUdp : options.transport;
   const std::string host_address = options.network_namespaces
-                                       ? namespace_host_address(options.domain_id, options.participant_id)
+                                       ? namespace_host_address(options.domain_id, options.participant_id, options.vessels_per_host)
                                        : std::string(kLoopbackAddress);
   DomainParticipantQos qos;
   qos.name(options.name);
@@ -250,6 +250,9 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {host_address};
     udp->maxInitialPeersRange = kMaxParticipants;
+    if (options.network_namespaces) {
+      udp->m_output_udp_socket = static_cast<std::uint16_t>(namespace_output_port(options.domain_id, static_cast<std::uint32_t>(options.participant_id)));
+    }
     if (options.wrap_udp) {
       qos.transport().user_transports.push_back(options.wrap_udp(udp));
     } else {

@@ -54,9 +54,10 @@ inline std::vector<std::int32_t> fleet_participant_ids(std::size_t vessel_count)
   return ids;
 }
 
-// Network namespaces (fleet.network: namespaces, tools/netns/README.md): every process is a host
-// of its own on a private subnet, at 10.231.<domain>.<10 + participant id>.
-std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id);
+// Network namespaces (fleet.network: namespaces, tools/netns/README.md): the host of a participant
+// on a private subnet, 10.231.<domain>.<10 + namespace_host_participant_id>: its own with one vessel
+// a host, its vessel group's first with several (common/fleet_capacity.hpp).
+std::string namespace_host_address(std::uint32_t domain_id, std::int32_t participant_id, std::int32_t vessels_per_host = 1);
 
 struct ParticipantOptions {
   std::uint32_t domain_id = 0;
@@ -80,6 +81,10 @@ struct ParticipantOptions {
   // (namespace_host_address of participant_id, which must be given) and discovers the hosts of
   // `peers` at theirs, UDP only. False: loopback, as above.
   bool network_namespaces = false;
+  // Namespaces: vessels sharing one host (fleet.vessels_per_host). They share its address, and
+  // each participant's UDP output is bound to its own port (namespace_output_port), so that the
+  // hosts' nftables rules tell the processes of one host apart.
+  std::int32_t vessels_per_host = 1;
   // The participant ids this one announces itself to (its discovery peers): the fleet's processes
   // (fleet_participant_ids), or empty for every id 0..kMaxParticipants-1 (a tool, which does not
   // know the fleet's size). A participant that announces itself to one of the fleet's is answered,

@@ -120,6 +120,7 @@ bool VesselComms::start(std::string& error) {
   p.security_identity = dds::vessel_partition(d.config.vessel_id);  // "vessel_3": its identity in the keys
   p.network_namespaces = d.config.network_namespaces;
   p.discovery_server = d.config.discovery_server;
+  p.vessels_per_host = d.config.vessels_per_host;
   p.peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
   if (d.harness != nullptr && !d.harness->prepare_participant(p, error)) return false;
   d.participant = dds::make_participant(p, error);

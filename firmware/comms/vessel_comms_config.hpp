@@ -19,6 +19,7 @@ struct VesselCommsConfig {
   std::string security_dir;          // DDS Security's key folder (identity "vessel_<id>"); empty: off
   bool network_namespaces = false;   // each process a host of its own (tools/netns)
   bool discovery_server = false;     // fleet.discovery: server (the fleet's discovery servers' client)
+  int vessels_per_host = 1;          // fleet.vessels_per_host (namespaces: the hosts' addresses)
   std::size_t fleet_vessel_count = 1;  // the fleet's participants to discover (namespaces)
   // Limited: the NavState reader filters in the middleware (writer side) to the vessels within the
   // filter radius of a centre that follows this vessel (firmware/executive/neighbourhood.hpp).

@@ -23,6 +23,7 @@ struct GatewayFleetSettings {
   std::string transport = "both";       // shm | udp | both; --transport replaces it
   bool network_namespaces = false;      // fleet.network == namespaces: UDP only, each process its own address
   bool discovery_server = false;      // fleet.discovery: server (the fleet's discovery servers' client)
+  int vessels_per_host = 1;           // fleet.vessels_per_host (namespaces: the hosts' addresses)
   std::string security_dir;             // fleet.keys_dir when fleet.security is on; empty: security off
   double startup_timeout_s = 30.0;      // gateway start to mission start, at most
   double lockstep_timeout_ms = 5000.0;  // the lockstep's longest wait for a tick (the gateway's stall limit is 4x, >= 30 s)

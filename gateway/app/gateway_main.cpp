@@ -205,6 +205,7 @@ std::unique_ptr<flotilla::gateway::GatewayComms> make_comms(const flotilla::gate
   options.duration_s = config.duration_s;
   options.network_namespaces = config.fleet.network_namespaces;
   options.discovery_server = config.fleet.discovery_server;
+  options.vessels_per_host = config.fleet.vessels_per_host;
   options.security_dir = config.fleet.security_dir;
   options.vessel_count = static_cast<std::size_t>(config.vessel_count);
   if (rejoins % 2 == 1 && !config.fleet.network_namespaces) options.participant_id = flotilla::dds::kGatewayRejoinParticipantId;

@@ -123,6 +123,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   participant_options.name = "flotilla-gateway";
   participant_options.network_namespaces = options.network_namespaces;
   participant_options.discovery_server = options.discovery_server;
+  participant_options.vessels_per_host = options.vessels_per_host;
   participant_options.security_dir = options.security_dir;
   participant_options.security_identity = "gateway";
   participant_options.peers = dds::fleet_participant_ids(options.vessel_count);

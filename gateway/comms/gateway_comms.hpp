@@ -48,6 +48,7 @@ struct CommsOptions {
   double duration_s = 0.0;
   bool network_namespaces = false;  // fleet.network namespaces (common/dds/participant.hpp)
   bool discovery_server = false;    // fleet.discovery: server (common/dds/participant.hpp)
+  int vessels_per_host = 1;         // fleet.vessels_per_host (common/dds/participant.hpp)
   std::string security_dir;         // DDS Security's key folder (identity "gateway"); empty: off
   std::size_t vessel_count = 0;     // the fleet's, for the namespaces' discovery peers
   std::int32_t participant_id = dds::kGatewayParticipantId;  // or kGatewayRejoinParticipantId

@@ -99,6 +99,7 @@ std::unique_ptr<PlantComms> PlantComms::create(const PlantConfig& config, std::s
   p.security_identity = "plant";
   p.network_namespaces = config.dds.network_namespaces;
   p.discovery_server = config.dds.discovery_server;
+  p.vessels_per_host = config.dds.vessels_per_host;
   p.peers = dds::fleet_participant_ids(config.vessels.size());
   // Network faults: nftables in namespaces; in lockstep each receiver at simulated time (the
   // plant's loop, and the vessels on theirs); otherwise the fault-injecting transport.

@@ -46,6 +46,7 @@ struct PlantDdsConfig {
   std::string security_dir;          // DDS Security's key folder (identity "plant"); empty: off
   bool network_namespaces = false;   // fleet.network: namespaces (UDP on the namespace's own address)
   bool discovery_server = false;     // fleet.discovery: server (the fleet's discovery servers' client)
+  int vessels_per_host = 1;          // fleet.vessels_per_host (namespaces: the hosts' addresses)
   double lockstep_timeout_ms = 5000.0;  // lockstep: longest wait for a tick's commands
   std::uint64_t fault_seed = 1;      // the network faults' random streams, per link
   // Any network fault anywhere in the run: every participant then sends through the

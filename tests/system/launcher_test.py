@@ -224,6 +224,38 @@ class FleetConstants(unittest.TestCase):
             constants.max_domain_id()
 
 
+class NamespaceHostLayout(unittest.TestCase):
+    """tools/netns/namespaces.py's hosts and rules (the build's fleet constants), without making
+    any namespace."""
+    HOSTS = {"plant": 0, "gateway": 1, "vessel 1": 2, "vessel 2": 3, "vessel 3": 4}
+
+    def network(self, vessels_per_host):
+        module = paths.load_module("flotilla_netns_layout", paths.NETNS_MODULE)
+        return module.FleetNetwork(170, self.HOSTS, vessels_per_host=vessels_per_host)
+
+    def test_vessels_share_hosts_by_id_and_the_plant_and_gateway_keep_their_own(self):
+        self.assertEqual(self.network(1).host_list, ["plant", "gw", "v1", "v2", "v3"])
+        grouped = self.network(2)
+        self.assertEqual(grouped.host_list, ["plant", "gw", "h1", "h2"])
+        self.assertEqual(grouped.labels_on("h1"), ["vessel 1", "vessel 2"])
+        self.assertEqual(grouped.exec_prefix("vessel 2"), ["ip", "netns", "exec", "flt170-h1"])
+        self.assertEqual([grouped.address[f"vessel {v}"] for v in (1, 2, 3)],
+                         ["10.231.170.12", "10.231.170.12", "10.231.170.14"])  # a host: its first vessel's id
+        self.assertTrue(grouped.same_host(2, 3))
+        self.assertFalse(grouped.same_host(3, 4))
+
+    def test_a_link_inside_a_host_is_matched_by_the_sender_s_port_and_the_receiver_s_ports(self):
+        grouped = self.network(2)
+        first = 7400 + 250 * 170  # domain 170's first port (Fast DDS's default mapping)
+        faults = [{"kind": "partition", "start_s": 0, "end_s": 9, "links": [[3, 2]]}]
+        rules = grouped._rules_of(3, faults, [0])
+        self.assertIn(f"ip saddr 10.231.170.12 udp sport {first + 160 + 3} ip daddr 10.231.170.12 "
+                      f"udp dport {{ {first + 10 + 2 * 2}, {first + 11 + 2 * 2} }} counter drop "
+                      f'comment "dropped 0 3 2"', rules)
+        self.assertEqual(sum("drop" in r for r in rules), 1, rules)
+        self.assertEqual(len(rules), 5, rules)  # one counting rule for each other process, one drop
+
+
 class SubcommandTable(unittest.TestCase):
     def test_every_subcommand_parses_and_the_table_is_the_parsers(self):
         names = [m.__name__.rsplit(".", 1)[1] for m in cli.SUBCOMMANDS]

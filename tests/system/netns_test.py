@@ -15,7 +15,12 @@ while it runs: exit 130 and no namespace left; and a scenario with a kind nftabl
 (bursty_loss) is refused with exit 2. Skipped where network namespaces cannot be made (not root):
 exit 77, which ctest shows as skipped; but with CI=true, as root with `ip` installed, a failure
 to make them fails the test instead of skipping it.
-DDS domains 160..162.
+The same faulted run again with two vessels a host (--vessels-per-host 2: vessels 1, 2 on one
+namespace and address, 3, 4 on another): the same assertions, and the links inside a host, which
+go over its lo, dropped like the others (vessel 2's partition includes vessel 1 on its own host),
+told apart by each process's ports. And
+--vessels-per-host on loopback is refused.
+DDS domains 160..163.
 """
 import csv
 import json
@@ -53,24 +58,28 @@ def namespaces(domain):
 CAN_MAKE_NAMESPACES = support.can_make_namespaces("flotilla-netns-probe")
 
 
-@support.needs_namespaces(CAN_MAKE_NAMESPACES)
-class FleetInNamespaces(unittest.TestCase):
+def faulted_scenario():
+    scenario = os.path.join(WORK, "netns.yaml")
+    with open(PAPER) as src, open(scenario, "w") as dst:
+        dst.write(src.read() + FAULTS)
+    return scenario
+
+
+class FaultedFleetChecks:
+    """The checks of a 15 s faulted run on DDS domain DOMAIN, started by setUpClass with EXTRA_ARGS."""
+    DOMAIN = None
+    EXTRA_ARGS = []
+    ADDRESS_LAST_OCTETS = (10, 11, 12, 13, 14, 15)  # plant, gateway, vessels 1..4: 10 + participant id
+
     @classmethod
-    def setUpClass(cls):
-        support.require_namespaces(CAN_MAKE_NAMESPACES, "the namespace tests")
-        cls.scenario = os.path.join(WORK, "netns.yaml")
-        with open(PAPER) as src, open(cls.scenario, "w") as dst:
-            dst.write(src.read() + FAULTS)
-        # A namespace as a crashed run would leave it (it may be there already, from a run cut short
-        # on this machine: then that one is the stale namespace the launcher must remove).
-        subprocess.run(["ip", "netns", "add", "flt160-v1"], capture_output=True)
-        assert "flt160-v1" in namespaces(160), "the stale namespace flt160-v1 could not be made"
-        cls.out = os.path.join(WORK, "run")
+    def run_fleet(cls):
+        cls.scenario = faulted_scenario()
+        cls.out = os.path.join(WORK, f"run-{cls.DOMAIN}")
         cls.result = subprocess.run(
-            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "15", "--domain", "160",
-             "--network", "namespaces", "--no-plots"],
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "15", "--domain", str(cls.DOMAIN),
+             "--network", "namespaces", "--no-plots"] + cls.EXTRA_ARGS,
             capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
-        cls.left = namespaces(160)
+        cls.left = namespaces(cls.DOMAIN)
         with open(os.path.join(cls.out, "network.json")) as f:
             cls.network = json.load(f)
 
@@ -82,9 +91,8 @@ class FleetInNamespaces(unittest.TestCase):
         for p in processes:
             self.assertEqual(p["argv"][:3], ["ip", "netns", "exec"], p)
         addresses = {h["host"]: h["address"] for h in self.network["hosts"]}
-        self.assertEqual(addresses["plant"], "10.231.160.10")
-        self.assertEqual(addresses["vessel 4"], "10.231.160.15")
-        self.assertEqual(len(set(addresses.values())), 6)
+        self.assertEqual([addresses[label] for label in ("plant", "gateway", "vessel 1", "vessel 2", "vessel 3", "vessel 4")],
+                         [f"10.231.{self.DOMAIN}.{last}" for last in self.ADDRESS_LAST_OCTETS])
 
     def test_2_nftables_drops_the_real_packets_of_the_faulted_links_only(self):
         links = self.network["links"]
@@ -134,6 +142,26 @@ class FleetInNamespaces(unittest.TestCase):
         self.assertEqual(self.left, [])
         self.assertEqual(self.network["left_behind"], [])
 
+
+
+@support.needs_namespaces(CAN_MAKE_NAMESPACES)
+class FleetInNamespaces(FaultedFleetChecks, unittest.TestCase):
+    DOMAIN = 160
+
+    @classmethod
+    def setUpClass(cls):
+        support.require_namespaces(CAN_MAKE_NAMESPACES, "the namespace tests")
+        # A namespace as a crashed run would leave it (it may be there already, from a run cut short
+        # on this machine: then that one is the stale namespace the launcher must remove).
+        subprocess.run(["ip", "netns", "add", "flt160-v1"], capture_output=True)
+        assert "flt160-v1" in namespaces(160), "the stale namespace flt160-v1 could not be made"
+        cls.run_fleet()
+
+    def test_1b_every_process_is_a_host_of_its_own(self):
+        self.assertEqual(self.network["namespaces"],
+                         ["flt160-plant", "flt160-gw", "flt160-v1", "flt160-v2", "flt160-v3", "flt160-v4"])
+        self.assertFalse(any(link["same_host"] for link in self.network["links"]))
+
     def test_5_an_interrupted_run_leaves_no_namespace(self):
         out = os.path.join(WORK, "interrupted")
         proc = subprocess.Popen([FLOTILLA, "run", self.scenario, "--out", out, "--duration", "30", "--domain", "161",
@@ -160,6 +188,35 @@ class FleetInNamespaces(unittest.TestCase):
         self.assertEqual(result.returncode, 2, describe(result))
         self.assertIn("faults[0].kind: bursty_loss is applied by the DDS transport only", result.stderr)
         self.assertEqual(namespaces(162), [])
+
+    def test_7_vessels_per_host_without_namespaces_is_refused(self):
+        result = subprocess.run([FLOTILLA, "run", PAPER, "--out", os.path.join(WORK, "refused-hosts"), "--domain", "162",
+                                 "--vessels-per-host", "2"],
+                                capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 2, describe(result))
+        self.assertIn("fleet.vessels_per_host", result.stderr)
+        self.assertIn("only with fleet.network namespaces", result.stderr)
+
+
+@support.needs_namespaces(CAN_MAKE_NAMESPACES)
+class TwoVesselsPerHost(FaultedFleetChecks, unittest.TestCase):
+    """The same run with vessels 1, 2 on host h1 and 3, 4 on h2: the faults of the links inside a
+    host (over its lo) are applied like those between hosts."""
+    DOMAIN = 163
+    EXTRA_ARGS = ["--vessels-per-host", "2"]
+    ADDRESS_LAST_OCTETS = (10, 11, 12, 12, 14, 14)  # a host of vessels: its first vessel's address
+
+    @classmethod
+    def setUpClass(cls):
+        support.require_namespaces(CAN_MAKE_NAMESPACES, "the namespace tests")
+        cls.run_fleet()
+
+    def test_1b_two_vessels_share_each_host(self):
+        self.assertEqual(self.network["namespaces"], ["flt163-plant", "flt163-gw", "flt163-h1", "flt163-h2"])
+        host_of = {h["host"]: h["namespace"] for h in self.network["hosts"]}
+        self.assertEqual([host_of[f"vessel {v}"] for v in (1, 2, 3, 4)], ["flt163-h1"] * 2 + ["flt163-h2"] * 2)
+        inside = sorted((link["from"], link["to"]) for link in self.network["links"] if link["same_host"])
+        self.assertEqual(inside, [(2, 3), (3, 2), (4, 5), (5, 4)])
 
 
 if __name__ == "__main__":

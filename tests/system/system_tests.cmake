@@ -119,15 +119,16 @@ set_tests_properties(flotilla_campaign_sweep_test PROPERTIES
   TIMEOUT 300)
 
 # The fleet on separate network hosts (fleet.network: namespaces): one network namespace per
-# process, veth pairs to a bridge, loss and a partition by nftables on the real packets; no
-# namespace left after a run, an interrupted run or a refused one. Skipped without root (exit 77,
+# process, then two vessels a host, veth pairs to a bridge, loss and a partition by nftables on
+# the real packets (inside a host too); no namespace left after a run, an interrupted run or a
+# refused one. Skipped without root (exit 77,
 # shown by ctest as skipped, not passed); with CI=true, as root with `ip`, it fails instead.
 add_test(NAME flotilla_netns_test
   COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/netns_test.py)
 set_tests_properties(flotilla_netns_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   SKIP_RETURN_CODE 77
-  TIMEOUT 300
+  TIMEOUT 600
   RUN_SERIAL TRUE)
 
 # Discovery through the fleet's two discovery servers (fleet.discovery: server): a 16-vessel

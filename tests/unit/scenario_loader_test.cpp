@@ -676,6 +676,18 @@ const BadOverride kBadOverrides[] = {
      "fleet.discovery=server",
      {"fleet.discovery", "server with fleet.security on (Fast DDS 2.9.1's discovery server has no DDS Security)",
       "allowed: simple, or server with fleet.security off, fleet.transport udp or both, fleet.network loopback"}},
+    {"VesselsPerHostZero",
+     "fleet.vessels_per_host=0",
+     {"fleet.vessels_per_host (override 'fleet.vessels_per_host=0'): 0 is out of range", "allowed: [1, 64]"}},
+    {"VesselsPerHostFraction",
+     "fleet.vessels_per_host=1.5",
+     {"fleet.vessels_per_host (override 'fleet.vessels_per_host=1.5'): not a whole number",
+      "allowed: a whole number in [1, 64]"}},
+    {"VesselsPerHostOnLoopback",
+     "fleet.vessels_per_host=2",
+     {"fleet.vessels_per_host (override 'fleet.vessels_per_host=2'): hosts are made only with fleet.network namespaces "
+      "(the network is loopback)",
+      "allowed: 1 with fleet.network loopback; a whole number in [1, 64] with fleet.network namespaces"}},
     {"CommsCpuOutOfRange",
      "firmware.realtime.comms_cpu=-2",
      {"firmware.realtime.comms_cpu (override 'firmware.realtime.comms_cpu=-2'): -2 is out of range", "allowed: [-1, 1023]"}},
@@ -699,7 +711,7 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   const auto loaded_held = load_variant(
       "name: paper-section-iv", "name: paper-section-iv",
       {"fleet.sensor_stale_action=hold_last_command", "fleet.hold_last_command_ms=300", "fleet.neighbour_predict_ms=0",
-       "fleet.neighbour_forget_s=5", "fleet.network=namespaces", "firmware.realtime.comms_cpu=0"});
+       "fleet.neighbour_forget_s=5", "fleet.network=namespaces", "fleet.vessels_per_host=2", "firmware.realtime.comms_cpu=0"});
   ASSERT_TRUE(std::holds_alternative<Scenario>(loaded_held)) << std::get<ConfigError>(loaded_held).message;
   const Scenario& held = std::get<Scenario>(loaded_held);
   EXPECT_EQ(held.fleet.sensor_stale_action, "hold_last_command");
@@ -707,6 +719,8 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(held.fleet.neighbour_predict_ms, 0.0);
   EXPECT_EQ(held.fleet.neighbour_forget_s, 5.0);
   EXPECT_EQ(held.fleet.network, "namespaces");
+  EXPECT_EQ(held.fleet.vessels_per_host, 2);
+  EXPECT_EQ(paper.fleet.vessels_per_host, 1);
   EXPECT_EQ(held.firmware.realtime.comms_cpu, 0);
 }
 

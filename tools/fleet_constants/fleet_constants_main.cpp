@@ -40,6 +40,7 @@ std::string constants_json() {
     << "  \"namespace_octet1\": " << kNamespaceOctet1 << ",\n"
     << "  \"namespace_host_offset\": " << kNamespaceHostOffset << ",\n"
     << "  \"namespace_prefix_length\": " << kNamespacePrefixLength << ",\n"
+    << "  \"namespace_output_port_offset\": " << kNamespaceOutputPortOffset << ",\n"
     << "  \"topics\": {\"sensor_prefix\": \"" << dds::kSensorTopicPrefix << "\", \"actuator_prefix\": \""
     << dds::kActuatorTopicPrefix << "\", \"nav\": \"" << dds::kNavTopic << "\", \"formation\": \"" << dds::kFormationTopic
     << "\", \"telemetry\": \"" << dds::kTelemetryTopic << "\", \"truth\": \"" << dds::kTruthTopic << "\", \"truth_replay_request\": \""

@@ -18,7 +18,7 @@ REQUIRED_KEYS = (
     "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
     "discovery_server_count", "discovery_server_port_offset",
     "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",
-    "namespace_prefix_length", "topics", "partitions",
+    "namespace_prefix_length", "namespace_output_port_offset", "topics", "partitions",
 )
 
 
@@ -53,6 +53,26 @@ def discovery_port(constants, domain, participant_id):
             + c["participant_id_gain"] * int(participant_id))
 
 
+def user_port(constants, domain, participant_id):
+    """A participant's user-data unicast port (d3)."""
+    return discovery_port(constants, domain, participant_id) - constants["discovery_unicast_offset"] + constants["user_unicast_offset"]
+
+
+def namespace_output_port(constants, domain, participant_id):
+    """common/fleet_capacity.hpp namespace_output_port: the port a participant sends from."""
+    return domain_port_range(constants, domain)[0] + constants["namespace_output_port_offset"] + int(participant_id)
+
+
+def namespace_host_participant_id(constants, participant_id, vessels_per_host=1):
+    """common/fleet_capacity.hpp namespace_host_participant_id: vessels share hosts by id."""
+    pid, n = int(participant_id), int(vessels_per_host)
+    first, last = vessel_participant_id(constants, 1), vessel_participant_id(constants, constants["max_vessels"])
+    if n <= 1 or not first <= pid <= last:
+        return pid
+    vessel_id = pid - constants["vessel_participant_id_offset"]
+    return vessel_participant_id(constants, (vessel_id - 1) // n * n + 1)
+
+
 def discovery_server_port(constants, domain, server):
     """common/fleet_capacity.hpp discovery_server_port: server k's discovery port; k's data port is
     the next one."""
@@ -70,6 +90,7 @@ def namespace_address_prefix(constants):
     return f"{constants['namespace_octet0']}.{constants['namespace_octet1']}"
 
 
-def namespace_host_address(constants, domain, participant_id):
+def namespace_host_address(constants, domain, participant_id, vessels_per_host=1):
     """common/dds/participant.cpp namespace_host_address."""
-    return f"{namespace_address_prefix(constants)}.{int(domain)}.{constants['namespace_host_offset'] + int(participant_id)}"
+    host = namespace_host_participant_id(constants, participant_id, vessels_per_host)
+    return f"{namespace_address_prefix(constants)}.{int(domain)}.{constants['namespace_host_offset'] + host}"

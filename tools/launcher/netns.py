@@ -22,7 +22,8 @@ def fleet_network(info, domain, children):
         raise UsageError("fleet.network namespaces needs root and iproute2 and nftables"
                          + (f" (missing: {', '.join(missing)})" if missing else " (not running as root)")
                          + "; nothing started")
-    network = _module().FleetNetwork(domain, constants.participant_ids(info["vessel_ids"]))
+    network = _module().FleetNetwork(domain, constants.participant_ids(info["vessel_ids"]),
+                                     vessels_per_host=int(info.get("vessels_per_host", 1)))
     for c in children:
         c.argv = network.exec_prefix(c.label) + c.argv
     return network

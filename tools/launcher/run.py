@@ -47,6 +47,9 @@ def add_parser(subparsers):
                         "network namespace with its own address, UDP only, network faults applied to "
                         "the real packets by nftables (root; tools/netns/README.md). Default: the "
                         "scenario's fleet.network")
+    p.add_argument("--vessels-per-host", type=int, metavar="N",
+                   help="with namespaces: N vessels share each network host (the plant and the gateway "
+                        "on their own). Default: the scenario's fleet.vessels_per_host (1)")
     p.add_argument("--set", dest="overrides", action="append", default=[], type=key_value,
                    metavar="KEY=VALUE",
                    help="override a scenario value (repeatable); passed to every process")
@@ -60,6 +63,8 @@ def _overrides(args):
         overrides.append(f"duration_s={args.duration}")  # last one wins over any --set
     if getattr(args, "network", None) is not None:
         overrides.append(f"fleet.network={args.network}")
+    if getattr(args, "vessels_per_host", None) is not None:
+        overrides.append(f"fleet.vessels_per_host={args.vessels_per_host}")
     return overrides
 
 

@@ -71,7 +71,8 @@ class FleetRun:
     def _announce(self):
         args, network = self.args, self.network
         where = ("loopback" if network is None else
-                 f"network namespaces {network.prefix}* (UDP, one host per process)")
+                 f"network namespaces {network.prefix}* (UDP, {len(network.host_list)} hosts"
+                 f"{'' if len(network.host_list) == len(network.hosts) else ', ' + str(self.info.get('vessels_per_host')) + ' vessels a host'})")
         vessels = sum(1 for c in self.fleet if c.role == "vessel")
         servers = sum(1 for c in self.fleet if c.role.startswith(discovery.ROLE_PREFIX))
         print(f"flotilla run: {self.info.get('name', '?')}: plant, {vessels} vessels, gateway"
@@ -184,7 +185,7 @@ class FleetRun:
                 c.popen.kill()
                 c.poll(block=True)
         if self.network is not None:
+            self.network_left = self.network.remove()  # reads the last rules' counters first
             report = self.network.report()
-            self.network_left = self.network.remove()
             report["left_behind"] = self.network_left
             write_json(os.path.join(self.args.out, "network.json"), report)

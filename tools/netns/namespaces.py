@@ -1,23 +1,28 @@
 #!/usr/bin/python3
-"""A fleet on separate network hosts: one Linux network namespace per process (plant, gateway,
-each vessel), each with its own address on a veth pair to a bridge, and network faults applied to
-the real packets. Used by `tools/flotilla run` when the scenario says `fleet.network: namespaces`
+"""A fleet on separate network hosts: Linux network namespaces (the plant, the gateway, and each
+vessel or each group of vessels), each with a veth pair to a bridge, every process with its own
+address on its host's eth0, and network faults applied to the real packets. Used by `tools/flotilla run` when the scenario says `fleet.network: namespaces`
 (tools/netns/README.md). Standard library only; needs root, iproute2 and nftables.
 
 Layout for DDS domain D (nothing is added to the root namespace):
     flt<D>-hub                  bridge br0, one veth end per host
-    flt<D>-plant, flt<D>-gw, flt<D>-v<i>
-                                eth0 = 10.231.D.(10 + participant id)/24, lo up
-The address is the one the processes bind to: common/dds/participant.cpp namespace_host_address.
+    flt<D>-plant, flt<D>-gw, flt<D>-v<i> (one vessel a host) or flt<D>-h<k> (fleet.vessels_per_host
+    n > 1: vessels (k-1)n+1..kn)
+                                eth0 = 10.231.D.(10 + the host's participant id)/24, lo up
+The address is the one the host's processes bind to (common/dds/participant.cpp
+namespace_host_address; a host of vessels has its first vessel's participant id), each process
+on its own ports, and it sends from its own port (namespace_output_port).
 Its numbers (10.231, the host offset 10, the /24) are read from common/fleet_capacity.hpp through
 <bin dir>/fleet_constants.json (tools/launcher/fleet_constants.py; bin dir $FLOTILLA_BIN_DIR, else
 <repo>/build/bin), never copied here.
 
 Network faults of the timeline (tools/scenario_info's `network_faults`, links as participant ids)
-become rules in the sending host's namespace: table inet flotilla, chain output. Each link out of
-a host has a counting rule ("seen"); loss adds `numgen random mod 1000000 < p * 1000000 drop`,
+become rules in the sending host's namespace: table inet flotilla, chain output, matched by the
+sender's address and output port and the receiver's address and unicast ports, so that a link
+between two processes of one host (over its lo) is faulted like one between hosts. Each link out of a process has a counting rule ("seen"); loss adds `numgen random mod 1000000 < p * 1000000 drop`,
 partition a plain drop, each with its own counter. Delay uses tc netem where the kernel has it; where
-it does not, the delay fault is skipped with a message (and recorded as skipped).
+it does not, the delay fault is skipped with a message (and recorded as skipped); netem acts on
+eth0, so a delay between two processes of one host is skipped the same way.
 """
 
 import importlib.util
@@ -54,10 +59,10 @@ def fleet_constants(bin_dir=None):
         raise NamespaceError(str(e)) from None
 
 
-def host_address(domain, participant_id, constants=None):
+def host_address(domain, participant_id, constants=None, vessels_per_host=1):
     """common/dds/participant.cpp namespace_host_address."""
     c = constants if constants is not None else fleet_constants()
-    return f"{c['namespace_octet0']}.{c['namespace_octet1']}.{int(domain)}.{c['namespace_host_offset'] + int(participant_id)}"
+    return _fleet_constants_module().namespace_host_address(c, domain, participant_id, vessels_per_host)
 
 
 def _run(argv, stdin=None, check=True):
@@ -86,26 +91,31 @@ def remove_namespaces(prefix):
 
 class FleetNetwork:
     """The namespaces of one run. hosts: {label: participant id}, labels as the launcher's
-    ("plant", "gateway", "vessel 3"). constants: fleet_constants() unless given."""
+    ("plant", "gateway", "vessel 3"). vessels_per_host: 1, each process its own host, or n, the
+    vessels by id n to a host (h1: vessels 1..n) sharing its address. constants: fleet_constants()
+    unless given."""
 
-    def __init__(self, domain, hosts, constants=None):
+    def __init__(self, domain, hosts, constants=None, vessels_per_host=1):
         self.constants = constants if constants is not None else fleet_constants()
         self.domain = domain
         self.prefix = f"flt{domain}-"
         self.hub = self.prefix + "hub"
         self.hosts = dict(hosts)
         self.label_of = {pid: label for label, pid in hosts.items()}
-        self.ns = {label: self.prefix + self._short(label) for label in hosts}
-        self.address = {label: host_address(domain, pid, self.constants) for label, pid in hosts.items()}
+        self.host_of = {label: self.host_name(label, vessels_per_host) for label in hosts}
+        self.ns = {label: self.prefix + self.host_of[label] for label in hosts}
+        self.host_list = sorted(set(self.host_of.values()), key=list(self.host_of.values()).index)
+        self.address = {label: host_address(domain, pid, self.constants, vessels_per_host) for label, pid in hosts.items()}
         self.netem = None            # (available, message) once probed
         self.totals = {}             # rule comment -> packets, accumulated over ruleset changes
         self.active = None           # indices of the faults in the current rules
         self.history = []            # {"index", "kind", "applied_at_s" | "removed_at_s" | "skipped"}
 
     @staticmethod
-    def _short(label):
+    def host_name(label, vessels_per_host=1):
         if label.startswith("vessel "):
-            return "v" + label.split()[1]
+            vessel = int(label.split()[1])
+            return f"v{vessel}" if vessels_per_host <= 1 else f"h{(vessel - 1) // vessels_per_host + 1}"
         return {"plant": "plant", "gateway": "gw"}.get(label, label.replace(" ", ""))
 
     def exec_prefix(self, label):
@@ -122,20 +132,27 @@ class FleetNetwork:
             _run(["ip", "netns", "add", self.hub])
             _run(["ip", "-n", self.hub, "link", "add", "br0", "type", "bridge"])
             _run(["ip", "-n", self.hub, "link", "set", "br0", "up"])
-            for label in self.hosts:
-                ns, hub_end = self.ns[label], self._short(label)
+            subnet = self.constants["namespace_prefix_length"]
+            for hub_end in self.host_list:
+                ns = self.prefix + hub_end
                 _run(["ip", "netns", "add", ns])
                 _run(["ip", "-n", ns, "link", "set", "lo", "up"])
                 _run(["ip", "-n", ns, "link", "add", "eth0", "type", "veth", "peer", "name", hub_end,
                       "netns", self.hub])
-                subnet = self.constants["namespace_prefix_length"]
-                _run(["ip", "-n", ns, "addr", "add", f"{self.address[label]}/{subnet}", "dev", "eth0"])
+                address = self.address[self.labels_on(hub_end)[0]]
+                _run(["ip", "-n", ns, "addr", "add", f"{address}/{subnet}", "dev", "eth0"])
                 _run(["ip", "-n", ns, "link", "set", "eth0", "up"])
                 _run(["ip", "-n", self.hub, "link", "set", hub_end, "master", "br0", "up"])
             self._write_rules([], None)
         except NamespaceError:
             remove_namespaces(self.prefix)
             raise
+
+    def labels_on(self, host):
+        return [label for label in self.hosts if self.host_of[label] == host]
+
+    def same_host(self, source_pid, dest_pid):
+        return self.host_of[self.label_of[source_pid]] == self.host_of[self.label_of[dest_pid]]
 
     def remove(self):
         """Read the final counters, then delete every namespace of the run. Returns the names
@@ -176,6 +193,8 @@ class FleetNetwork:
             f = faults[k]
             if f["kind"] == "delay":
                 ok, why = self.probe_netem()
+                if ok and any(self.same_host(s, d) for s, d in f["links"]):
+                    ok, why = False, "links between processes of one host (netem acts on eth0, not lo)"
                 if not ok:
                     messages.append(f"network fault {k} (delay {f['delay_ms']:g} +- {f['jitter_ms']:g} ms) "
                                     f"skipped: {why}")
@@ -190,75 +209,87 @@ class FleetNetwork:
         self.active = active
         return messages
 
+    def _link_match(self, source_pid, dest_pid):
+        """nft's match of the packets of one directed link: the sender's address and output port,
+        the receiver's address and its two unicast ports (discovery, user data)."""
+        fc, c, d = _fleet_constants_module(), self.constants, self.domain
+        return (f"ip saddr {self.address[self.label_of[source_pid]]} udp sport {fc.namespace_output_port(c, d, source_pid)} "
+                f"ip daddr {self.address[self.label_of[dest_pid]]} "
+                f"udp dport {{ {fc.discovery_port(c, d, dest_pid)}, {fc.user_port(c, d, dest_pid)} }}")
+
     def _rules_of(self, source_pid, faults, active):
         lines = []
         for dest_pid in sorted(self.label_of):
             if dest_pid == source_pid:
                 continue
-            daddr = host_address(self.domain, dest_pid, self.constants)
-            lines.append(f'ip daddr {daddr} counter comment "seen {source_pid} {dest_pid}"')
+            daddr = self._link_match(source_pid, dest_pid)
+            lines.append(f'{daddr} counter comment "seen {source_pid} {dest_pid}"')
             for k in active or []:
                 f = faults[k]
                 if [source_pid, dest_pid] not in f["links"]:
                     continue
                 if f["kind"] == "partition":
-                    lines.append(f'ip daddr {daddr} counter drop comment "dropped {k} {source_pid} {dest_pid}"')
+                    lines.append(f'{daddr} counter drop comment "dropped {k} {source_pid} {dest_pid}"')
                 elif f["kind"] == "loss":
                     threshold = int(round(f["probability"] * LOSS_SCALE))
-                    lines.append(f'ip daddr {daddr} numgen random mod {LOSS_SCALE} < {threshold} counter drop '
+                    lines.append(f'{daddr} numgen random mod {LOSS_SCALE} < {threshold} counter drop '
                                  f'comment "dropped {k} {source_pid} {dest_pid}"')
         return lines
 
-    def _netem_of(self, label, source_pid, faults, active):
-        """tc commands for the delay faults on links out of this host: a prio qdisc whose fourth
-        band holds netem, and one u32 filter per delayed destination."""
+    def _netem_of(self, host, source_pids, faults, active):
+        """tc commands for the delay faults on links out of this host's processes to other hosts: a
+        prio qdisc whose fourth band holds netem, and one u32 filter per delayed link."""
         delays = {}
         for k in active or []:
             f = faults[k]
             if f["kind"] != "delay":
                 continue
             for s, d in f["links"]:
-                if s == source_pid:
-                    delays[d] = (f["delay_ms"], f["jitter_ms"])
+                if s in source_pids and not self.same_host(s, d):
+                    delays[(s, d)] = (f["delay_ms"], f["jitter_ms"])
         if not delays:
             return []
         values = set(delays.values())
         if len(values) > 1:
-            raise NamespaceError(f"{label}: delay faults of different values out of one host need one netem band "
+            raise NamespaceError(f"{self.prefix}{host}: delay faults of different values out of one host need one netem band "
                                  f"each; this version has one")
         delay, jitter = values.pop()
         dev = ["dev", "eth0"]
         cmds = [["tc", "qdisc", "add", *dev, "root", "handle", "1:", "prio", "bands", "4", "priomap"] + ["0"] * 16,
                 ["tc", "qdisc", "add", *dev, "parent", "1:4", "handle", "40:", "netem", "delay", f"{delay:g}ms",
                  f"{jitter:g}ms"]]
-        for d in sorted(delays):
-            cmds.append(["tc", "filter", "add", *dev, "parent", "1:", "protocol", "ip", "u32", "match", "ip", "dst",
-                         f"{host_address(self.domain, d, self.constants)}/32", "flowid", "1:4"])
+        for s, d in sorted(delays):
+            cmds.append(["tc", "filter", "add", *dev, "parent", "1:", "protocol", "ip", "u32",
+                         "match", "ip", "src", f"{self.address[self.label_of[s]]}/32", "match", "ip", "sport",
+                         str(_fleet_constants_module().namespace_output_port(self.constants, self.domain, s)), "0xffff",
+                         "match", "ip", "dst", f"{self.address[self.label_of[d]]}/32", "flowid", "1:4"])
         return cmds
 
     def _write_rules(self, faults, active):
         self._accumulate()
-        for label, pid in self.hosts.items():
-            body = "\n".join("    " + line for line in self._rules_of(pid, faults, active))
+        for host in self.host_list:
+            pids = [self.hosts[label] for label in self.labels_on(host)]
+            body = "\n".join("    " + line for pid in pids for line in self._rules_of(pid, faults, active))
             ruleset = (f"table inet {TABLE}\ndelete table inet {TABLE}\n"
                        f"table inet {TABLE} {{\n  chain output {{\n"
                        f"    type filter hook output priority 0; policy accept;\n{body}\n  }}\n}}\n")
-            _run(self.exec_prefix(label) + ["nft", "-f", "-"], stdin=ruleset)
+            prefix = ["ip", "netns", "exec", self.prefix + host]
+            _run(prefix + ["nft", "-f", "-"], stdin=ruleset)
             if self.netem and self.netem[0]:
-                _run(self.exec_prefix(label) + ["tc", "qdisc", "del", "dev", "eth0", "root"], check=False)
-                for cmd in self._netem_of(label, pid, faults, active):
-                    _run(self.exec_prefix(label) + cmd)
+                _run(prefix + ["tc", "qdisc", "del", "dev", "eth0", "root"], check=False)
+                for cmd in self._netem_of(host, pids, faults, active):
+                    _run(prefix + cmd)
 
     def _accumulate(self):
         """Add the current rules' counters to the totals (rules are replaced, counters with them)."""
-        for label in self.hosts:
-            r = _run(self.exec_prefix(label) + ["nft", "-j", "list", "table", "inet", TABLE], check=False)
+        for host in self.host_list:
+            r = _run(["ip", "netns", "exec", self.prefix + host, "nft", "-j", "list", "table", "inet", TABLE], check=False)
             if r.returncode != 0:
                 continue
             try:
                 doc = json.loads(r.stdout)
             except ValueError as e:
-                raise NamespaceError(f"nft -j list in {self.ns[label]}: {e}") from None
+                raise NamespaceError(f"nft -j list in {self.prefix}{host}: {e}") from None
             for item in doc.get("nftables", []):
                 rule = item.get("rule")
                 if not rule or "comment" not in rule:
@@ -278,6 +309,7 @@ class FleetNetwork:
         for key in sorted(links):
             e = links[key]
             e["from_host"], e["to_host"] = self.label_of.get(key[0]), self.label_of.get(key[1])
+            e["same_host"] = key[0] in self.label_of and key[1] in self.label_of and self.same_host(*key)
             e["drop_ratio"] = e["dropped"] / e["packets"] if e["packets"] else None
             out.append(e)
         return out
@@ -288,6 +320,7 @@ class FleetNetwork:
             "hosts": [{"host": label, "participant_id": pid, "namespace": self.ns[label],
                        "address": self.address[label]} for label, pid in self.hosts.items()],
             "hub": self.hub,
+            "namespaces": [self.prefix + host for host in self.host_list],
             "netem": None if self.netem is None else {"available": self.netem[0], "message": self.netem[1]},
             "faults": self.history,
             "links": self.link_counts(),

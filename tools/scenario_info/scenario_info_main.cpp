@@ -2,7 +2,7 @@
 //   flotilla-scenario-info SCENARIO [--set KEY=VALUE]...
 // Prints one JSON object on stdout:
 //   {"name": ..., "duration_s": ..., "control_rate_hz": ..., "vessel_ids": [1, ...],
-//    "domain_id": ..., "transport": "shm|udp|both", "network": "loopback|namespaces", "discovery": "simple|server", "security": bool, "keys_dir": str|null, "sample_period_s": ..., "startup_timeout_s": ...,
+//    "domain_id": ..., "transport": "shm|udp|both", "network": "loopback|namespaces", "vessels_per_host": n, "discovery": "simple|server", "security": bool, "keys_dir": str|null, "sample_period_s": ..., "startup_timeout_s": ...,
 //    "realtime": {"fifo_priority", "comms_fifo_priority", "cpu", "lock_memory", "warmup_cycles"},
 //    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order],
 //    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...],
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   const flotilla::TimingBudget& budget = scenario.firmware.timing_budget;
   std::printf(
       "{\"name\": %s, \"duration_s\": %s, \"control_rate_hz\": %s, \"vessel_ids\": [%s], "
-      "\"domain_id\": %u, \"transport\": %s, \"network\": %s, \"discovery\": %s, \"security\": %s, \"keys_dir\": %s, "
+      "\"domain_id\": %u, \"transport\": %s, \"network\": %s, \"vessels_per_host\": %d, \"discovery\": %s, \"security\": %s, \"keys_dir\": %s, "
       "\"sample_period_s\": %s, \"startup_timeout_s\": %s, "
       "\"realtime\": {\"fifo_priority\": %d, \"comms_fifo_priority\": %d, \"cpu\": %d, \"lock_memory\": %s, "
       "\"warmup_cycles\": %d}, "
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       json_string(scenario.name).c_str(), json_number(scenario.duration_s).c_str(),
       json_number(scenario.firmware.control_rate_hz).c_str(), ids.c_str(),
       static_cast<unsigned>(scenario.fleet.domain_id), json_string(scenario.fleet.transport).c_str(),
-      json_string(scenario.fleet.network).c_str(), json_string(scenario.fleet.discovery).c_str(),
+      json_string(scenario.fleet.network).c_str(), scenario.fleet.vessels_per_host, json_string(scenario.fleet.discovery).c_str(),
       scenario.fleet.security ? "true" : "false",
       scenario.fleet.keys_dir.empty() ? "null" : json_string(scenario.fleet.keys_dir).c_str(),
       json_number(scenario.sample_period_s).c_str(), json_number(scenario.fleet.startup_timeout_s).c_str(),
