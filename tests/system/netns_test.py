@@ -19,8 +19,9 @@ The same faulted run again with two vessels a host (--vessels-per-host 2: vessel
 namespace and address, 3, 4 on another): the same assertions, and the links inside a host, which
 go over its lo, dropped like the others (vessel 2's partition includes vessel 1 on its own host),
 told apart by each process's ports. And
---vessels-per-host on loopback is refused.
-DDS domains 160..163.
+--vessels-per-host on loopback is refused. Last, configs/fleet32.yaml in lockstep on four hosts of
+eight vessels: its trajectory equals the offline sampled run's byte for byte.
+DDS domains 160..164.
 """
 import csv
 import json
@@ -217,6 +218,40 @@ class TwoVesselsPerHost(FaultedFleetChecks, unittest.TestCase):
         self.assertEqual([host_of[f"vessel {v}"] for v in (1, 2, 3, 4)], ["flt163-h1"] * 2 + ["flt163-h2"] * 2)
         inside = sorted((link["from"], link["to"]) for link in self.network["links"] if link["same_host"])
         self.assertEqual(inside, [(2, 3), (3, 2), (4, 5), (5, 4)])
+
+
+@support.needs_namespaces(CAN_MAKE_NAMESPACES)
+class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
+    """configs/fleet32.yaml in lockstep for 3 s with 8 vessels a host: the trajectory equals the
+    offline sampled run's, byte for byte, and the hosts' links carried the traffic."""
+
+    def test_the_lockstep_fleet_on_four_hosts_equals_the_offline_run(self):
+        support.require_namespaces(CAN_MAKE_NAMESPACES, "the namespace tests")
+        fleet32 = os.path.join(support.SOURCE_DIR, "configs", "fleet32.yaml")
+        overrides = ["--set", "fleet.security=off", "--set", "fleet.lockstep_timeout_ms=30000"]
+        offline = os.path.join(WORK, "fleet32-offline")
+        result = subprocess.run([FLOTILLA, "reproduce", fleet32, "--mode", "sampled", "--out", offline, "--no-plots",
+                                 "--set", "duration_s=3"] + overrides,
+                                capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 0, describe(result))
+        out = os.path.join(WORK, "fleet32-hosts")
+        result = subprocess.run([FLOTILLA, "run", fleet32, "--out", out, "--duration", "3", "--clock", "lockstep",
+                                 "--domain", "164", "--network", "namespaces", "--vessels-per-host", "8",
+                                 "--no-plots"] + overrides,
+                                capture_output=True, text=True, timeout=400, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 0, describe(result))
+        with open(os.path.join(out, "network.json")) as f:
+            network = json.load(f)
+        self.assertEqual(network["namespaces"], ["flt164-plant", "flt164-gw"] + [f"flt164-h{k}" for k in (1, 2, 3, 4)])
+        inside = [link for link in network["links"] if link["same_host"] and link["packets"] > 0]
+        across = [link for link in network["links"] if not link["same_host"] and link["packets"] > 0]
+        self.assertGreater(len(inside), 0, "no traffic inside a host")
+        self.assertGreater(len(across), 0, "no traffic between hosts")
+        with open(os.path.join(offline, "trajectory.csv")) as a, open(os.path.join(out, "trajectory.csv")) as b:
+            offline_rows, fleet_rows = a.read(), b.read()
+        self.assertEqual(fleet_rows.count("\n"), 1 + 7 * 32)  # header + 0, 0.5, ..., 3 s for 32 vessels
+        self.assertEqual(fleet_rows, offline_rows)
+        self.assertEqual(namespaces(164), [])
 
 
 if __name__ == "__main__":
