@@ -82,6 +82,14 @@ DataWriterQos truth_writer_qos() {
 DataReaderQos truth_reader_qos() {
   return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kTruthDepth);
 }
+DataWriterQos replay_writer_qos() {
+  DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kReplayDepth);
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kReplayHeartbeatNs);
+  return qos;
+}
+DataReaderQos replay_reader_qos() {
+  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kReplayDepth);
+}
 DataWriterQos replay_request_writer_qos() { return record_writer_qos(8); }
 DataReaderQos replay_request_reader_qos() { return record_reader_qos(8); }
 std::int32_t truth_history_depth(double outage_s, double control_rate_hz) {

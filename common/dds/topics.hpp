@@ -47,6 +47,18 @@ eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
 inline constexpr std::int32_t kTruthDepth = 256;
 eprosima::fastdds::dds::DataWriterQos truth_writer_qos();
 eprosima::fastdds::dds::DataReaderQos truth_reader_qos();
+// The replay itself (flotilla/truth_replay): as the live truth, keep last kReplayDepth per vessel
+// at both ends. The plant writes a chunk, waits at most briefly for its acknowledgements (a dead
+// gateway's reader stays matched until its lease ends) and goes on, so its history is the slack
+// for a gateway that acknowledges slowly: with kTruthDepth a 16-vessel gateway rejoining under DDS
+// Security had 46,252 replayed samples overwritten before it acknowledged them (Fast DDS's
+// sample-lost count) and gave up on 16,858 of its 22,512 missed samples.
+inline constexpr std::int32_t kReplayDepth = 1024;
+// Its heartbeat: the plant waits for each chunk's acknowledgements, which a heartbeat asks for,
+// and a hole in the in-order delivery is repaired one heartbeat later.
+inline constexpr std::uint32_t kReplayHeartbeatNs = 20'000'000;
+eprosima::fastdds::dds::DataWriterQos replay_writer_qos();
+eprosima::fastdds::dds::DataReaderQos replay_reader_qos();
 eprosima::fastdds::dds::DataWriterQos replay_request_writer_qos();
 eprosima::fastdds::dds::DataReaderQos replay_request_reader_qos();
 // The ticks of truth the plant keeps for replay: 256, or the timeline's longest gateway outage

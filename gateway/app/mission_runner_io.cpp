@@ -159,8 +159,8 @@ void MissionRunner::fill_gap(double now_s) {
   }
   if (const auto request = gap_->request_due(now_s, comms_->replay_server_matched())) {
     comms_->request_truth_replay(request->id, request->first_seq, request->last_seq);
-    spdlog::info("asked the plant for the ticks missed, {}..{} (request {})", request->first_seq, request->last_seq,
-                 request->id);
+    spdlog::info("asked the plant for the ticks missed, {}..{} (request {}; {})", request->first_seq, request->last_seq,
+                 request->id, comms_->replay_reader_losses());
   }
   if (gap_->open()) return;
   const std::vector<VesselTruth> held = gap_->release_held();
@@ -169,8 +169,8 @@ void MissionRunner::fill_gap(double now_s) {
                                              : std::string("no tick");
   if (gap_->gave_up()) {
     spdlog::warn("gave up on the ticks missed ({}): {} samples filled, {} missing, after {} requests; {} live samples "
-                 "held meanwhile", range, gap_->samples_filled(), gap_->samples_missing(), gap_->requests_sent(),
-                 held.size());
+                 "held meanwhile; {}", range, gap_->samples_filled(), gap_->samples_missing(), gap_->requests_sent(),
+                 held.size(), comms_->replay_reader_losses());
   } else {
     spdlog::info("caught up: {} missed, {} samples filled after {} requests, {:.2f} s after the rejoin; {} live "
                  "samples held meanwhile", range, gap_->samples_filled(), gap_->requests_sent(),

@@ -114,19 +114,26 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
 
 NavRecord to_nav_record(const msg::NavState& s) { return NavRecord{s.vessel_id(), s.seq(), s.stamp_s(), s.mode()}; }
 
+namespace {
+dds::ParticipantOptions gateway_participant_options(const CommsOptions& options) {
+  dds::ParticipantOptions p;
+  p.domain_id = options.domain_id;
+  p.transport = options.transport;
+  p.participant_id = options.participant_id;
+  p.name = "flotilla-gateway";
+  p.network_namespaces = options.network_namespaces;
+  p.discovery_server = options.discovery_server;
+  p.vessels_per_host = options.vessels_per_host;
+  p.security_dir = options.security_dir;
+  p.security_identity = "gateway";
+  p.peers = dds::fleet_participant_ids(options.vessel_count);
+  return p;
+}
+}  // namespace
+
 std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, std::string& error) {
   std::unique_ptr<GatewayComms> comms(new GatewayComms());
-  dds::ParticipantOptions participant_options;
-  participant_options.domain_id = options.domain_id;
-  participant_options.transport = options.transport;
-  participant_options.participant_id = options.participant_id;
-  participant_options.name = "flotilla-gateway";
-  participant_options.network_namespaces = options.network_namespaces;
-  participant_options.discovery_server = options.discovery_server;
-  participant_options.vessels_per_host = options.vessels_per_host;
-  participant_options.security_dir = options.security_dir;
-  participant_options.security_identity = "gateway";
-  participant_options.peers = dds::fleet_participant_ids(options.vessel_count);
+  dds::ParticipantOptions participant_options = gateway_participant_options(options);
   // Namespaces: nftables applies them; lockstep: the vessels, at simulated time, on their links only.
   if (options.faults != nullptr && options.faults->run_has_network_faults && !options.network_namespaces &&
       !options.lockstep) {
@@ -159,7 +166,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   comms->formation_writer_ = publisher->create_datawriter(formation_topic, dds::formation_writer_qos());
   comms->replay_request_writer_ = publisher->create_datawriter(request_topic, dds::replay_request_writer_qos());
   comms->truth_reader_ = plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos()));
-  comms->replay_reader_ = plant_subscriber->create_datareader(replay_topic, for_every_vessel(dds::truth_reader_qos()));
+  comms->replay_reader_ = plant_subscriber->create_datareader(replay_topic, for_every_vessel(dds::replay_reader_qos()));
   comms->telemetry_reader_ =
       vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));
   comms->nav_reader_ =
@@ -222,6 +229,16 @@ bool GatewayComms::request_truth_replay(std::uint32_t request_id, std::uint64_t 
   request.last_seq(last_seq);
   return replay_request_writer_->write(&request);
 }
+std::string GatewayComms::replay_reader_losses() const {
+  if (replay_reader_ == nullptr) return "no replay reader";
+  SampleLostStatus lost;
+  SampleRejectedStatus rejected;
+  replay_reader_->get_sample_lost_status(lost);
+  replay_reader_->get_sample_rejected_status(rejected);
+  return "DDS: " + std::to_string(lost.total_count) + " replayed samples lost, " + std::to_string(rejected.total_count) +
+         " rejected";
+}
+
 bool GatewayComms::replay_server_matched() const {
   if (replay_request_writer_ == nullptr || replay_reader_ == nullptr) return false;
   PublicationMatchedStatus requests;

@@ -81,6 +81,8 @@ class GatewayComms {
   bool request_truth_replay(std::uint32_t request_id, std::uint64_t first_seq, std::uint64_t last_seq);
   void take_truth_replay(std::vector<VesselTruth>& out);
   bool replay_server_matched() const;
+  // What DDS reports of the replay reader: samples lost (never to come) and rejected (no room).
+  std::string replay_reader_losses() const;
 
   void wait(double timeout_s) { waitset_.wait(timeout_s); }
   void wake() { waitset_.wake(); }

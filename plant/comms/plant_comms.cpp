@@ -131,7 +131,7 @@ bool PlantComms::make_entities(std::string& error) {
   if (truth == nullptr || replay == nullptr || requests == nullptr || formation == nullptr)
     return fail(error, "cannot create the truth, truth replay and formation topics");
   truth_writer_ = publisher_->create_datawriter(truth, dds::truth_writer_qos());
-  replay_writer_ = publisher_->create_datawriter(replay, dds::truth_writer_qos());
+  replay_writer_ = publisher_->create_datawriter(replay, dds::replay_writer_qos());
   replay_request_reader_ = gateway_subscriber_->create_datareader(requests, dds::replay_request_reader_qos());
   formation_reader_ = gateway_subscriber_->create_datareader(formation, dds::formation_reader_qos());
   if (truth_writer_ == nullptr || replay_writer_ == nullptr || replay_request_reader_ == nullptr || formation_reader_ == nullptr)

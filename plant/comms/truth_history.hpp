@@ -56,6 +56,7 @@ class TruthHistory {
   }
 
   std::uint64_t ticks() const { return ticks_; }
+  std::size_t vessel_count() const { return ids_.size(); }
 
  private:
   std::size_t index_of(std::int32_t vessel_id) const {

@@ -21,7 +21,8 @@ eprosima::fastrtps::Duration_t to_duration(double seconds) {
 
 TruthReplayServer::TruthReplayServer(DataReader* requests, DataWriter* replay, const TruthHistory<msg::PlantTruth>& history)
     : requests_reader_(requests), replay_writer_(replay), history_(history) {
-  chunk_.reserve(static_cast<std::size_t>(kChunkTicks) * static_cast<std::size_t>(kMaxVessels));
+  chunk_ticks_ = std::max<std::uint64_t>(1, kChunkSamples / std::max<std::size_t>(history_.vessel_count(), 1));
+  chunk_.reserve(static_cast<std::size_t>(chunk_ticks_) * static_cast<std::size_t>(kMaxVessels));
   thread_ = std::thread([this] { run(); });
   pthread_setname_np(thread_.native_handle(), "truth-replay");
 }
@@ -70,7 +71,7 @@ void TruthReplayServer::serve(msg::TruthReplayRequest request) {
       break;
     }
     chunk_.clear();
-    seq = history_.copy(seq, last, kChunkTicks, chunk_);
+    seq = history_.copy(seq, last, chunk_ticks_, chunk_);
     for (msg::PlantTruth& sample : chunk_) replay_writer_->write(&sample);
     sent += chunk_.size();
     replay_writer_->wait_for_acknowledgments(to_duration(kChunkAckTimeoutS));

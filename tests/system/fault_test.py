@@ -15,7 +15,8 @@ simulated time): a lost surge thruster and a position bias, each detected in the
 recovered from, a rule that cannot hold during a bias failing, a partition of vessel 2 (detected,
 kept as an obstacle, recovered), 20 % loss and a 50 +- 20 ms delay between vessels and 20 % loss
 on every plant link from 5 s (converge), a 1 s sensor dropout of vessel 1 (failsafe with zero thrust, back), and the same figures from a second run (lockstep is deterministic). And the gateway lost for 4 s and
-restarted: the fleet keeps its mission and the record is whole. DDS domains 130..136.
+restarted: the fleet keeps its mission and the record is whole; the same with 16 vessels and a 10 s
+loss. DDS domains 130..137.
 """
 import csv
 import json
@@ -138,20 +139,25 @@ class GatewayLost(unittest.TestCase):
     mission, the restarted gateway rejoins it from its journal and the plant's truth history, and
     the record is whole, as if the gateway had never gone."""
 
+    SCENARIO = PAPER
+    VESSELS = 4
     LOSS = (6.0, 10.0)
     DURATION_S = 20
+    DOMAIN = 136
+    SECURITY = True
 
     @classmethod
     def setUpClass(cls):
-        cls.scenario = os.path.join(WORK, "gateway_lost.yaml")
-        with open(PAPER) as src, open(cls.scenario, "w") as dst:
+        cls.scenario = os.path.join(WORK, f"gateway_lost_{cls.VESSELS}.yaml")
+        with open(cls.SCENARIO) as src, open(cls.scenario, "w") as dst:
             dst.write(src.read() + f"faults:\n  - {{kind: stop_gateway, start_s: {cls.LOSS[0]}, end_s: {cls.LOSS[1]}}}\n")
-        cls.out = os.path.join(WORK, "gateway-lost")
+        cls.out = os.path.join(WORK, f"gateway-lost-{cls.VESSELS}")
         # DDS Security on, as in the paper's scenario: the restarted gateway is a new participant
         # with the gateway's identity, and the ticks it missed are replayed to it.
         cls.result = subprocess.run(
-            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(cls.DURATION_S), "--domain", "136",
-             "--no-plots"], capture_output=True, text=True, timeout=300,
+            [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", str(cls.DURATION_S), "--domain",
+             str(cls.DOMAIN), "--no-plots"] + ([] if cls.SECURITY else ["--set", "fleet.security=off"]),
+            capture_output=True, text=True, timeout=300,
             stdin=subprocess.DEVNULL)
         with open(os.path.join(cls.out, "metrics.json")) as f:
             cls.metrics = json.load(f)
@@ -164,8 +170,8 @@ class GatewayLost(unittest.TestCase):
         self.assertEqual([(g["status"], g["signal"], g["exit_code"]) for g in gateways],
                          [("killed by fault", "SIGKILL", None), ("exited", None, 0)], gateways)
         self.assertIn("--rejoin", gateways[1]["argv"])
-        self.assertIn("--security-dir", gateways[1]["argv"])
-        self.assertEqual([p["exit_code"] for p in processes if p["role"] != "gateway"], [0] * 5, processes)
+        self.assertEqual("--security-dir" in gateways[1]["argv"], self.SECURITY)
+        self.assertEqual([p["exit_code"] for p in processes if p["role"] != "gateway"], [0] * (self.VESSELS + 1), processes)
         with open(gateways[1]["log"]) as f:
             log = f.read()
         self.assertIn("rejoining the mission of epoch 2", log)
@@ -175,7 +181,7 @@ class GatewayLost(unittest.TestCase):
         first, last, filled = (int(g) for g in caught_up.groups())
         self.assertLessEqual(first, self.LOSS[0] * 100 + 50)
         self.assertGreaterEqual(last, self.LOSS[1] * 100)
-        self.assertEqual(filled, 4 * (last - first + 1), log)
+        self.assertEqual(filled, self.VESSELS * (last - first + 1), log)
         self.assertEqual(self.metrics["gateway_rejoins"], 1)
         self.assertEqual(self.metrics["info"]["complete"], "true")
 
@@ -187,7 +193,7 @@ class GatewayLost(unittest.TestCase):
             rows = list(csv.DictReader(f))
         times = sorted({round(float(r["t_s"]), 3) for r in rows})
         self.assertEqual(times, [0.5 * k for k in range(2 * self.DURATION_S + 1)])
-        self.assertEqual(len(rows), 4 * len(times))
+        self.assertEqual(len(rows), self.VESSELS * len(times))
         self.assertGreaterEqual(self.metrics["min_pairwise_distance_m"], 3.0)
         self.assertLessEqual(self.metrics["max_formation_error_after_10s_m"], 0.1)
         # telemetry.csv: one header, whole rows before the loss and after the rejoin
@@ -206,8 +212,21 @@ class GatewayLost(unittest.TestCase):
             rows = list(csv.DictReader(f))
         no_mission = [r for r in rows if int(r["reason"]) & 1 and float(r["t_s"]) < self.DURATION_S]
         self.assertEqual(no_mission, [], rows)
-        for vessel in "1234":
-            self.assertEqual([r["to_mode"] for r in rows if r["vessel"] == vessel][0], "nominal", rows)
+        for vessel in range(1, self.VESSELS + 1):
+            self.assertEqual([r["to_mode"] for r in rows if r["vessel"] == str(vessel)][0], "nominal", rows)
+
+
+class GatewayLostSixteenVessels(GatewayLost):
+    """The same with configs/fleet16.yaml and a 10 s loss: the restarted gateway catches up with
+    16 vessels and the record is whole. Security off: with it on, this 2-vCPU machine is at its
+    limit (README.md, "Losing the shore side")."""
+
+    SCENARIO = os.path.join(support.SOURCE_DIR, "configs", "fleet16.yaml")
+    VESSELS = 16
+    LOSS = (10.0, 20.0)
+    DURATION_S = 30
+    DOMAIN = 137
+    SECURITY = False
 
 
 class Campaign(unittest.TestCase):
