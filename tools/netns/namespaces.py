@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """A fleet on separate network hosts: Linux network namespaces (the plant, the gateway, and each
-vessel or each group of vessels), each with a veth pair to a bridge, every process with its own
-address on its host's eth0, and network faults applied to the real packets. Used by `tools/flotilla run` when the scenario says `fleet.network: namespaces`
-(tools/netns/README.md). Standard library only; needs root, iproute2 and nftables.
+vessel or each group of vessels), each with one address on a veth pair to a bridge, and network
+faults applied to the real packets. Used by `tools/flotilla run` when the scenario says
+`fleet.network: namespaces` (tools/netns/README.md). Standard library only; needs root, iproute2 and nftables.
 
 Layout for DDS domain D (nothing is added to the root namespace):
     flt<D>-hub                  bridge br0, one veth end per host
@@ -19,10 +19,11 @@ Its numbers (10.231, the host offset 10, the /24) are read from common/fleet_cap
 Network faults of the timeline (tools/scenario_info's `network_faults`, links as participant ids)
 become rules in the sending host's namespace: table inet flotilla, chain output, matched by the
 sender's address and output port and the receiver's address and unicast ports, so that a link
-between two processes of one host (over its lo) is faulted like one between hosts. Each link out of a process has a counting rule ("seen"); loss adds `numgen random mod 1000000 < p * 1000000 drop`,
-partition a plain drop, each with its own counter. Delay uses tc netem where the kernel has it; where
+between two processes of one host (over its lo) is faulted like one between hosts. Each link out
+of a process has a counting rule ("seen"); loss adds `numgen random mod 1000000 < p * 1000000
+drop`, partition a plain drop, each with its own counter. Delay uses tc netem where the kernel has it; where
 it does not, the delay fault is skipped with a message (and recorded as skipped); netem acts on
-eth0, so a delay between two processes of one host is skipped the same way.
+eth0, so a delay fault with a link between two processes of one host is skipped the same way.
 """
 
 import importlib.util
