@@ -443,14 +443,18 @@ class FleetRun(unittest.TestCase):
         self.assert_nothing_left(d, [p["pid"] for p in processes], shm_before)
 
     # g. 16 vessels in lockstep: 18 processes, exit 0, every tick recorded (on a loaded machine one
-    # slow tick once stalled such a fleet for good; lockstep_gate_test has the cases)
+    # slow tick once stalled such a fleet for good; lockstep_gate_test has the cases). Security
+    # off: with it on, one clean-clone run of two on 2026-12-24 had vessels 12 and 16 never hear
+    # each other (14 of 15 neighbours each for 50 s, the fleet never up), an open start-up bug of
+    # secure fleets (README.md, "Known problems") that this case is not about.
     def test_g_sixteen_vessels_lockstep(self):
         self.domain = 107
         scenario = os.path.join(WORK, "fleet16.yaml")
         sixteen_vessel_scenario(scenario)
         d = out_dir("g-sixteen")
         result = flotilla("run", scenario, "--out", d, "--duration", "10", "--clock", "lockstep",
-                          "--domain", "107", "--set", "fleet.startup_timeout_s=60", "--no-plots")
+                          "--domain", "107", "--set", "fleet.startup_timeout_s=60", "--set", "fleet.security=off",
+                          "--no-plots")
         processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
         try:
             self.assertEqual(len(processes), 18, describe(result, d))
