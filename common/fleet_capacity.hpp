@@ -90,9 +90,8 @@ static_assert(domain_first_port(kMaxDomainId) + kUserUnicastOffset + kParticipan
 static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) < kNamespaceOutputPortOffset &&
                   kNamespaceOutputPortOffset + kMaxParticipants <= kDiscoveryServerPortOffset,
               "the namespaces' output ports overlap a participant's or the discovery servers'");
-static_assert(kNamespaceOutputPortOffset + kMaxParticipants <= kDiscoveryServerPortOffset &&
-                  kDiscoveryServerPortOffset + 2 * kDiscoveryServerCount <= kDomainIdGain,
-              "the discovery servers' ports overlap a participant's or the next domain's");
+static_assert(kDiscoveryServerPortOffset + 2 * kDiscoveryServerCount <= kDomainIdGain,
+              "the discovery servers' ports overflow into the next domain's");
 static_assert(kNamespaceHostOffset + kMaxParticipants <= 254u, "namespace host addresses beyond the /24");
 static_assert(kMaxDomainId <= 255u, "the domain is an address octet");
 

@@ -22,7 +22,7 @@ eprosima::fastrtps::Duration_t to_duration(double seconds) {
 TruthReplayServer::TruthReplayServer(DataReader* requests, DataWriter* replay, const TruthHistory<msg::PlantTruth>& history)
     : requests_reader_(requests), replay_writer_(replay), history_(history) {
   chunk_ticks_ = std::max<std::uint64_t>(1, kChunkSamples / std::max<std::size_t>(history_.vessel_count(), 1));
-  chunk_.reserve(static_cast<std::size_t>(chunk_ticks_) * static_cast<std::size_t>(kMaxVessels));
+  chunk_.reserve(static_cast<std::size_t>(chunk_ticks_) * history_.vessel_count());
   thread_ = std::thread([this] { run(); });
   pthread_setname_np(thread_.native_handle(), "truth-replay");
 }

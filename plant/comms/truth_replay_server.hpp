@@ -5,9 +5,9 @@
 // gateway's reader nor delays the live truth (a thread of its own). Chunks of 64 ticks (1,024
 // samples with 16 vessels) outran a gateway under DDS Security: its reliable reader, which
 // delivers in order, had holes to wait for, and the writer overwrote samples it had not
-// acknowledged (dds::kReplayDepth). The wait is short because it is for every matched reader, and the dead gateway's stays matched until its lease ends (a 1 s wait
-// made a 4 s outage's replay take 5.4 s instead of about 1). A newer request replaces the one being
-// served. Ticks no longer held are not sent: the gateway counts them missing.
+// acknowledged (dds::kReplayDepth). The wait is short because it is for every matched reader,
+// and the dead gateway's stays matched until its lease ends (a 1 s wait made a 4 s outage's
+// replay take 5.4 s instead of about 1). A newer request replaces the one being served. Ticks no longer held are not sent: the gateway counts them missing.
 #pragma once
 
 #include <atomic>
