@@ -21,7 +21,8 @@ inline constexpr std::int32_t vessel_participant_id(std::int32_t vessel_id) { re
 // A gateway restarted with --rejoin takes the other of its two ids from the one it replaces: the
 // dead one's shared-memory ports are still open in its peers, and a new port of the same number
 // raced their clean-up (the plant sometimes removed the new gateway's port as the dead one's and
-// sent it nothing more).
+// sent it nothing more). Data ports are now every process start's own (shm_data_port, below);
+// the other id still keeps its discovery ports apart from the dead one's (with transport shm).
 inline constexpr std::int32_t kGatewayRejoinParticipantId = 2 + kMaxVessels;
 inline constexpr std::int32_t kFirstToolParticipantId = kGatewayRejoinParticipantId + 1;  // test and diagnostic tools
 inline constexpr std::uint32_t kMaxParticipants = kFirstToolParticipantId + 8;  // ids 0..kMaxParticipants-1
@@ -59,6 +60,21 @@ inline constexpr std::uint32_t namespace_output_port(std::uint32_t domain_id, st
   return domain_first_port(domain_id) + kNamespaceOutputPortOffset + participant_id;
 }
 
+// Shared memory: the port of a participant's user data (its SHM locator, learnt by its peers in
+// discovery) is its process's own, not the well-known port of its participant id: process pid's
+// k-th participant takes shm_data_port(pid, k). A process restarted after a SIGKILL (a killed
+// plant or vessel) that took its predecessor's port number made a new segment of the same name,
+// and a peer that still had the dead one's segment open could go on writing into that for good
+// (Fast DDS 2.9.1 re-opens a port only once it is marked unhealthy; one it re-created itself, with
+// no listener, never is): 1 run of 14 here, and one CI run, had a restarted plant hear nothing
+// from one vessel. Above 16 bits, so no well-known port is ever one of these.
+inline constexpr std::uint32_t kShmDataPortBase = 1u << 16;
+inline constexpr std::uint32_t kShmDataPortsPerProcess = 16;  // participants a process creates (more wrap around)
+inline constexpr std::uint32_t kMaxProcessId = 1u << 22;      // Linux's PID_MAX_LIMIT
+inline constexpr std::uint32_t shm_data_port(std::uint32_t pid, std::uint32_t k) {
+  return kShmDataPortBase + pid * kShmDataPortsPerProcess + k % kShmDataPortsPerProcess;
+}
+
 // ---- Addresses ------------------------------------------------------------------------------
 inline constexpr const char* kLoopbackAddress = "127.0.0.1";
 // Network namespaces (tools/netns/): participant p of domain D is the host
@@ -92,6 +108,8 @@ static_assert(kUserUnicastOffset + kParticipantIdGain * (kMaxParticipants - 1) <
               "the namespaces' output ports overlap a participant's or the discovery servers'");
 static_assert(kDiscoveryServerPortOffset + 2 * kDiscoveryServerCount <= kDomainIdGain,
               "the discovery servers' ports overflow into the next domain's");
+static_assert(kMaxProcessId <= (0xFFFFFFFFu - kShmDataPortBase) / kShmDataPortsPerProcess,
+              "shared-memory data ports beyond 32 bits");
 static_assert(kNamespaceHostOffset + kMaxParticipants <= 254u, "namespace host addresses beyond the /24");
 static_assert(kMaxDomainId <= 255u, "the domain is an address octet");
 

@@ -2,6 +2,7 @@
 
 #include "common/dds/security_diagnosis.hpp"
 
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -77,6 +78,13 @@ Locator_t udp_locator(const std::string& address, std::uint32_t port) {
 }
 
 using ::flotilla::kLoopbackAddress;
+
+// This process's next participant's shared-memory data port (common/fleet_capacity.hpp
+// shm_data_port: never its predecessor's, so that no peer writes into a dead process's segment).
+std::uint32_t next_shm_data_port() {
+  static std::atomic<std::uint32_t> created{0};
+  return ::flotilla::shm_data_port(static_cast<std::uint32_t>(::getpid()), created.fetch_add(1));
+}
 
 // DDS Security's builtin plugins (PKI-DH, Permissions, AES-GCM-GMAC) on the fleet's key folder
 // (tools/security/make_fleet_pki.py: DIR/identity_ca.pem, DIR/NAME/cert.pem, ...).
@@ -274,7 +282,7 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
   if (!options.discovery_server) add_initial_peers(options, shm_discovery, use_udp, builtin);
   qos.wire_protocol().default_multicast_locator_list.clear();
   qos.wire_protocol().default_unicast_locator_list.clear();
-  if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(0));
+  if (use_shm) qos.wire_protocol().default_unicast_locator_list.push_back(shm_locator(next_shm_data_port()));
   if (udp_data_locator) qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(host_address, 0));
   qos.wire_protocol().participant_id = options.participant_id;
   if (!options.security_dir.empty() && !add_security_properties(options, qos, error)) return nullptr;

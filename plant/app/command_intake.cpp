@@ -93,7 +93,6 @@ void CommandIntake::log_rejections() const {
   for (std::size_t i = 0; i < rejects_.size(); ++i) {
     const RejectTally& t = rejects_[i];
     const PlantVessel& v = plant_.vessel(i);
-    if (t.rejected() == 0 && v.commands_saturated == 0) continue;
     spdlog::info("vessel {}: commands refused {} (bad_id {}, non_finite {}, outside_window {}, out_of_order {}, "
                  "repeated {}); saturated {} of {} applied",
                  v.id, t.rejected(), t.of(RejectReason::kBadId), t.of(RejectReason::kNonFinite),

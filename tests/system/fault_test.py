@@ -310,6 +310,9 @@ cases:
         self.assertEqual(pk["fault_start_by"], "launcher", pk)
         self.assertGreaterEqual(pk["detection_latency_s"], 0.03, pk)
         self.assertTrue(pk["plant_resumed_from_checkpoint"])
+        # every vessel's commands reached the restarted plant (each process start has shared-memory
+        # data ports of its own; with the dead plant's port numbers one vessel in 14 runs was unheard)
+        self.assertEqual(pk["vessels_unheard_by_restarted_plant"], [], pk)
         failsafe = {m["vessel"] for m in pk["mode_timeline"] if m["to"] == "failsafe"}
         self.assertEqual(failsafe, {1, 2, 3, 4}, pk["mode_timeline"])
         with open(os.path.join(out, "plant_killed", "processes.json")) as f:

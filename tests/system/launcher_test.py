@@ -19,7 +19,7 @@ SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
                             os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tools"))
 
-from launcher import cli, constants, fleet, fleet_constants, gateway_status, paths  # noqa: E402
+from launcher import cli, constants, fleet, fleet_constants, gateway_status, paths, shm  # noqa: E402
 from launcher.common import UsageError  # noqa: E402
 from launcher.process_faults import ProcessFaults  # noqa: E402
 
@@ -222,6 +222,31 @@ class FleetConstants(unittest.TestCase):
         self.use("broken-constants", "{not json")
         with self.assertRaises(UsageError):
             constants.max_domain_id()
+
+
+class SharedMemoryPorts(unittest.TestCase):
+    """The shared-memory data ports of a process start (the build's fleet constants) and which
+    leftover port segments the launcher's clean-up takes as its run's."""
+
+    def test_a_data_port_names_its_process_and_no_well_known_port_does(self):
+        base = constants.constants()["shm_data_port_base"]
+        per_process = constants.constants()["shm_data_ports_per_process"]
+        self.assertGreater(base, 65535)  # above every UDP port
+        self.assertEqual(constants.shm_data_port_owner(base + 4321 * per_process + per_process - 1), 4321)
+        self.assertEqual(constants.shm_data_port_owner(base + 4322 * per_process), 4322)
+        _, high = constants.domain_port_range(constants.max_domain_id())
+        self.assertIsNone(constants.shm_data_port_owner(high - 1))
+
+    def test_the_clean_up_takes_the_run_s_ports_only(self):
+        base = constants.constants()["shm_data_port_base"]
+        per_process = constants.constants()["shm_data_ports_per_process"]
+        low, _ = constants.domain_port_range(140)
+        mine, other = base + 777 * per_process, base + 778 * per_process
+        names = {f"fastrtps_port{mine}", f"fastrtps_port{mine}_el", f"fastrtps_port{other}",
+                 f"fastrtps_port{low + 11}", f"fastrtps_port{low + 13}", f"fastrtps_port{low + 13}_el",
+                 f"fastrtps_port{low - 1}", "fastrtps_0123abcd"}
+        self.assertEqual(sorted(shm._orphan_candidates(names, 140, {777})),
+                         sorted([f"fastrtps_port{mine}", f"fastrtps_port{low + 11}"]))
 
 
 class NamespaceHostLayout(unittest.TestCase):

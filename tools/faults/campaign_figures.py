@@ -6,6 +6,7 @@ import csv
 import json
 import math
 import os
+import re
 
 from campaign_common import (DETECT_MODES, FAILSAFE_MARGIN_S, NO_MISSION, STATE_COLUMNS,
                              TRAJECTORY_LOST_CAUSE, WATCHDOG_MARGIN_S, _is_number)
@@ -156,7 +157,7 @@ def _detection(modes, watchers, mode, fault_start, last_end):
     return max(detect), max(back), false
 
 
-def _rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end):
+def _rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end, vessel_ids):
     """The figures only some verdict rules ask for (and the network's, in namespaces)."""
     verdict, fig = case["verdict"], {}
     if "watchdog_zeroes_vessel" in verdict:
@@ -165,6 +166,7 @@ def _rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end
         fig["resumed_from_checkpoint"] = _resumed(run_dir, f"vessel-{verdict['resumes_from_checkpoint']}")
     if verdict.get("plant_resumes_from_checkpoint"):
         fig["plant_resumed_from_checkpoint"] = _resumed(run_dir, "plant", "resumed from checkpoint")
+        fig["vessels_unheard_by_restarted_plant"] = _unheard_by_restarted_plant(run_dir, vessel_ids)
     if "failsafe_thrust" in verdict:
         thrusts = [_max_thrust(run_dir, v, first_start, last_end, FAILSAFE_MARGIN_S) for v in watchers]
         fig["failsafe_thrust_n"] = None if None in thrusts else _max_or_none(thrusts)  # a watcher without samples
@@ -218,7 +220,7 @@ def case_figures(case, run_dir, vessel_ids):
         fig["fault_start_s"], fig["fault_start_by"], fig["faults_unrecorded"] = start, maker, unrecorded
         fig["detection_latency_s"], fig["back_to_nominal_s"], fig["false_detections"] = _detection(
             modes, watchers, verdict.get("detect_mode", "degraded"), start, last_end)
-    fig.update(_rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end))
+    fig.update(_rule_figures(case, run_dir, metrics, modes, watchers, first_start, last_end, vessel_ids))
     return fig
 
 
@@ -278,3 +280,21 @@ def _resumed(run_dir, process, line="resuming from checkpoint"):
                 if line in f.read():
                     return True
     return False
+
+
+APPLIED_LINE = re.compile(r"vessel (\d+): commands refused \d+ \(.*\); saturated \d+ of (\d+) applied")
+
+
+def _unheard_by_restarted_plant(run_dir, vessel_ids):
+    """The vessels from which the last restart of the plant applied no command (its log's summary
+    at its end, `vessel i: ... of N applied`): a vessel whose commands never reached the new plant.
+    None: no restart log with that summary."""
+    logs = os.path.join(run_dir, "logs")
+    restarts = sorted(n for n in (os.listdir(logs) if os.path.isdir(logs) else []) if n.startswith("plant.restart"))
+    if not restarts:
+        return None
+    with open(os.path.join(logs, restarts[-1]), encoding="utf-8", errors="replace") as f:
+        applied = {int(v): int(n) for v, n in APPLIED_LINE.findall(f.read())}
+    if not applied:
+        return None
+    return sorted(v for v in vessel_ids if applied.get(v, 0) == 0)

@@ -65,6 +65,8 @@ def _judge_processes(v, fig, rule):
     if v.get("plant_resumes_from_checkpoint"):
         value = fig["plant_resumed_from_checkpoint"]
         rule("the restarted plant resumed from its checkpoint", value, True, value is True)
+        value = fig["vessels_unheard_by_restarted_plant"]
+        rule("vessels whose commands the restarted plant never applied ==", value, [], value == [])
     if "min_obstacle_time_s" in v:
         value = fig["obstacle_time_s"]
         rule("silent neighbour kept as an obstacle (s, every watcher) >=", value, v["min_obstacle_time_s"],

@@ -35,6 +35,8 @@ std::string constants_json() {
     << "  \"user_unicast_offset\": " << kUserUnicastOffset << ",\n"
     << "  \"discovery_server_count\": " << kDiscoveryServerCount << ",\n"
     << "  \"discovery_server_port_offset\": " << kDiscoveryServerPortOffset << ",\n"
+    << "  \"shm_data_port_base\": " << kShmDataPortBase << ",\n"
+    << "  \"shm_data_ports_per_process\": " << kShmDataPortsPerProcess << ",\n"
     << "  \"loopback_address\": \"" << kLoopbackAddress << "\",\n"
     << "  \"namespace_octet0\": " << kNamespaceOctet0 << ",\n"
     << "  \"namespace_octet1\": " << kNamespaceOctet1 << ",\n"

@@ -45,6 +45,11 @@ def participant_ids(vessel_ids):
     return ids
 
 
+def shm_data_port_owner(port):
+    """The pid whose participant took shared-memory data port `port`, or None (a well-known port)."""
+    return fleet_constants.shm_data_port_owner(constants(), port)
+
+
 def domain_port_range(domain):
     """[first, end) of the ports of DDS domain `domain` (Fast DDS' default port mapping)."""
     return fleet_constants.domain_port_range(constants(), domain)

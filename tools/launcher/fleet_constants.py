@@ -16,7 +16,7 @@ REQUIRED_KEYS = (
     "plant_participant_id", "gateway_participant_id", "gateway_rejoin_participant_id", "vessel_participant_id_offset",
     "first_tool_participant_id", "max_participants", "max_domain_id",
     "port_base", "domain_id_gain", "participant_id_gain", "discovery_unicast_offset", "user_unicast_offset",
-    "discovery_server_count", "discovery_server_port_offset",
+    "discovery_server_count", "discovery_server_port_offset", "shm_data_port_base", "shm_data_ports_per_process",
     "loopback_address", "namespace_octet0", "namespace_octet1", "namespace_host_offset",
     "namespace_prefix_length", "namespace_output_port_offset", "topics", "partitions",
 )
@@ -78,6 +78,13 @@ def discovery_server_port(constants, domain, server):
     the next one."""
     first, _ = domain_port_range(constants, domain)
     return first + constants["discovery_server_port_offset"] + 2 * int(server)
+
+
+def shm_data_port_owner(constants, port):
+    """The pid of the process whose participant took shared-memory data port `port`
+    (common/fleet_capacity.hpp shm_data_port), or None for a port below that range."""
+    base = constants["shm_data_port_base"]
+    return None if int(port) < base else (int(port) - base) // constants["shm_data_ports_per_process"]
 
 
 def domain_port_range(constants, domain):

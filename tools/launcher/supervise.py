@@ -64,7 +64,7 @@ class FleetRun:
             self._leave_nothing_behind()
             for s, h in old_handlers.items():
                 signal.signal(s, h)
-        shm.clean_shm(self.args.domain)
+        shm.clean_shm(self.args.domain, [c.pid for c in self.children if c.pid])
         if self.network_left:
             run_err(f"network namespaces left behind: {', '.join(self.network_left)}")
 
