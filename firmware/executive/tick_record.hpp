@@ -5,6 +5,7 @@
 // Cortex-M7 build (port/cortex-m7). Pure: no heap, no stdio; bytes go through ByteSink/ByteSource.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -63,8 +64,11 @@ class ByteSource {
   ~ByteSource() = default;
 };
 
-// The largest block: a tick with a full neighbour snapshot and a changed mission.
-inline constexpr std::size_t kMaxBlockBytes = 4096;
+// The largest block: a tick with a full neighbour snapshot and a changed mission, or the header.
+// Fields are encoded packed, none wider than in memory, so the structs bound it. (It was 4096:
+// a 64-vessel mission of 4 phases alone is 4.1 KiB, and such a fleet's vessels recorded nothing.)
+inline constexpr std::size_t kMaxBlockBytes =
+    std::max(sizeof(TickInputs) + sizeof(TickOutputs), sizeof(ExecutiveConfig) + sizeof(StreamKind) + 16) + 64;
 
 class RecordWriter {
  public:

@@ -148,6 +148,35 @@ TEST(TickRecord, TicksRoundTripBitForBitAndAnUnchangedMissionIsWrittenOnce) {
   EXPECT_EQ(reader.next_tick(entry), ReadStatus::kEnd);
 }
 
+// The largest tick the capacities allow: every neighbour listed and a changed mission of
+// kMaxVessels offsets in kMaxFormationPhases phases (4096-byte blocks refused it).
+TEST(TickRecord, TheLargestFleetsFullTickRoundTrips) {
+  MissionSnapshot mission = test_mission(kMaxVessels);
+  mission.formation.phase_count = kMaxFormationPhases;
+  TickEntry tick = test_tick(0, mission);
+  tick.inputs.neighbours.count = kMaxNeighbours;
+  for (int j = 0; j < kMaxNeighbours; ++j) {
+    tick.inputs.neighbours.entries[static_cast<std::size_t>(j)] =
+        NeighbourSample{2 + j, 7, 0.07, 5, Pose(1.0 * j, -0.5 * j, 0.01 * j), BodyVelocity(0.1, 0.2, 0.3)};
+  }
+  MemorySink sink;
+  RecordWriter writer(sink);
+  ASSERT_TRUE(writer.begin(StreamKind::kTicks, test_config()));
+  ASSERT_TRUE(writer.write_tick(tick));
+  MemorySource source(sink.bytes);
+  RecordReader reader(source);
+  StreamKind kind{};
+  auto config = std::make_unique<ExecutiveConfig>();
+  ASSERT_EQ(reader.begin(kind, *config), ReadStatus::kOk);
+  auto back = std::make_unique<TickEntry>();
+  ASSERT_EQ(reader.next_tick(*back), ReadStatus::kOk);
+  ASSERT_EQ(back->inputs.neighbours.count, kMaxNeighbours);
+  EXPECT_EQ(back->inputs.neighbours.entries[kMaxNeighbours - 1].eta, tick.inputs.neighbours.entries[kMaxNeighbours - 1].eta);
+  EXPECT_EQ(back->inputs.mission.formation.phase_count, kMaxFormationPhases);
+  EXPECT_EQ(back->inputs.mission.formation.phases[kMaxFormationPhases - 1].offsets_m[kMaxVessels - 1],
+            mission.formation.phases[kMaxFormationPhases - 1].offsets_m[kMaxVessels - 1]);
+}
+
 TEST(TickRecord, AFlippedBitACutStreamAGapAndAnotherVersionAreReported) {
   const MissionSnapshot mission = test_mission(2);
   MemorySink sink;
