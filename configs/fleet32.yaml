@@ -129,7 +129,8 @@ firmware:
     y_mps: 0.5
     heading_radps: 0.5
   realtime:                         # the control thread's real-time set-up (each falls back with a warning)
-    lock_memory: true               # mlockall
+    lock_memory: true               # mlockall: each page locked when first touched, the program and the C/C++ runtime whole
+    lock_all_pages: false           # true: every mapped page resident (libraries whole, as before; a baseline)
     fifo_priority: 80               # SCHED_FIFO 1..99; 0: normal scheduling
     comms_fifo_priority: 60         # Fast DDS's and the comms threads, below the control thread; 0: normal
     cpu: -1                         # pin the control thread to this CPU; -1: no pinning

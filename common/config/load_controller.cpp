@@ -189,12 +189,13 @@ ControllerSection read_controller(const Field& field, const std::vector<VesselSp
 
 // firmware.realtime or plant.realtime (the plant has no warm-up: it records from the first tick).
 RealtimeSpec read_realtime(const Field& field, bool vessel) {
-  std::vector<std::string> keys = {"lock_memory", "fifo_priority", "comms_fifo_priority", "cpu", "comms_cpu",
+  std::vector<std::string> keys = {"lock_memory", "lock_all_pages", "fifo_priority", "comms_fifo_priority", "cpu", "comms_cpu",
                                    "prefault_stack_kib"};
   if (vessel) keys.push_back("warmup_cycles");
   const Section section(field, keys);
   RealtimeSpec spec;
   if (section.has("lock_memory")) spec.lock_memory = section["lock_memory"].boolean();
+  if (section.has("lock_all_pages")) spec.lock_all_pages = section["lock_all_pages"].boolean();
   auto whole = [&](const std::string& key, double lo, double hi, int fallback) {
     if (!section.has(key)) return fallback;
     const double value = section[key].number(closed(lo, hi));

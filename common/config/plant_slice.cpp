@@ -11,7 +11,7 @@ PlantRealtime realtime_requests(const RealtimeSpec& spec, bool lockstep) {
   PlantRealtime out;
   out.comms = rt::RealtimeRequest{false, lockstep ? 0 : spec.comms_fifo_priority, lockstep ? -1 : spec.comms_cpu, 0};
   out.loop = rt::RealtimeRequest{spec.lock_memory, spec.fifo_priority, spec.cpu,
-                                 static_cast<std::size_t>(spec.prefault_stack_kib * 1024.0)};
+                                 static_cast<std::size_t>(spec.prefault_stack_kib * 1024.0), spec.lock_all_pages};
   return out;
 }
 

@@ -27,13 +27,14 @@ struct VesselSpec {
 // Real-time set-up of a vessel's control thread (firmware.realtime). Each request falls back
 // with a warning where the machine refuses it.
 struct RealtimeSpec {
-  bool lock_memory = true;        // mlockall
+  bool lock_memory = true;        // mlockall, each page as first touched (the runtime whole at once)
   int fifo_priority = 80;         // SCHED_FIFO priority 1..99; 0: normal scheduling
   int comms_fifo_priority = 60;   // the DDS and comms threads (below the loop); 0: normal scheduling
   int cpu = -1;                   // CPU to pin the control thread to; -1: none
   int comms_cpu = -1;             // CPU to pin the DDS and comms threads to; -1: none
   double prefault_stack_kib = 256.0;
   int warmup_cycles = 100;        // timing, allocations and page faults are counted after these
+  bool lock_all_pages = false;    // mlockall's plain form: every page mapped resident (the old way, a baseline)
 };
 
 // What `tools/flotilla timing` judges a real-time run against (firmware.timing_budget).

@@ -44,6 +44,7 @@ VesselLoopConfig loop_config(const Scenario& s, std::int32_t vessel_id, bool loc
   loop.phase_lead_ns = ms_to_ns(s.fleet.phase_lock_lead_ms + static_cast<double>(vessel_id - 1) * s.fleet.phase_lock_stagger_ms);
   loop.max_sample_wait_ns = ms_to_ns(s.fleet.max_sample_wait_ms);
   loop.realtime.lock_memory = rt_spec.lock_memory;
+  loop.realtime.lock_all_pages = rt_spec.lock_all_pages;
   loop.realtime.fifo_priority = rt_spec.fifo_priority;
   loop.realtime.cpu = rt_spec.cpu;
   loop.realtime.prefault_stack_bytes = static_cast<std::size_t>(rt_spec.prefault_stack_kib * 1024.0);

@@ -10,10 +10,11 @@
 namespace flotilla::rt {
 
 struct RealtimeRequest {
-  bool lock_memory = true;           // mlockall(MCL_CURRENT | MCL_FUTURE)
+  bool lock_memory = true;           // mlockall(MCL_CURRENT | MCL_FUTURE | MCL_ONFAULT), the runtime whole
   int fifo_priority = 0;             // 1..99: SCHED_FIFO at this priority; 0: normal scheduling
   int cpu = -1;                      // pin to this CPU; -1: no pinning
   std::size_t prefault_stack_bytes = 256 * 1024;
+  bool lock_all_pages = false;       // mlockall(MCL_CURRENT | MCL_FUTURE): every page mapped resident
 };
 
 struct RealtimeGrant {
@@ -27,13 +28,18 @@ struct RealtimeGrant {
   std::vector<std::string> warnings;  // one line per request that fell back
 };
 
-// Process-wide: locks current and future memory, and makes the default stack of every thread
-// created afterwards default_thread_stack_bytes() (a locked 8 MiB stack per thread made a vessel
-// process resident at about 100 MiB). Call once, early, before any thread is created.
+// Process-wide: locks current and future memory, each page as it is first touched, and the
+// program's image and the C/C++ runtime (lock_runtime_images) whole at once; makes the default
+// stack of every thread created afterwards default_thread_stack_bytes() (a locked 8 MiB stack per
+// thread made a vessel process resident at about 100 MiB). Call once, early, before any thread is
+// created. Without MCL_ONFAULT (kernels before 4.4) every mapping is locked whole, with a warning.
 inline constexpr std::size_t kThreadStackBytes = 512 * 1024;
 inline constexpr std::size_t kThreadStackMarginBytes = 256 * 1024;  // beyond a pre-faulted stack
 std::size_t default_thread_stack_bytes(const RealtimeRequest& request);  // max(512 KiB, prefault + 256 KiB)
 void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant);
+// mlock()s every loadable segment of the program and of libc, libm, libstdc++, libgcc_s and the
+// dynamic loader, so that their pages are resident now; returns how many segments were refused.
+int lock_runtime_images();
 
 // On the calling thread: affinity, SCHED_FIFO, a pre-faulted stack. Call from the control thread
 // before its loop starts (after the DDS participant exists: its threads inherit the creator's

@@ -18,8 +18,10 @@
 namespace flotilla {
 
 // The control thread's tick record, drained by the vessel's writer thread (normal priority):
-// 512 ticks (5 s at 100 Hz) of slack for the disk.
-inline constexpr std::size_t kRecordRingTicks = 512;
+// 256 ticks (2.56 s at 100 Hz, 128 of its 20 ms drains) of slack for the disk. Each entry is
+// 9.6 KiB (a full neighbour snapshot and mission), all resident and locked: 512 ticks were 4.8 MiB
+// of a vessel's 33 MiB.
+inline constexpr std::size_t kRecordRingTicks = 256;
 using TickRecordRing = rt::EventRing<record::TickEntry, kRecordRingTicks>;
 
 struct VesselMailboxes {

@@ -33,6 +33,7 @@ TEST_F(PlantSliceTest, TheSliceCarriesThePlantsPartOfTheScenario) {
   s.fleet.lockstep_timeout_ms = 1234.0;
   s.fleet.fault_seed = 99;
   s.plant.actuator_watchdog_ms = 150.0;
+  s.plant.realtime.lock_all_pages = true;
   // WHEN its slice is built for each clock
   const PlantConfig realtime = plant_config(s, ClockMode::kRealtime);
   const PlantConfig lockstep = plant_config(s, ClockMode::kLockstep);
@@ -65,6 +66,7 @@ TEST_F(PlantSliceTest, TheSliceCarriesThePlantsPartOfTheScenario) {
   for (const PlantConfig* c : {&realtime, &lockstep}) {
     EXPECT_EQ(c->realtime.loop.fifo_priority, s.plant.realtime.fifo_priority);
     EXPECT_EQ(c->realtime.loop.lock_memory, s.plant.realtime.lock_memory);
+    EXPECT_EQ(c->realtime.loop.lock_all_pages, s.plant.realtime.lock_all_pages);
     EXPECT_EQ(c->realtime.loop.prefault_stack_bytes, static_cast<std::size_t>(s.plant.realtime.prefault_stack_kib * 1024.0));
   }
 }

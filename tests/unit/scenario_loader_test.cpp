@@ -707,11 +707,15 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(paper.fleet.neighbour_forget_s, 30.0);
   EXPECT_EQ(paper.fleet.network, "loopback");
   EXPECT_EQ(paper.firmware.realtime.comms_cpu, -1);
+  EXPECT_TRUE(paper.firmware.realtime.lock_memory);
+  EXPECT_FALSE(paper.firmware.realtime.lock_all_pages);  // pages locked as first touched
+  EXPECT_FALSE(paper.plant.realtime.lock_all_pages);
   // WHEN overridden THEN the values are taken
   const auto loaded_held = load_variant(
       "name: paper-section-iv", "name: paper-section-iv",
       {"fleet.sensor_stale_action=hold_last_command", "fleet.hold_last_command_ms=300", "fleet.neighbour_predict_ms=0",
-       "fleet.neighbour_forget_s=5", "fleet.network=namespaces", "fleet.vessels_per_host=2", "firmware.realtime.comms_cpu=0"});
+       "fleet.neighbour_forget_s=5", "fleet.network=namespaces", "fleet.vessels_per_host=2", "firmware.realtime.comms_cpu=0",
+       "firmware.realtime.lock_all_pages=true", "plant.realtime.lock_all_pages=true"});
   ASSERT_TRUE(std::holds_alternative<Scenario>(loaded_held)) << std::get<ConfigError>(loaded_held).message;
   const Scenario& held = std::get<Scenario>(loaded_held);
   EXPECT_EQ(held.fleet.sensor_stale_action, "hold_last_command");
@@ -722,6 +726,8 @@ TEST_F(ScenarioFileTest, FailsafeAndSilentNeighbourPoliciesLoadWithTheirDefaults
   EXPECT_EQ(held.fleet.vessels_per_host, 2);
   EXPECT_EQ(paper.fleet.vessels_per_host, 1);
   EXPECT_EQ(held.firmware.realtime.comms_cpu, 0);
+  EXPECT_TRUE(held.firmware.realtime.lock_all_pages);
+  EXPECT_TRUE(held.plant.realtime.lock_all_pages);
 }
 
 TEST_F(ScenarioFileTest, DiscoveryServerNeedsSecurityOffUdpAndLoopback) {
