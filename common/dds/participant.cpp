@@ -78,6 +78,7 @@ Locator_t udp_locator(const std::string& address, std::uint32_t port) {
 }
 
 using ::flotilla::kLoopbackAddress;
+constexpr std::uint32_t kUdpSocketBufferBytes = 4u << 20;
 
 // This process's next participant's shared-memory data port (common/fleet_capacity.hpp
 // shm_data_port: never its predecessor's, so that no peer writes into a dead process's segment).
@@ -258,6 +259,12 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {host_address};
     udp->maxInitialPeersRange = kMaxParticipants;
+    // The kernel's default socket buffers (rmem_default, 208 KiB here) overflowed at every
+    // lockstep tick of 32 vessels on 4 hosts: 5-25 % of the datagrams into each host were dropped
+    // (RcvbufErrors), reliable repair sometimes took longer than the plant's 30 s wait for a tick,
+    // and the run left the offline one. The kernel caps these at net.core.rmem_max / wmem_max.
+    udp->receiveBufferSize = kUdpSocketBufferBytes;
+    udp->sendBufferSize = kUdpSocketBufferBytes;
     if (options.network_namespaces) {
       udp->m_output_udp_socket = static_cast<std::uint16_t>(namespace_output_port(options.domain_id, static_cast<std::uint32_t>(options.participant_id)));
     }

@@ -33,24 +33,35 @@ void ControlLoop::await_sample() noexcept {
 void ControlLoop::step_once(std::int64_t now_ns) noexcept {
   if (lockstep_) mailboxes_.sensor.read(sensor_);
   mailboxes_.neighbours.read(neighbours_);
-  mailboxes_.mission.read(mission_);
+  const bool new_mission = mailboxes_.mission.read(mission_);
   // Lockstep's clock is the tick's mission time: the neighbours' samples are aged in it (comms).
   if (lockstep_) now_ns = ticks_to_ns(std::max(sensor_.tick, sensor_.seq), period_ns_);
   const StepReport report = executive_.step(sensor_, neighbours_, mission_, now_ns);
   mailboxes_.report.write(report);
   mailboxes_.report_ready.post();
-  if (record_ticks_) {
-    record::TickEntry* entry = mailboxes_.record.claim();  // full: dropped, and the record shows a gap
-    if (entry != nullptr) {
-      entry->tick_index = report.step;
-      entry->inputs.now_ns = now_ns;
-      entry->inputs.sensor = sensor_;
-      entry->inputs.neighbours = neighbours_;
-      entry->inputs.mission = mission_;
-      entry->outputs = record::tick_outputs(report);
-      mailboxes_.record.publish();
+  if (record_ticks_) record_step(report, now_ns, new_mission);
+}
+
+// A new mission first (a full mission ring: its steps become a gap in the record), then the step.
+void ControlLoop::record_step(const StepReport& report, std::int64_t now_ns, bool new_mission) noexcept {
+  if (new_mission) {
+    ++mission_version_;
+    MissionChange* change = mailboxes_.record.missions.claim();
+    if (change != nullptr) {
+      change->version = mission_version_;
+      change->mission = mission_;
+      mailboxes_.record.missions.publish();
     }
   }
+  RecordedStep* step = mailboxes_.record.steps.claim();  // full: dropped, and the record shows a gap
+  if (step == nullptr) return;
+  step->tick_index = report.step;
+  step->now_ns = now_ns;
+  step->sensor = sensor_;
+  step->neighbours = neighbours_;
+  step->outputs = record::tick_outputs(report);
+  step->mission_version = mission_version_;
+  mailboxes_.record.steps.publish();
 }
 
 std::int64_t ControlLoop::phase_correction_ns(std::int64_t wake_ns) const noexcept {

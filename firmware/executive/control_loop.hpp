@@ -17,12 +17,30 @@
 
 namespace flotilla {
 
-// The control thread's tick record, drained by the vessel's writer thread (normal priority):
-// 256 ticks (2.56 s at 100 Hz, 128 of its 20 ms drains) of slack for the disk. Each entry is
-// 9.6 KiB (a full neighbour snapshot and mission), all resident and locked: 512 ticks were 4.8 MiB
-// of a vessel's 33 MiB.
+// The control thread's tick record, drained by the vessel's writer thread (normal priority) into
+// record::TickEntry: each step's inputs and outputs without the mission, which changes only with
+// a FormationCommand and goes through a ring of its own (the mission each step ran on is
+// `mission_version`, the count of missions taken in). 256 steps (2.56 s at 100 Hz, 128 of the
+// writer's 20 ms drains) of slack for the disk, 5.3 KiB each, all resident and locked (512 whole
+// TickEntries, mission included, were 4.8 MiB of a 33 MiB vessel).
+struct RecordedStep {
+  std::uint64_t tick_index = 0;  // the executive's step count, from 1
+  std::int64_t now_ns = 0;
+  SensorSample sensor;
+  NeighbourSnapshot neighbours;
+  record::TickOutputs outputs;
+  std::uint32_t mission_version = 0;  // 0: the default MissionSnapshot, before any was taken in
+};
+struct MissionChange {
+  std::uint32_t version = 0;
+  MissionSnapshot mission;
+};
 inline constexpr std::size_t kRecordRingTicks = 256;
-using TickRecordRing = rt::EventRing<record::TickEntry, kRecordRingTicks>;
+inline constexpr std::size_t kRecordRingMissions = 8;  // more changes within one drain: a gap in the record
+struct TickRecordRing {
+  rt::EventRing<RecordedStep, kRecordRingTicks> steps;
+  rt::EventRing<MissionChange, kRecordRingMissions> missions;
+};
 
 struct VesselMailboxes {
   rt::LatestValue<SensorSample> sensor;          // comms -> control
@@ -105,6 +123,7 @@ class ControlLoop {
 
  private:
   void step_once(std::int64_t now_ns) noexcept;
+  void record_step(const StepReport& report, std::int64_t now_ns, bool new_mission) noexcept;
   // Real time: reads the sensor mailbox; if the newest sample is older than half a period, waits
   // (bounded) for the next one.
   void await_sample() noexcept;
@@ -125,6 +144,7 @@ class ControlLoop {
   std::uint64_t gave_up_on_seq_ = ~std::uint64_t{0};  // the sample whose successor was waited for in vain
   std::uint64_t phase_seq_ = 0;
   bool record_ticks_ = false;
+  std::uint32_t mission_version_ = 0;  // missions taken in (RecordedStep::mission_version)
   rt::RealtimeRequest realtime_;
   ControlThreadReport report_;
   rt::PageFaults faults_at_warmup_;

@@ -17,7 +17,10 @@ constexpr std::int64_t kDrainPeriodNs = 20'000'000;
 }  // namespace
 
 DurableWriter::DurableWriter(TickRecordRing& ring, std::string record_path, std::string checkpoint_path)
-    : ring_(ring), record_path_(std::move(record_path)), checkpoint_path_(std::move(checkpoint_path)) {}
+    : ring_(ring),
+      record_path_(std::move(record_path)),
+      checkpoint_path_(std::move(checkpoint_path)),
+      entry_(std::make_unique<record::TickEntry>()) {}
 
 DurableWriter::~DurableWriter() { stop(); }
 
@@ -47,25 +50,48 @@ void DurableWriter::post_checkpoint(const VesselCheckpoint& checkpoint) noexcept
   wake_.post();
 }
 
-// Encodes every tick in the ring; a jump in the tick index is a gap (the ring was full).
+// Takes the mission changes up to `version`; false if that one was lost (its ring was full).
+bool DurableWriter::take_missions_up_to(std::uint32_t version) {
+  while (mission_version_ != version) {
+    const MissionChange* change = ring_.missions.front();
+    if (change == nullptr || change->version > version) return false;
+    entry_->inputs.mission = change->mission;
+    mission_version_ = change->version;
+    ring_.missions.pop_front();
+  }
+  return true;
+}
+
+// Encodes every step in the ring as a TickEntry with its mission; a jump in the tick index is a
+// gap (the ring was full, or the step's mission was lost: the step is left out).
 void DurableWriter::drain() {
-  if (sink_ == nullptr) {  // no record: keep the ring empty
-    while (ring_.front() != nullptr) ring_.pop_front();
+  if (sink_ == nullptr) {  // no record: keep the rings empty
+    while (ring_.steps.front() != nullptr) ring_.steps.pop_front();
+    while (ring_.missions.front() != nullptr) ring_.missions.pop_front();
     return;
   }
   record::RecordWriter writer(*sink_);
   bool wrote = false;
-  for (const record::TickEntry* entry = ring_.front(); entry != nullptr; entry = ring_.front()) {
-    bool ok = true;
-    if (last_tick_ != 0 && entry->tick_index != last_tick_ + 1) {
-      stats_.ticks_lost += entry->tick_index - last_tick_ - 1;
-      ok = writer.write_gap(entry->tick_index - last_tick_ - 1);
+  for (const RecordedStep* step = ring_.steps.front(); step != nullptr; step = ring_.steps.front()) {
+    if (!take_missions_up_to(step->mission_version)) {
+      ring_.steps.pop_front();
+      continue;
     }
-    ok = ok && writer.write_tick(*entry);
+    entry_->tick_index = step->tick_index;
+    entry_->inputs.now_ns = step->now_ns;
+    entry_->inputs.sensor = step->sensor;
+    entry_->inputs.neighbours = step->neighbours;
+    entry_->outputs = step->outputs;
+    ring_.steps.pop_front();
+    bool ok = true;
+    if (last_tick_ != 0 && entry_->tick_index != last_tick_ + 1) {
+      stats_.ticks_lost += entry_->tick_index - last_tick_ - 1;
+      ok = writer.write_gap(entry_->tick_index - last_tick_ - 1);
+    }
+    ok = ok && writer.write_tick(*entry_);
     if (!ok && stats_.first_error.empty()) stats_.first_error = "cannot write the tick record " + record_path_;
-    last_tick_ = entry->tick_index;
+    last_tick_ = entry_->tick_index;
     ++stats_.ticks_recorded;
-    ring_.pop_front();
     wrote = true;
   }
   if (wrote) std::fflush(record_);  // a killed process loses at most one drain period

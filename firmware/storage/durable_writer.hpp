@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <thread>
 
@@ -45,6 +46,7 @@ class DurableWriter {
  private:
   void run();
   void drain();
+  bool take_missions_up_to(std::uint32_t version);
 
   TickRecordRing& ring_;
   std::string record_path_;
@@ -57,6 +59,8 @@ class DurableWriter {
   std::atomic<bool> running_{false};
   std::thread thread_;
   std::uint64_t last_tick_ = 0;
+  std::unique_ptr<record::TickEntry> entry_;  // the step being encoded, with the mission it ran on
+  std::uint32_t mission_version_ = 0;
   DurableWriterStats stats_;
 };
 

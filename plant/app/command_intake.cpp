@@ -29,6 +29,15 @@ void CommandIntake::take_realtime(double now_s) { take(Take::kRealtime, now_s, -
 std::size_t CommandIntake::take_lockstep(long long tick) { return take(Take::kLockstep, plant_.time_s(), tick); }
 void CommandIntake::discard() { take(Take::kDiscard, plant_.time_s(), -1); }
 
+std::string CommandIntake::unanswered(long long tick) const {
+  std::string ids;
+  for (std::size_t i = 0; i < plant_.vessel_count(); ++i) {
+    if (last_command_seq_[i] >= tick) continue;
+    ids += (ids.empty() ? "" : ", ") + std::to_string(plant_.vessel(i).id);
+  }
+  return ids;
+}
+
 std::size_t CommandIntake::take(Take how, double now_s, long long tick) {
   std::size_t answered = 0;
   ReceivedCommand command;

@@ -41,6 +41,8 @@ class CommandIntake {
   // Lockstep: takes every pending command, applies those answering `tick`; returns how many
   // vessels answered it (whatever their link then does to the command).
   std::size_t take_lockstep(long long tick);
+  // Lockstep: the ids of the vessels whose command for `tick` has not been taken, "3, 17".
+  std::string unanswered(long long tick) const;
   // Before or after the mission: takes every pending command and drops it.
   void discard();
   // Lockstep with network faults: the commands their link delays to `tick`.
@@ -54,7 +56,7 @@ class CommandIntake {
   bool write_latency_report(const std::string& path, bool lockstep, long rss_kib);
   // Refused commands of vessel `index`, by cause.
   const RejectTally& rejects(std::size_t index) const { return rejects_[index]; }
-  // At the end: one log line per vessel with refused or saturated commands.
+  // At the end: one log line per vessel, its refused, saturated and applied commands.
   void log_rejections() const;
 
  private:

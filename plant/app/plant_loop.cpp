@@ -136,8 +136,8 @@ bool PlantLoop::await_commands(long long tick, double timeout_s) {
   while (answered < plant_.vessel_count() && !stop_) {
     const std::int64_t left_ns = give_up_ns - rt::monotonic_now_ns();
     if (left_ns <= 0) {
-      spdlog::warn("tick {}: {} of {} commands after {:.1f} s; holding the others", tick, answered,
-                   plant_.vessel_count(), timeout_s);
+      spdlog::warn("tick {}: {} of {} commands after {:.1f} s (none from vessel {}); holding the others", tick, answered,
+                   plant_.vessel_count(), timeout_s, intake_.unanswered(tick));
       return false;
     }
     comms_.wait(std::min(0.05, static_cast<double>(left_ns) * 1e-9));

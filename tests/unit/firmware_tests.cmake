@@ -37,3 +37,5 @@ flotilla_firmware_test(sensor_actuator_faults_test flotilla_plant_faults)
 flotilla_firmware_test(portable_math_test flotilla_model)
 # The tick record: round trips, corruption and gaps reported, a recorded executive run replayed bit for bit.
 flotilla_firmware_test(tick_record_test flotilla_executive)
+# The writer thread: steps and their missions from two rings into whole ticks; a lost mission a gap.
+flotilla_firmware_test(durable_writer_test flotilla_durable_writer)
