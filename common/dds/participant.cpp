@@ -259,14 +259,15 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList = {host_address};
     udp->maxInitialPeersRange = kMaxParticipants;
-    // The kernel's default socket buffers (rmem_default, 208 KiB here) overflowed at every
-    // lockstep tick of 32 vessels on 4 hosts: 5-25 % of the datagrams into each host were dropped
-    // (RcvbufErrors), reliable repair sometimes took longer than the plant's 30 s wait for a tick,
-    // and the run left the offline one. The kernel caps these at net.core.rmem_max / wmem_max.
-    udp->receiveBufferSize = kUdpSocketBufferBytes;
-    udp->sendBufferSize = kUdpSocketBufferBytes;
     if (options.network_namespaces) {
       udp->m_output_udp_socket = static_cast<std::uint16_t>(namespace_output_port(options.domain_id, static_cast<std::uint32_t>(options.participant_id)));
+      // Every sample goes over UDP there. The kernel's default socket buffers (rmem_default,
+      // 208 KiB here) overflowed at the lockstep ticks of 32 vessels on 4 hosts: 5-25 % of the
+      // datagrams into each host were dropped (RcvbufErrors); 0 with these. On loopback (data over
+      // shared memory, discovery over UDP) two 64-vessel fleets with them did not come up within
+      // 60 s, so they stay the kernel's there. The kernel caps them at net.core.rmem_max / wmem_max.
+      udp->receiveBufferSize = kUdpSocketBufferBytes;
+      udp->sendBufferSize = kUdpSocketBufferBytes;
     }
     if (options.wrap_udp) {
       qos.transport().user_transports.push_back(options.wrap_udp(udp));
