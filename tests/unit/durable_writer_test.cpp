@@ -87,8 +87,24 @@ std::vector<std::pair<std::uint64_t, std::uint32_t>> read_ticks(const std::strin
   return ticks;
 }
 
-std::string temp_record(const char* name) {
-  return testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".flrc";
+// What a DurableWriter made of a ring: the record's ticks, how it ended, the writer's counts.
+struct Drained {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> ticks;
+  record::ReadStatus end{};
+  DurableWriterStats stats;
+  std::string error;
+};
+
+Drained drain_to_file(TickRecordRing& ring, const char* name) {
+  const std::string path = testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".flrc";
+  Drained out;
+  DurableWriter writer(ring, path, "");
+  if (!writer.start(ExecutiveConfig{}, out.error)) return out;
+  writer.stop();
+  out.stats = writer.stats();
+  out.ticks = read_ticks(path, out.end);
+  std::remove(path.c_str());
+  return out;
 }
 
 TEST(DurableWriter, EachTickIsRecordedWithTheMissionItRanOn) {
@@ -102,21 +118,15 @@ TEST(DurableWriter, EachTickIsRecordedWithTheMissionItRanOn) {
   push_step(*ring, 6, 2);
   push_step(*ring, 7, 2);
   // WHEN the writer drains them into a file
-  const std::string path = temp_record("missions");
-  DurableWriter writer(*ring, path, "");
-  std::string error;
-  ASSERT_TRUE(writer.start(ExecutiveConfig{}, error)) << error;
-  writer.stop();
+  const Drained d = drain_to_file(*ring, "missions");
+  ASSERT_TRUE(d.error.empty()) << d.error;
   // THEN every tick is there, in order, each with its mission, and nothing is counted lost
-  record::ReadStatus end{};
-  const auto ticks = read_ticks(path, end);
   const std::vector<std::pair<std::uint64_t, std::uint32_t>> expected = {{1, 0}, {2, 0}, {3, 5}, {4, 5}, {5, 5}, {6, 6}, {7, 6}};
-  EXPECT_EQ(ticks, expected);
-  EXPECT_EQ(end, record::ReadStatus::kEnd);
-  EXPECT_EQ(writer.stats().ticks_recorded, 7u);
-  EXPECT_EQ(writer.stats().ticks_lost, 0u);
-  EXPECT_TRUE(writer.stats().first_error.empty()) << writer.stats().first_error;
-  std::remove(path.c_str());
+  EXPECT_EQ(d.ticks, expected);
+  EXPECT_EQ(d.end, record::ReadStatus::kEnd);
+  EXPECT_EQ(d.stats.ticks_recorded, 7u);
+  EXPECT_EQ(d.stats.ticks_lost, 0u);
+  EXPECT_TRUE(d.stats.first_error.empty()) << d.stats.first_error;
 }
 
 TEST(DurableWriter, AStepWhoseMissionWasLostIsAGapAndTheNextMissionIsTaken) {
@@ -128,18 +138,12 @@ TEST(DurableWriter, AStepWhoseMissionWasLostIsAGapAndTheNextMissionIsTaken) {
   push_mission(*ring, 2, 9);
   push_step(*ring, 4, 2);
   // WHEN drained
-  const std::string path = temp_record("lost-mission");
-  DurableWriter writer(*ring, path, "");
-  std::string error;
-  ASSERT_TRUE(writer.start(ExecutiveConfig{}, error)) << error;
-  writer.stop();
+  const Drained d = drain_to_file(*ring, "lost-mission");
+  ASSERT_TRUE(d.error.empty()) << d.error;
   // THEN ticks 2 and 3 are a gap (a replay stops there), tick 4 runs on mission 2
-  record::ReadStatus end{};
-  const auto ticks = read_ticks(path, end);
-  EXPECT_EQ(ticks, (std::vector<std::pair<std::uint64_t, std::uint32_t>>{{1, 0}, {kGapMark, 0}, {4, 9}}));
-  EXPECT_EQ(end, record::ReadStatus::kEnd);
-  EXPECT_EQ(writer.stats().ticks_lost, 2u);
-  std::remove(path.c_str());
+  EXPECT_EQ(d.ticks, (std::vector<std::pair<std::uint64_t, std::uint32_t>>{{1, 0}, {kGapMark, 0}, {4, 9}}));
+  EXPECT_EQ(d.end, record::ReadStatus::kEnd);
+  EXPECT_EQ(d.stats.ticks_lost, 2u);
 }
 
 }  // namespace
