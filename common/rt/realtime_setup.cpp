@@ -68,7 +68,7 @@ void lock_process_memory(const RealtimeRequest& request, RealtimeGrant& grant) {
   }
   pthread_attr_destroy(&attributes);
   // Every page locked once touched (MCL_ONFAULT), not every page mapped: mlockall's plain form
-  // made the whole of each shared library resident (22 MiB of a 40 MiB vessel, most of it code
+  // made the whole of each shared library resident (22 MiB of a 47 MiB vessel, most of it code
   // of libfastrtps, libcrypto and libsqlite3 that never runs) and each peer's shared-memory
   // segment. What the loops run is then locked whole, up front (lock_runtime_images).
   if (request.lock_all_pages) {
