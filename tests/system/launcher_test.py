@@ -19,7 +19,7 @@ SOURCE_DIR = os.environ.get("FLOTILLA_SOURCE_DIR",
                             os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 sys.path.insert(0, os.path.join(SOURCE_DIR, "tools"))
 
-from launcher import cli, constants, fleet, fleet_constants, gateway_status, paths, shm  # noqa: E402
+from launcher import cli, constants, fleet, fleet_constants, gateway_status, paths, results, shm  # noqa: E402
 from launcher.common import UsageError  # noqa: E402
 from launcher.process_faults import ProcessFaults  # noqa: E402
 
@@ -292,6 +292,22 @@ class SubcommandTable(unittest.TestCase):
         self.assertEqual((args.domain, args.func.__name__), (150, "cmd_faults"))
         args = parser.parse_args(["discovery-report", "--out", "/tmp/x", "--sizes", "16,32"])
         self.assertEqual((args.sizes, args.domain, args.func.__name__), ("16,32", 175, "cmd_discovery_report"))
+
+
+class ProcessErrorLines(unittest.TestCase):
+    def test_the_last_error_lines_of_each_log_format_are_found(self):
+        log = os.path.join(WORK, "gateway.log")
+        with open(log, "w") as f:
+            f.write("[gateway] waiting: vessels up 2/4, plant up\n"
+                    "[gateway] warning: check failed: x\n"
+                    "[gateway] error: fleet not up within fleet.startup_timeout_s = 30 s: vessel 2: sees 2/3 neighbours\n"
+                    "[21:16:42.718] [vessel 3] [error] DDS Security: authentication refused\n"
+                    "[gateway] exit 1\n")
+        self.assertEqual(results.error_lines(log), [
+            "fleet not up within fleet.startup_timeout_s = 30 s: vessel 2: sees 2/3 neighbours",
+            "DDS Security: authentication refused"])
+        self.assertEqual(results.error_lines(log, limit=1), ["DDS Security: authentication refused"])
+        self.assertEqual(results.error_lines(os.path.join(WORK, "absent.log")), [])
 
 
 if __name__ == "__main__":

@@ -41,6 +41,11 @@ WORK = tempfile.mkdtemp(prefix="flotilla-netns-test-")
 PARTITION = (8.0, 11.0)
 NEIGHBOUR_LOST = 4  # mode reason bit (firmware/README.md)
 VESSEL_PIDS = {2, 3, 4, 5}  # participant ids of vessels 1..4
+# The 20 % loss is on from before the mission, so the secure discovery runs through it. Fast DDS
+# 2.9.1 resends a lost key token of DDS Security on its volatile message writer's heartbeat, every
+# 3 s (fixed in its SecurityManager), so start-up takes 3 s steps: 3-13 s in 12 runs here, more
+# than the scenario's 30 s in one CI run (two vessels that had not heard each other for 24 s).
+STARTUP_TIMEOUT_S = 90.0
 
 FAULTS = f"""
 faults:
@@ -78,7 +83,8 @@ class FaultedFleetChecks:
         cls.out = os.path.join(WORK, f"run-{cls.DOMAIN}")
         cls.result = subprocess.run(
             [FLOTILLA, "run", cls.scenario, "--out", cls.out, "--duration", "15", "--domain", str(cls.DOMAIN),
-             "--network", "namespaces", "--no-plots"] + cls.EXTRA_ARGS,
+             "--network", "namespaces", "--no-plots", "--set", f"fleet.startup_timeout_s={STARTUP_TIMEOUT_S:g}"]
+            + cls.EXTRA_ARGS,
             capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
         cls.left = namespaces(cls.DOMAIN)
         with open(os.path.join(cls.out, "network.json")) as f:

@@ -4,7 +4,7 @@ the files written; and whether an output is from this run."""
 import json
 import os
 
-from launcher.common import err, signal_name
+from launcher.common import err, run_err, signal_name
 
 
 def _fmt(value):
@@ -115,6 +115,32 @@ def print_processes(children):
                      c.status(), end, c.log])
     print("\nProcesses:")
     print(table(rows, ["role", "vessel", "pid", "status", "end", "log"]))
+
+
+def error_lines(log_path, limit=3):
+    """The last `limit` error lines of a process's log ("[gateway] error: ..." or "... [error] ..."),
+    without their prefixes."""
+    found = []
+    try:
+        with open(log_path, errors="replace") as f:
+            for line in f:
+                for marker in ("] error: ", "] [error] "):
+                    if marker in line:
+                        found.append(line.split(marker, 1)[1].strip())
+    except OSError:
+        return []
+    return found[-limit:]
+
+
+def print_process_errors(children):
+    """On stderr, the error lines of every process that did not exit 0: why a run failed, without
+    opening the logs."""
+    for c in children:
+        if c.popen is None or c.returncode in (0, None):
+            continue
+        name = c.role if c.vessel_id is None else f"{c.role} {c.vessel_id}"
+        for line in error_lines(c.log):
+            run_err(f"{name}: {line}")
 
 
 def fresh(path, since):

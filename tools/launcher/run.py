@@ -11,7 +11,7 @@ from launcher import constants, discovery, fleet, netns, paths
 from launcher.common import (EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, UsageError,
                              describe_end, run_err)
 from launcher.options import domain_id, existing_file, key_value, make_out_dir, positive_float
-from launcher.results import fresh, print_processes, print_summary, print_written
+from launcher.results import fresh, print_process_errors, print_processes, print_summary, print_written
 from launcher.scenario import lockstep_refusal, scenario_info
 from launcher.supervise import FleetRun
 
@@ -168,6 +168,7 @@ def _summary(args, run):
         summary = None
     print_processes(run.children)
     print_written(args.out, run.run_started)
+    print_process_errors(run.children)
     return summary
 
 
