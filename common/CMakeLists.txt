@@ -1,5 +1,6 @@
 add_subdirectory(config)
 add_subdirectory(results)
+add_subdirectory(mcap)
 
 # Per-thread allocation counting (replaces operator new and malloc in the program that links it).
 # An OBJECT library so the replacements are always linked in.

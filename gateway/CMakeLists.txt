@@ -21,11 +21,12 @@ flotilla_forbid_links(flotilla_gateway_recording fastrtps fastcdr flotilla_msgs 
 
 add_library(flotilla_gateway_comms STATIC
   comms/gateway_comms.cpp
-  comms/formation_command.cpp)
+  comms/formation_command.cpp
+  comms/mcap_recorder.cpp)
 target_include_directories(flotilla_gateway_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_gateway_comms
-  PUBLIC flotilla_gateway_recording flotilla_dds flotilla_msgs flotilla_config flotilla_fault_transport
-  PRIVATE flotilla_warnings)
+  PUBLIC flotilla_gateway_recording flotilla_dds flotilla_msgs flotilla_config flotilla_fault_transport flotilla_mcap
+  PRIVATE flotilla_idl_text flotilla_warnings)
 
 add_executable(flotilla-gateway
   app/gateway_main.cpp

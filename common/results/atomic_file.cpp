@@ -20,8 +20,8 @@ std::string folder_of(const std::string& path) {
 
 }  // namespace
 
-std::uint32_t crc32(const unsigned char* data, std::size_t n) {
-  std::uint32_t crc = 0xFFFFFFFFu;
+std::uint32_t crc32(const unsigned char* data, std::size_t n, std::uint32_t previous) {
+  std::uint32_t crc = ~previous;
   for (std::size_t i = 0; i < n; ++i) {
     crc ^= data[i];
     for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));

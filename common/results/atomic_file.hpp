@@ -11,8 +11,9 @@
 
 namespace flotilla {
 
-// CRC-32 (IEEE 802.3, reflected, as zlib's crc32).
-std::uint32_t crc32(const unsigned char* data, std::size_t n);
+// CRC-32 (IEEE 802.3, reflected, as zlib's crc32). `previous`: the CRC of the bytes before these,
+// to run it over data in pieces (crc32(b, nb, crc32(a, na)) is the CRC of a then b).
+std::uint32_t crc32(const unsigned char* data, std::size_t n, std::uint32_t previous = 0);
 
 enum class FileSync {
   kNone,     // survives the writer's death (the page cache keeps the data), not a power cut

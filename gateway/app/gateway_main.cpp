@@ -1,12 +1,13 @@
 // flotilla-gateway: the shore side of a fleet run.
 //   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
 //                    [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]
-//                    [--status-out PATH]
+//                    [--status-out PATH] [--mcap FILE]
 // Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
 // the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
 // With --journal it journals what it records; with --rejoin it resumes the mission of that
 // journal (a gateway restarted after its own loss). With --status-out it writes its status there
 // as JSON lines (gateway/README.md), at each status line and each change of the mission's state.
+// With --mcap it records every DDS sample it takes or writes into FILE (MCAP, CDR with the IDL).
 // The scenario is loaded here and handed on as the gateway's slice (GatewayConfig) only.
 // Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
 // failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
@@ -41,7 +42,7 @@ constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
     "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n"
     "                        [--security-dir DIR]\n"
-    "                        [--status-out PATH]\n";
+    "                        [--status-out PATH] [--mcap FILE]\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
@@ -59,6 +60,7 @@ struct Arguments {
   std::string journal;
   bool rejoin = false;
   std::string status_out;
+  std::string mcap;
 };
 
 // The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
@@ -129,6 +131,7 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
                          : arg == "--security-dir" ? &args.security_dir
                          : arg == "--journal"    ? &args.journal
                          : arg == "--status-out" ? &args.status_out
+                         : arg == "--mcap"       ? &args.mcap
                                                  : nullptr;
     if (value == nullptr && arg != "--set") {
       return usage_error((!arg.empty() && arg[0] == '-' ? "unknown option " : "unexpected argument ") + arg);
@@ -139,6 +142,7 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
     } else {
       *value = argv[++k];
       if (value == &args.status_out && value->empty()) return usage_error("--status-out needs a file path");
+      if (value == &args.mcap && value->empty()) return usage_error("--mcap needs a file path");
     }
   }
   if (args.scenario_path.empty()) return usage_error("--scenario FILE is required");
@@ -254,6 +258,7 @@ int main(int argc, char** argv) {
   settings.journal_path = args.journal;
   settings.rejoin = args.rejoin;
   settings.status_path = args.status_out;
+  settings.mcap_path = args.mcap;
 
   setup_logging();
   std::string error;

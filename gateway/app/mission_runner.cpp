@@ -69,6 +69,7 @@ void MissionRunner::republish_running() {
 
 int MissionRunner::run(GatewayComms& comms) {
   comms_ = &comms;
+  comms.set_recorder(mcap_.get());
   EndReason reason = EndReason::kCompleted;
   if (rejoined_) {
     // The fleet kept its mission while the gateway was gone: serve the same command again.
@@ -87,8 +88,9 @@ int MissionRunner::run(GatewayComms& comms) {
     print_status();
   }
   stop_mission(reason);
+  const bool recorded = close_recording();
   bool checks_pass = false;
-  if (!write_outputs(reason, checks_pass)) return 1;
+  if (!write_outputs(reason, checks_pass) || !recorded) return 1;
   return reason == EndReason::kCompleted && checks_pass ? 0 : 1;
 }
 

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -37,6 +38,9 @@ struct RunSettings {
   std::string journal_path;  // empty: no journal
   bool rejoin = false;       // resume the mission of journal_path (mission_journal.hpp)
   std::string status_path;   // --status-out: JSON lines (status_report.hpp); empty: none
+  // --mcap: the MCAP recording of every sample (gateway/comms/mcap_recorder.hpp); empty: none.
+  // A rejoining gateway records into the first free PATH-2.mcap, PATH-3.mcap, ... instead.
+  std::string mcap_path;
 };
 
 enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
@@ -84,6 +88,8 @@ class MissionRunner {
   void fill_gap(double now_s);              // a rejoin's missed ticks (truth_gap_filler.hpp)
   void journal_start();  // the mission's start (epoch, gateway and mission start instants), flushed
   void flush_journal();
+  bool open_recording(std::string& error);
+  bool close_recording();  // unhooked from the comms, summary written, counts logged
   // mission_outputs.cpp
   bool write_outputs(EndReason reason, bool& checks_pass);
   std::vector<Metric> fleet_metrics(double sim_s, double wall_s) const;
@@ -118,6 +124,8 @@ class MissionRunner {
   JournalWriter journal_;
   bool rejoined_ = false;       // this gateway resumed a mission from the journal
   std::uint64_t rejoins_ = 0;   // rejoins of this mission, this one included
+
+  std::unique_ptr<McapRecorder> mcap_;
 
   StatusChannel status_;
   MissionPhase phase_ = MissionPhase::kStarting;

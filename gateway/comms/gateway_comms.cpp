@@ -37,15 +37,19 @@ DataReaderQos for_every_vessel(DataReaderQos qos) {
 
 // In batches on loan: Fast DDS 2.9.1 walks the reader's history on every take, so one take per
 // sample costs the square of a backlog.
+// With a recorder, every valid sample is also recorded as `topic`, before it is converted.
 template <typename Sample, typename Record, typename Convert>
-void take_all(DataReader* reader, std::vector<Record>& out, Convert convert) {
+void take_all(DataReader* reader, std::vector<Record>& out, Convert convert, McapRecorder* recorder,
+              RecordedTopic topic) {
   if (reader == nullptr) return;
   constexpr std::int32_t kBatch = 512;
   LoanableSequence<Sample> samples;
   SampleInfoSeq infos;
   while (reader->take(samples, infos, kBatch) == ReturnCode_t::RETCODE_OK) {
     for (LoanableCollection::size_type k = 0; k < infos.length(); ++k) {
-      if (infos[k].valid_data) out.push_back(convert(samples[k]));
+      if (!infos[k].valid_data) continue;
+      if (recorder != nullptr) recorder->record(topic, &samples[k], infos[k].source_timestamp.to_ns());
+      out.push_back(convert(samples[k]));
     }
     const bool full = infos.length() == kBatch;
     reader->return_loan(samples, infos);
@@ -196,6 +200,7 @@ void GatewayComms::shutdown() {
 bool GatewayComms::publish(const msg::FormationCommand& command) {
   if (formation_writer_ == nullptr) return false;
   msg::FormationCommand copy = command;  // write() takes a non-const pointer
+  if (recorder_ != nullptr) recorder_->record(RecordedTopic::kFormation, &copy, -1);
   return formation_writer_->write(&copy);
 }
 
@@ -215,11 +220,11 @@ int GatewayComms::formation_readers_matched() const {
 }
 
 void GatewayComms::take_truth(std::vector<VesselTruth>& out) {
-  take_all<msg::PlantTruth>(truth_reader_, out, to_vessel_truth);
+  take_all<msg::PlantTruth>(truth_reader_, out, to_vessel_truth, recorder_, RecordedTopic::kTruth);
   if (fault_schedule_ && !out.empty()) fault_schedule_->apply(out.back().stamp_s, *faults_);
 }
 void GatewayComms::take_truth_replay(std::vector<VesselTruth>& out) {
-  take_all<msg::PlantTruth>(replay_reader_, out, to_vessel_truth);
+  take_all<msg::PlantTruth>(replay_reader_, out, to_vessel_truth, recorder_, RecordedTopic::kTruthReplay);
 }
 bool GatewayComms::request_truth_replay(std::uint32_t request_id, std::uint64_t first_seq, std::uint64_t last_seq) {
   if (replay_request_writer_ == nullptr) return false;
@@ -248,8 +253,10 @@ bool GatewayComms::replay_server_matched() const {
   return requests.current_count > 0 && replay.current_count > 0;
 }
 void GatewayComms::take_telemetry(std::vector<TelemetryRecord>& out) {
-  take_all<msg::Telemetry>(telemetry_reader_, out, to_telemetry_record);
+  take_all<msg::Telemetry>(telemetry_reader_, out, to_telemetry_record, recorder_, RecordedTopic::kTelemetry);
 }
-void GatewayComms::take_nav(std::vector<NavRecord>& out) { take_all<msg::NavState>(nav_reader_, out, to_nav_record); }
+void GatewayComms::take_nav(std::vector<NavRecord>& out) {
+  take_all<msg::NavState>(nav_reader_, out, to_nav_record, recorder_, RecordedTopic::kNav);
+}
 
 }  // namespace flotilla::gateway

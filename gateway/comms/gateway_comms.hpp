@@ -20,6 +20,7 @@
 #include "common/dds/reader_waitset.hpp"
 #include "flotilla.h"
 #include "gateway/app/gateway_config.hpp"
+#include "gateway/comms/mcap_recorder.hpp"
 #include "gateway/recording/telemetry_log.hpp"
 #include "gateway/recording/truth_assembler.hpp"
 
@@ -84,6 +85,10 @@ class GatewayComms {
   // What DDS reports of the replay reader: samples lost (never to come) and rejected (no room).
   std::string replay_reader_losses() const;
 
+  // From now on every sample taken or FormationCommand published is also recorded there
+  // (nullptr: none); the recorder must outlive the comms or be unset first.
+  void set_recorder(McapRecorder* recorder) { recorder_ = recorder; }
+
   void wait(double timeout_s) { waitset_.wait(timeout_s); }
   void wake() { waitset_.wake(); }
 
@@ -101,6 +106,7 @@ class GatewayComms {
   eprosima::fastdds::dds::DataReader* telemetry_reader_ = nullptr;
   eprosima::fastdds::dds::DataReader* nav_reader_ = nullptr;
   dds::ReaderWaitSet waitset_;
+  McapRecorder* recorder_ = nullptr;
   std::shared_ptr<dds::faults::FaultTable> faults_;   // the scenario's network faults, if any
   std::unique_ptr<NetworkFaultSchedule> fault_schedule_;  // applied at the mission time of the truth taken
 };

@@ -80,15 +80,9 @@ def short_scenario():
 
 def build_cyclone_attacker():
     """(path of flotilla-cyclone-attacker, None) or (None, why not)."""
-    missing = [p for p in CYCLONE_PACKAGES if "install ok installed" not in subprocess.run(
-        ["dpkg-query", "-W", "-f=${Status}", p], capture_output=True, text=True).stdout]
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    if missing:
-        print(f"installing for the attack tests: {' '.join(missing)}", file=sys.stderr, flush=True)
-        for argv in (["apt-get", "update", "-qq"], ["apt-get", "install", "-y", "-qq", "--no-install-recommends", *missing]):
-            r = subprocess.run(argv, capture_output=True, text=True, env=env)
-            if r.returncode != 0:
-                return None, f"{' '.join(argv)} failed: {r.stderr[-500:]}"
+    why = support.install_debian_packages(CYCLONE_PACKAGES, "the attack tests")
+    if why:
+        return None, why
     out = os.path.join(WORK, "cyclone")
     os.makedirs(out, exist_ok=True)
     steps = (["idlc", "-l", "c", os.path.join(SOURCE_DIR, "idl", "flotilla.idl")],

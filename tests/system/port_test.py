@@ -21,14 +21,9 @@ M7_BUILD = os.path.join(SOURCE_DIR, "build-cortex-m7")
 
 
 def install_missing_packages():
-    missing = [p for p in PACKAGES if "install ok installed" not in subprocess.run(
-        ["dpkg-query", "-W", "-f=${Status}", p], capture_output=True, text=True).stdout]
-    if not missing:
-        return
-    print(f"installing for the Cortex-M7 tests: {' '.join(missing)}", file=sys.stderr, flush=True)
-    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
-    subprocess.run(["apt-get", "update", "-qq"], check=True, env=env)
-    subprocess.run(["apt-get", "install", "-y", "-qq", "--no-install-recommends", *missing], check=True, env=env)
+    why = support.install_debian_packages(PACKAGES, "the Cortex-M7 tests")
+    if why:
+        raise RuntimeError(why)
 
 
 class CortexM7(unittest.TestCase):

@@ -19,6 +19,22 @@ def describe(result):
     return f"exit {result.returncode}\n--- stdout\n{result.stdout[-4000:]}\n--- stderr\n{result.stderr[-4000:]}"
 
 
+def install_debian_packages(packages, purpose):
+    """apt-get installs those of `packages` that are missing (what only a test needs: the README's
+    run command stays lean). Returns None, or why they could not be installed."""
+    missing = [p for p in packages if "install ok installed" not in subprocess.run(
+        ["dpkg-query", "-W", "-f=${Status}", p], capture_output=True, text=True).stdout]
+    if not missing:
+        return None
+    print(f"installing for {purpose}: {' '.join(missing)}", file=sys.stderr, flush=True)
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    for argv in (["apt-get", "update", "-qq"], ["apt-get", "install", "-y", "-qq", "--no-install-recommends", *missing]):
+        r = subprocess.run(argv, capture_output=True, text=True, env=env)
+        if r.returncode != 0:
+            return f"{' '.join(argv)} failed: {r.stderr[-500:]}"
+    return None
+
+
 def processes_on_domain(domain, binaries):
     """Pids of live processes whose program is one of `binaries`, started with --domain <domain>."""
     found = []

@@ -184,3 +184,13 @@ set_tests_properties(flotilla_port_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 2400
   RUN_SERIAL TRUE)
+
+# The gateway's MCAP recording of a paper run, read back by Foxglove's npm packages (installed by
+# the test from tests/system/mcap_reader/package-lock.json): every message, schema and channel,
+# the counts per topic, the decoded truth equal to trajectory.csv.
+add_test(NAME flotilla_mcap_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/mcap_test.py)
+set_tests_properties(flotilla_mcap_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 900
+  RUN_SERIAL TRUE)

@@ -102,6 +102,16 @@ TEST(GatewayCli, AStatusChannelThatCannotBeOpenedExits2) {
   std::filesystem::remove_all(out_dir());
 }
 
+TEST(GatewayCli, AnMcapFileThatCannotBeCreatedExits2) {
+  const std::string ok = " --scenario " + kPaper + " --out " + out_dir() + " --clock realtime";
+  const Result bad = run(ok + " --mcap /nonexistent-dir/run.mcap");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--mcap: cannot create /nonexistent-dir/run.mcap"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_EQ(run(ok + " --mcap ''").code, 2);
+  std::filesystem::remove_all(out_dir());
+}
+
 TEST(GatewayCli, TheStatusChannelFollowsAMissionThatNeverStarts) {
   // GIVEN a gateway alone on a domain of its own, with a 1 s start-up timeout
   const std::string status = out_dir() + ".status.jsonl";

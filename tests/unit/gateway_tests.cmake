@@ -38,3 +38,10 @@ gtest_discover_tests(gateway_status_test TEST_PREFIX "gateway." DISCOVERY_TIMEOU
 add_executable(truth_gap_filler_test ${CMAKE_CURRENT_LIST_DIR}/truth_gap_filler_test.cpp)
 target_link_libraries(truth_gap_filler_test PRIVATE flotilla_gateway_recording GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(truth_gap_filler_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)
+
+# common/mcap: the MCAP writer's frame (the whole file is read by Foxglove's reader in mcap_test.py).
+find_package(zstd CONFIG REQUIRED)
+add_executable(mcap_writer_test ${CMAKE_CURRENT_LIST_DIR}/mcap_writer_test.cpp)
+target_link_libraries(mcap_writer_test PRIVATE flotilla_mcap flotilla_atomic_file zstd::libzstd_shared GTest::gtest_main
+                      flotilla_warnings)
+gtest_discover_tests(mcap_writer_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)

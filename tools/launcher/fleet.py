@@ -15,6 +15,7 @@ RUN_POLL_S = 0.05          # supervision period
 RUN_STOP_GRACE_S = 5.0     # SIGTERM -> SIGKILL
 STATUS_FILE = "gateway_status.jsonl"  # the gateway's --status-out, in DIR
 STATUS_OPTION = "--status-out"
+MCAP_FILE = "run.mcap"  # the gateway's --mcap recording, in DIR (a rejoined gateway's: run-2.mcap, ...)
 # DIR/faults/<process>.jsonl: when each fault started and ended, as the process that made it saw it
 # (harness/fault_record.hpp; the launcher's own process faults in launcher.jsonl)
 FAULT_RECORD_DIR = "faults"
@@ -238,7 +239,8 @@ def fleet_children(args, info, overrides, out_dir, timing_dir=None):
                                [gateway, "--scenario", args.scenario, "--out", out_dir]
                                + common + sets
                                + ["--journal", os.path.join(out_dir, "checkpoints", "gateway.journal")]
-                               + status,
+                               + status
+                               + (["--mcap", os.path.join(out_dir, MCAP_FILE)] if getattr(args, "mcap", False) else []),
                                os.path.join(logs, "gateway.log")))
     return children
 

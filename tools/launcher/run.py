@@ -54,6 +54,9 @@ def add_parser(subparsers):
                    metavar="KEY=VALUE",
                    help="override a scenario value (repeatable); passed to every process")
     p.add_argument("--no-plots", action="store_true", help="do not draw the figures")
+    p.add_argument("--mcap", action="store_true",
+                   help="also record every DDS sample the gateway takes or writes into DIR/run.mcap (MCAP, "
+                        "CDR with the OMG IDL schemas: Foxglove opens it)")
     p.set_defaults(func=cmd_run)
 
 
