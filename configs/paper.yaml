@@ -54,12 +54,13 @@ reference:
   amplitude_m: 10.0
   angular_frequency_radps: 0.1
 
-# Vessel ids are 1..N in this order. Offsets l_i form a parallelogram; all start at rest.
+# Vessel ids are 1..N in this order. Offsets l_i form a parallelogram; all start at rest. mmsi and
+# name: the AIS identity the shore side gives chart plotters (--nmea; default 200000000 + id).
 vessels:
-  - {offset_m: [3.0, 2.0], initial_position_m: [1.0, 1.0], initial_heading_rad: 0.0}
-  - {offset_m: [1.0, -2.0], initial_position_m: [2.0, -3.0], initial_heading_rad: 0.0}
-  - {offset_m: [-3.0, -2.0], initial_position_m: [-2.0, -4.0], initial_heading_rad: 0.0}
-  - {offset_m: [-1.0, 2.0], initial_position_m: [-3.0, 1.0], initial_heading_rad: 0.0}
+  - {offset_m: [3.0, 2.0], initial_position_m: [1.0, 1.0], initial_heading_rad: 0.0, mmsi: 257999001, name: CS2 ALPHA}
+  - {offset_m: [1.0, -2.0], initial_position_m: [2.0, -3.0], initial_heading_rad: 0.0, mmsi: 257999002, name: CS2 BRAVO}
+  - {offset_m: [-3.0, -2.0], initial_position_m: [-2.0, -4.0], initial_heading_rad: 0.0, mmsi: 257999003, name: CS2 CHARLIE}
+  - {offset_m: [-1.0, 2.0], initial_position_m: [-3.0, 1.0], initial_heading_rad: 0.0, mmsi: 257999004, name: CS2 DELTA}
 
 # The control law (control-law.md section 3) with the paper's gains; three-element lists are
 # [surge or x, sway or y, yaw or heading].
@@ -163,6 +164,19 @@ fleet:
   phase_lock_lead_ms: -0.3          # and wake this long after the plant sends (negative: before; then wait for the sample)
   phase_lock_stagger_ms: 0.1        # vessel i wakes a further (i - 1) x 0.1 ms later, as the plant sends in turn
   max_sample_wait_ms: 2.0           # and waits at most this long for that sample if it is not in yet (0: never)
+
+# The shore side for chart plotters (tools/flotilla run --nmea; gateway/README.md, NMEA 0183 and
+# AIS). The local frame's x is north, y east; its origin is put in Trondheimsfjorden, off NTNU,
+# the home of CyberShip II.
+shore:
+  geodetic_origin: {latitude_deg: 63.4400, longitude_deg: 10.4000}
+  nmea:
+    udp_port: 10110                 # sentences to 127.0.0.1:10110, one a datagram
+    tcp_port: 0                     # and to the clients of a TCP server on 127.0.0.1 (0: none)
+    own_ship: 1                     # the vessel whose GGA, RMC, HDT and VTG are sent
+    gps_period_s: 1.0
+    ais_position_period_s: 2.0      # AIS message 1 of every vessel (ITU-R M.1371: 2 s at 14-23 kn, 10 s slower)
+    ais_static_period_s: 30.0       # AIS message 5 (ITU: 6 min), and at each vessel's first report
 
 # Acceptance bounds on metrics.json; a run that misses one exits 1.
 checks:

@@ -1,7 +1,8 @@
 # The shore side (issue 3): mission commands, telemetry, recording.
 #   flotilla_gateway_recording  pure: truth assembly, mission record, telemetry log, start-up tracking, journal,
 #                               the status line and status channel formats
-#   flotilla_gateway_comms      Fast DDS: the gateway's participant, writer, readers, conversions
+#   flotilla_gateway_nmea       pure: NMEA 0183 sentences and AIS messages from the truth (GeographicLib)
+#   flotilla_gateway_comms      Fast DDS: the gateway's participant, writer, readers, conversions, MCAP recording
 #   flotilla-gateway            the process (gateway/app)
 
 add_library(flotilla_gateway_recording STATIC
@@ -19,6 +20,16 @@ target_link_libraries(flotilla_gateway_recording
 # The recording logic is tested without DDS: keep transport and logging out of it.
 flotilla_forbid_links(flotilla_gateway_recording fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
 
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)  # libgeographiclib-dev
+add_library(flotilla_gateway_nmea STATIC
+  nmea/nmea_sentences.cpp
+  nmea/ais_messages.cpp
+  nmea/shore_feed.cpp)
+target_include_directories(flotilla_gateway_nmea PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_gateway_nmea PUBLIC flotilla_gateway_recording PRIVATE PkgConfig::GEOGRAPHICLIB flotilla_warnings)
+flotilla_forbid_links(flotilla_gateway_nmea fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
+
 add_library(flotilla_gateway_comms STATIC
   comms/gateway_comms.cpp
   comms/formation_command.cpp
@@ -34,9 +45,11 @@ add_executable(flotilla-gateway
   app/mission_runner_io.cpp
   app/mission_outputs.cpp
   app/mission_status.cpp
+  app/mission_shore_outputs.cpp
+  app/nmea_output.cpp
   app/status_channel.cpp)
 target_link_libraries(flotilla-gateway PRIVATE
-  flotilla_gateway_comms flotilla_gateway_recording
+  flotilla_gateway_comms flotilla_gateway_recording flotilla_gateway_nmea
   flotilla_dds flotilla_config flotilla_results
   spdlog::spdlog Threads::Threads flotilla_warnings)
 set_target_properties(flotilla-gateway PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

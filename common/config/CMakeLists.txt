@@ -8,6 +8,7 @@ add_library(flotilla_config STATIC
   load_controller.cpp
   load_plant.cpp
   load_fleet.cpp
+  load_shore.cpp
   load_faults.cpp
   load_checks.cpp
   process_options.cpp

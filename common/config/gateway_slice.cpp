@@ -67,6 +67,7 @@ gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock)
   }
   config.faults.timeline = gateway_fault_timeline(scenario.faults);
   config.faults.seed = scenario.fleet.fault_seed;
+  config.shore = scenario.shore;
   return config;
 }
 

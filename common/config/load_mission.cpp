@@ -78,8 +78,7 @@ std::vector<VesselSpec> read_vessels(const Field& field) {
   std::vector<VesselSpec> vessels;
   std::vector<Vector2> offsets, starts;
   for (const Field& item : items) {
-    const Section section(item,
-                          {"offset_m", "initial_position_m", "initial_heading_rad", "initial_velocity_body"});
+    const Section section(item, kVesselEntryKeys);  // mmsi and name: read_shore's
     VesselSpec vessel;
     vessel.id = static_cast<std::int32_t>(vessels.size() + 1);
     vessel.offset_m = section["offset_m"].numbers<2>(kOffset);

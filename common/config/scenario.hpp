@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/results/metric_check.hpp"
+#include "common/shore_spec.hpp"
 #include "harness/fault_timeline.hpp"
 #include "firmware/control/formation_controller.hpp"
 #include "firmware/control/formation_schedule.hpp"
@@ -147,6 +148,7 @@ struct Scenario {
   FirmwareSpec firmware;
   PlantSpec plant;
   FleetSpec fleet;
+  ShoreSpec shore;
   FaultTimeline faults;  // faults injected on purpose (fault_timeline.hpp); empty: none
   std::vector<MetricCheck> continuous_checks;  // reproduce --mode continuous
   std::vector<MetricCheck> sampled_checks;     // reproduce --mode sampled

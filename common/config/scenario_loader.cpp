@@ -35,7 +35,7 @@ std::string read_name(const Field& field) {
 Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   const Section top(Field(root, ""), {"name", "duration_s", "output", "vessel_model", "disturbance",
                                       "reference", "vessels", "formation_changes", "controller", "firmware", "plant",
-                                      "fleet", "faults", "checks"});
+                                      "fleet", "shore", "faults", "checks"});
   Scenario scenario;
   scenario.source_path = path;
   scenario.name = read_name(top["name"]);
@@ -58,6 +58,7 @@ Scenario read_scenario(const YAML::Node& root, const std::string& path) {
   scenario.firmware.controller.output_limits = scenario.plant.actuators;  // the firmware knows its thrusters
   scenario.formation = read_formation(top, scenario.vessels, scenario.duration_s);
   if (top.has("fleet")) scenario.fleet = read_fleet(top["fleet"], scenario.firmware.control_rate_hz, scenario.vessels.size());
+  scenario.shore = read_shore(top["shore"], top["vessels"]);
   if (top.has("faults")) scenario.faults = read_faults(top["faults"], scenario.duration_s, scenario.vessels.size());
   if (scenario.fleet.network == "namespaces") require_namespace_faults(top["faults"], scenario.faults);
   if (top.has("checks")) read_checks(top["checks"], scenario.vessels.size(), scenario);

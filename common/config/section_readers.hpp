@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "common/config/scenario.hpp"
@@ -15,6 +16,9 @@ namespace flotilla::scenario_yaml {
 // Shared by more than one section.
 constexpr std::size_t kVesselCapacity = static_cast<std::size_t>(kMaxNeighbours) + 1;
 constexpr Range kOffset = symmetric(1e4);  // formation offsets (and sensor biases), m
+// The keys of an entry of vessels: (read_vessels; mmsi and name by read_shore).
+inline const std::vector<std::string> kVesselEntryKeys = {"offset_m", "initial_position_m", "initial_heading_rad",
+                                                     "initial_velocity_body", "mmsi", "name"};
 
 // load_model.cpp: vessel_model, disturbance.
 VesselParameters read_vessel_model(const Field& field);
@@ -44,6 +48,10 @@ PlantSpec read_plant(const Field& field, double control_rate_hz);
 
 // load_fleet.cpp: fleet.
 FleetSpec read_fleet(const Field& field, double control_rate_hz, std::size_t vessel_count);
+
+// load_shore.cpp: shore (geodetic origin, NMEA output) and each vessel's AIS identity (the
+// entries of vessels:, `mmsi` and `name`; defaults where absent).
+ShoreSpec read_shore(const Field& shore, const Field& vessels);
 
 // load_faults.cpp: faults.
 FaultTimeline read_faults(const Field& field, double duration_s, std::size_t vessel_count);

@@ -12,6 +12,7 @@
 // MetricCheck and FormationSchedule, the types of the results layer's API (evaluate_checks,
 // RunRecorder); gateway/ includes nothing of firmware/ but the reference (README.md, Layering).
 #include "common/results/run_recorder.hpp"
+#include "common/shore_spec.hpp"
 #include "firmware/control/reference.hpp"
 #include "harness/fault_timeline.hpp"
 
@@ -59,6 +60,7 @@ struct GatewayConfig {
 
   GatewayFleetSettings fleet;
   GatewayFaults faults;
+  ShoreSpec shore;  // the geodetic origin, NMEA output and AIS identities (the scenario's `shore:`)
 };
 
 }  // namespace flotilla::gateway

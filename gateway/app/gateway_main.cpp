@@ -1,13 +1,14 @@
 // flotilla-gateway: the shore side of a fleet run.
 //   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
 //                    [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]
-//                    [--status-out PATH] [--mcap FILE]
+//                    [--status-out PATH] [--mcap FILE] [--nmea]
 // Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
 // the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
 // With --journal it journals what it records; with --rejoin it resumes the mission of that
 // journal (a gateway restarted after its own loss). With --status-out it writes its status there
 // as JSON lines (gateway/README.md), at each status line and each change of the mission's state.
-// With --mcap it records every DDS sample it takes or writes into FILE (MCAP, CDR with the IDL).
+// With --mcap it records every DDS sample it takes or writes into FILE (MCAP, CDR with the IDL);
+// with --nmea it sends NMEA 0183 and AIS sentences to chart plotters (the scenario's shore:).
 // The scenario is loaded here and handed on as the gateway's slice (GatewayConfig) only.
 // Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
 // failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
@@ -42,7 +43,7 @@ constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
     "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n"
     "                        [--security-dir DIR]\n"
-    "                        [--status-out PATH] [--mcap FILE]\n";
+    "                        [--status-out PATH] [--mcap FILE] [--nmea]\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
@@ -61,6 +62,7 @@ struct Arguments {
   bool rejoin = false;
   std::string status_out;
   std::string mcap;
+  bool nmea = false;
 };
 
 // The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
@@ -119,8 +121,8 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
       std::printf("%s", kUsage);
       return -1;
     }
-    if (arg == "--rejoin") {
-      args.rejoin = true;
+    if (arg == "--rejoin" || arg == "--nmea") {
+      (arg == "--rejoin" ? args.rejoin : args.nmea) = true;
       continue;
     }
     std::string* value = arg == "--scenario"     ? &args.scenario_path
@@ -259,6 +261,7 @@ int main(int argc, char** argv) {
   settings.rejoin = args.rejoin;
   settings.status_path = args.status_out;
   settings.mcap_path = args.mcap;
+  settings.nmea = args.nmea;
 
   setup_logging();
   std::string error;

@@ -75,6 +75,7 @@ int MissionRunner::run(GatewayComms& comms) {
     // The fleet kept its mission while the gateway was gone: serve the same command again.
     republish_running();
     enter(MissionPhase::kRunning);
+    start_chart_plotters();
     spdlog::info("mission rejoined (epoch {}, {} clock, domain {}, transport {}), {:.2f} s after its start", epoch_,
                  clock_name(config_.lockstep), config_.fleet.domain_id, settings_.transport_name,
                  seconds_since(*mission_start_));
@@ -89,6 +90,7 @@ int MissionRunner::run(GatewayComms& comms) {
   }
   stop_mission(reason);
   const bool recorded = close_recording();
+  close_chart_plotters();
   bool checks_pass = false;
   if (!write_outputs(reason, checks_pass) || !recorded) return 1;
   return reason == EndReason::kCompleted && checks_pass ? 0 : 1;
@@ -127,6 +129,7 @@ void MissionRunner::start_mission() {
   journal_start();
   enter(MissionPhase::kRunning);
   spdlog::info("mission started, {:.2f} s after gateway start", seconds_since(gateway_start_));
+  start_chart_plotters();
 }
 
 // 3. Record until the final tick is complete (or a signal, the real-time limit, a lockstep stall).

@@ -20,8 +20,10 @@
 
 #include "common/results/run_recorder.hpp"
 #include "gateway/app/gateway_config.hpp"
+#include "gateway/app/nmea_output.hpp"
 #include "gateway/app/status_channel.hpp"
 #include "gateway/comms/gateway_comms.hpp"
+#include "gateway/nmea/shore_feed.hpp"
 #include "gateway/recording/mission_journal.hpp"
 #include "gateway/recording/mission_recorder.hpp"
 #include "gateway/recording/startup_tracker.hpp"
@@ -41,6 +43,7 @@ struct RunSettings {
   // --mcap: the MCAP recording of every sample (gateway/comms/mcap_recorder.hpp); empty: none.
   // A rejoining gateway records into the first free PATH-2.mcap, PATH-3.mcap, ... instead.
   std::string mcap_path;
+  bool nmea = false;  // --nmea: NMEA 0183 and AIS to chart plotters (the scenario's shore:)
 };
 
 enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
@@ -88,8 +91,13 @@ class MissionRunner {
   void fill_gap(double now_s);              // a rejoin's missed ticks (truth_gap_filler.hpp)
   void journal_start();  // the mission's start (epoch, gateway and mission start instants), flushed
   void flush_journal();
+  // mission_shore_outputs.cpp
+  bool open_shore_outputs(std::string& error);  // --mcap, --nmea
   bool open_recording(std::string& error);
   bool close_recording();  // unhooked from the comms, summary written, counts logged
+  void start_chart_plotters();  // at the mission's start or rejoin: UTC of mission time 0
+  void feed_chart_plotters();   // the truth batch's sentences, sent
+  void close_chart_plotters();  // counts logged
   // mission_outputs.cpp
   bool write_outputs(EndReason reason, bool& checks_pass);
   std::vector<Metric> fleet_metrics(double sim_s, double wall_s) const;
@@ -126,6 +134,9 @@ class MissionRunner {
   std::uint64_t rejoins_ = 0;   // rejoins of this mission, this one included
 
   std::unique_ptr<McapRecorder> mcap_;
+  std::unique_ptr<nmea::ShoreFeed> shore_feed_;
+  std::unique_ptr<NmeaOutput> nmea_out_;
+  std::vector<std::string> sentences_;
 
   StatusChannel status_;
   MissionPhase phase_ = MissionPhase::kStarting;

@@ -66,37 +66,11 @@ bool MissionRunner::open_outputs(std::string& error) {
     }
   }
   if (!resumed && !open_fresh(path, mission, error)) return false;
-  if (!settings_.mcap_path.empty() && !open_recording(error)) return false;
+  if (!open_shore_outputs(error)) return false;
   emit_status();  // "starting"
   return true;
 }
 
-bool MissionRunner::open_recording(std::string& error) {
-  std::string path = settings_.mcap_path;
-  if (settings_.rejoin) {  // the lost gateway's recording stays as it is: PATH-2.mcap, PATH-3.mcap, ...
-    const std::filesystem::path p(settings_.mcap_path);
-    std::error_code ec;
-    for (int k = 2; std::filesystem::exists(path, ec); ++k) {
-      path = (p.parent_path() / (p.stem().string() + "-" + std::to_string(k) + p.extension().string())).string();
-    }
-  }
-  mcap_ = McapRecorder::open(path, error);
-  if (!mcap_) error = "--mcap: " + error;
-  return mcap_ != nullptr;
-}
-
-bool MissionRunner::close_recording() {
-  if (!mcap_) return true;
-  comms_->set_recorder(nullptr);
-  std::string error;
-  if (!mcap_->close(error)) {
-    spdlog::error("mcap: {}", error);
-    return false;
-  }
-  if (mcap_->failures() > 0) spdlog::warn("mcap: {} samples could not be recorded", mcap_->failures());
-  spdlog::info("mcap: wrote {}: {}", mcap_->path(), mcap_->counts_text());
-  return mcap_->failures() == 0;
-}
 
 bool MissionRunner::open_fresh(const std::string& telemetry_path, const JournalMission& mission, std::string& error) {
   telemetry_csv_.open(telemetry_path);
@@ -147,6 +121,7 @@ void MissionRunner::drain() {
   const double now_s = seconds_since(gateway_start_);
   truth_batch_.clear();
   comms_->take_truth(truth_batch_);
+  feed_chart_plotters();
   for (const VesselTruth& t : truth_batch_) {
     if (gap_ && gap_->on_live(t, now_s) == TruthGapFiller::Live::kHeld) continue;
     record_truth(t);

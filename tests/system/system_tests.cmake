@@ -194,3 +194,12 @@ set_tests_properties(flotilla_mcap_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 900
   RUN_SERIAL TRUE)
+
+# NMEA 0183 and AIS from the gateway (--nmea), decoded by Debian's gpsd (installed by the test)
+# and compared with the truth within each format's resolution; the TCP server's stream.
+add_test(NAME flotilla_nmea_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/nmea_test.py)
+set_tests_properties(flotilla_nmea_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 900
+  RUN_SERIAL TRUE)

@@ -45,3 +45,7 @@ add_executable(mcap_writer_test ${CMAKE_CURRENT_LIST_DIR}/mcap_writer_test.cpp)
 target_link_libraries(mcap_writer_test PRIVATE flotilla_mcap flotilla_atomic_file zstd::libzstd_shared GTest::gtest_main
                       flotilla_warnings)
 gtest_discover_tests(mcap_writer_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)
+
+add_executable(gateway_nmea_test ${CMAKE_CURRENT_LIST_DIR}/gateway_nmea_test.cpp)
+target_link_libraries(gateway_nmea_test PRIVATE flotilla_gateway_nmea GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(gateway_nmea_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)

@@ -240,7 +240,8 @@ def fleet_children(args, info, overrides, out_dir, timing_dir=None):
                                + common + sets
                                + ["--journal", os.path.join(out_dir, "checkpoints", "gateway.journal")]
                                + status
-                               + (["--mcap", os.path.join(out_dir, MCAP_FILE)] if getattr(args, "mcap", False) else []),
+                               + (["--mcap", os.path.join(out_dir, MCAP_FILE)] if getattr(args, "mcap", False) else [])
+                               + (["--nmea"] if getattr(args, "nmea", False) else []),
                                os.path.join(logs, "gateway.log")))
     return children
 

@@ -57,6 +57,9 @@ def add_parser(subparsers):
     p.add_argument("--mcap", action="store_true",
                    help="also record every DDS sample the gateway takes or writes into DIR/run.mcap (MCAP, "
                         "CDR with the OMG IDL schemas: Foxglove opens it)")
+    p.add_argument("--nmea", action="store_true",
+                   help="send NMEA 0183 (the own ship's GGA, RMC, HDT, VTG) and AIS (every vessel's messages 1 "
+                        "and 5) to chart plotters on UDP 127.0.0.1 (the scenario's shore.nmea; default port 10110)")
     p.set_defaults(func=cmd_run)
 
 
