@@ -29,6 +29,7 @@ struct NmeaSpec {
 };
 
 struct ShoreSpec {
+  std::uint16_t view_port = 8090;  // the live web view on 127.0.0.1 (tools/flotilla run --view)
   bool has_origin = false;  // --nmea needs one
   GeodeticOrigin origin;
   NmeaSpec nmea;

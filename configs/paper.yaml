@@ -165,10 +165,11 @@ fleet:
   phase_lock_stagger_ms: 0.1        # vessel i wakes a further (i - 1) x 0.1 ms later, as the plant sends in turn
   max_sample_wait_ms: 2.0           # and waits at most this long for that sample if it is not in yet (0: never)
 
-# The shore side for chart plotters (tools/flotilla run --nmea; gateway/README.md, NMEA 0183 and
-# AIS). The local frame's x is north, y east; its origin is put in Trondheimsfjorden, off NTNU,
+# The shore side: its web view, and chart plotters (tools/flotilla run --view, --nmea;
+# gateway/README.md). The local frame's x is north, y east; its origin is put in Trondheimsfjorden, off NTNU,
 # the home of CyberShip II.
 shore:
+  view_port: 8090                   # the live web view, http://127.0.0.1:8090/ (tools/flotilla run --view)
   geodetic_origin: {latitude_deg: 63.4400, longitude_deg: 10.4000}
   nmea:
     udp_port: 10110                 # sentences to 127.0.0.1:10110, one a datagram

@@ -30,6 +30,25 @@ target_include_directories(flotilla_gateway_nmea PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_gateway_nmea PUBLIC flotilla_gateway_recording PRIVATE PkgConfig::GEOGRAPHICLIB flotilla_warnings)
 flotilla_forbid_links(flotilla_gateway_nmea fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
 
+# The web view: the state's JSON (nlohmann-json3-dev), the HTTP and WebSocket server (Boost.Beast,
+# header-only, from libboost-dev) and the page in web/, built into the binary (re-read when edited).
+find_package(nlohmann_json 3 REQUIRED)
+foreach(asset IN ITEMS index.html view.js view.css)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/web/${asset})
+endforeach()
+file(READ view/web/index.html VIEW_INDEX_HTML)
+file(READ view/web/view.js VIEW_JS)
+file(READ view/web/view.css VIEW_CSS)
+configure_file(view/view_assets.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp @ONLY)
+add_library(flotilla_gateway_view STATIC
+  view/view_state.cpp
+  view/view_server.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/view_assets.cpp)
+target_include_directories(flotilla_gateway_view PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flotilla_gateway_view PUBLIC flotilla_gateway_recording
+                      PRIVATE nlohmann_json::nlohmann_json Threads::Threads flotilla_warnings)
+flotilla_forbid_links(flotilla_gateway_view fastrtps fastcdr flotilla_msgs flotilla_dds spdlog::spdlog spdlog)
+
 add_library(flotilla_gateway_comms STATIC
   comms/gateway_comms.cpp
   comms/formation_command.cpp
@@ -49,7 +68,7 @@ add_executable(flotilla-gateway
   app/nmea_output.cpp
   app/status_channel.cpp)
 target_link_libraries(flotilla-gateway PRIVATE
-  flotilla_gateway_comms flotilla_gateway_recording flotilla_gateway_nmea
+  flotilla_gateway_comms flotilla_gateway_recording flotilla_gateway_nmea flotilla_gateway_view
   flotilla_dds flotilla_config flotilla_results
   spdlog::spdlog Threads::Threads flotilla_warnings)
 set_target_properties(flotilla-gateway PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -68,6 +68,14 @@ gateway::GatewayConfig gateway_config(const Scenario& scenario, ClockMode clock)
   config.faults.timeline = gateway_fault_timeline(scenario.faults);
   config.faults.seed = scenario.fleet.fault_seed;
   config.shore = scenario.shore;
+  for (const FaultSpec& f : scenario.faults) {
+    const bool plant = f.kind == FaultKind::kKillPlant || f.kind == FaultKind::kFreezePlant;
+    const std::string target = f.vessel > 0 ? "vessel " + std::to_string(f.vessel)
+                               : fault_class(f.kind) == FaultClass::kNetwork ? std::to_string(f.links.count()) + " links"
+                               : plant                                       ? std::string("the plant")
+                                                                             : std::string("the gateway");
+    config.fault_windows.push_back({fault_kind_name(f.kind), f.start_s, f.effective_end_s(scenario.duration_s), target});
+  }
   return config;
 }
 

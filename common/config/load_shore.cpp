@@ -82,7 +82,8 @@ ShoreSpec read_shore(const Field& shore, const Field& vessels) {
     }
   }
   if (!shore.present()) return spec;
-  const Section section(shore, {"geodetic_origin", "nmea"});
+  const Section section(shore, {"view_port", "geodetic_origin", "nmea"});
+  spec.view_port = read_port(section, "view_port", spec.view_port, false);
   if (section.has("geodetic_origin")) {
     const Section origin(section["geodetic_origin"], {"latitude_deg", "longitude_deg"});
     spec.origin.latitude_deg = origin["latitude_deg"].number(closed(-89.0, 89.0));

@@ -41,6 +41,14 @@ struct GatewayFaults {
   std::uint64_t seed = 1;  // fleet.fault_seed: the random streams of the links
 };
 
+// One fault of the scenario, as the shore side shows it (the web view's fault timeline).
+struct FaultWindow {
+  std::string kind;    // fault_kind_name: "partition", "kill_vessel", ...
+  double start_s = 0.0;
+  double end_s = 0.0;  // the run's end if the fault has none
+  std::string target;  // "vessel 2", or "12 links"
+};
+
 struct GatewayConfig {
   std::string scenario_name;
   std::string scenario_file;  // the file the scenario was loaded from (metrics.json's info)
@@ -61,6 +69,7 @@ struct GatewayConfig {
   GatewayFleetSettings fleet;
   GatewayFaults faults;
   ShoreSpec shore;  // the geodetic origin, NMEA output and AIS identities (the scenario's `shore:`)
+  std::vector<FaultWindow> fault_windows;  // every fault of the scenario, in file order
 };
 
 }  // namespace flotilla::gateway

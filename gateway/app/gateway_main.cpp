@@ -1,14 +1,15 @@
 // flotilla-gateway: the shore side of a fleet run.
 //   flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep
 //                    [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]
-//                    [--status-out PATH] [--mcap FILE] [--nmea]
+//                    [--status-out PATH] [--mcap FILE] [--nmea] [--view-port PORT [--view-case NAME]]
 // Publishes the mission, waits for the fleet, starts and stops it, records the plant's truth and
 // the vessels' telemetry, and writes DIR/trajectory.csv, metrics.json, telemetry.csv, modes.csv.
 // With --journal it journals what it records; with --rejoin it resumes the mission of that
 // journal (a gateway restarted after its own loss). With --status-out it writes its status there
 // as JSON lines (gateway/README.md), at each status line and each change of the mission's state.
 // With --mcap it records every DDS sample it takes or writes into FILE (MCAP, CDR with the IDL);
-// with --nmea it sends NMEA 0183 and AIS sentences to chart plotters (the scenario's shore:).
+// with --nmea it sends NMEA 0183 and AIS sentences to chart plotters (the scenario's shore:);
+// with --view-port it serves the live web view on 127.0.0.1 (DIR/view.jsonl is written always).
 // The scenario is loaded here and handed on as the gateway's slice (GatewayConfig) only.
 // Exit codes: 0 the mission completed and met the scenario's fleet checks; 1 it did not (checks
 // failed, fleet not up in time, mission incomplete, interrupted, DDS or output failure);
@@ -43,7 +44,7 @@ constexpr const char* kUsage =
     "usage: flotilla-gateway --scenario FILE [--set KEY=VALUE]... --out DIR --clock realtime|lockstep\n"
     "                        [--domain D] [--transport shm|udp|both] [--journal FILE [--rejoin]]\n"
     "                        [--security-dir DIR]\n"
-    "                        [--status-out PATH] [--mcap FILE] [--nmea]\n";
+    "                        [--status-out PATH] [--mcap FILE] [--nmea] [--view-port PORT [--view-case NAME]]\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla-gateway: %s (usage: flotilla-gateway --help)\n", message.c_str());
@@ -63,6 +64,9 @@ struct Arguments {
   std::string status_out;
   std::string mcap;
   bool nmea = false;
+  std::string view_port;
+  int view_port_number = -1;
+  std::string view_case;
 };
 
 // The first SIGINT/SIGTERM asks for a clean stop (the handler only sets this flag); the handler
@@ -134,6 +138,8 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
                          : arg == "--journal"    ? &args.journal
                          : arg == "--status-out" ? &args.status_out
                          : arg == "--mcap"       ? &args.mcap
+                         : arg == "--view-port"  ? &args.view_port
+                         : arg == "--view-case"  ? &args.view_case
                                                  : nullptr;
     if (value == nullptr && arg != "--set") {
       return usage_error((!arg.empty() && arg[0] == '-' ? "unknown option " : "unexpected argument ") + arg);
@@ -153,6 +159,13 @@ int parse_arguments(int argc, char** argv, Arguments& args) {
     return usage_error("--clock must be realtime or lockstep (got '" + args.clock + "')");
   }
   if (args.rejoin && args.journal.empty()) return usage_error("--rejoin needs --journal FILE (the mission to rejoin)");
+  if (!args.view_port.empty()) {
+    char* end = nullptr;
+    const long port = std::strtol(args.view_port.c_str(), &end, 10);
+    if (*end != '\0' || port < 0 || port > 65535)
+      return usage_error("--view-port must be a whole number in [0, 65535] (got '" + args.view_port + "')");
+    args.view_port_number = static_cast<int>(port);
+  }
   return 0;
 }
 
@@ -262,6 +275,8 @@ int main(int argc, char** argv) {
   settings.status_path = args.status_out;
   settings.mcap_path = args.mcap;
   settings.nmea = args.nmea;
+  settings.view_case = args.view_case;
+  settings.view_port = args.view_port_number;
 
   setup_logging();
   std::string error;

@@ -24,6 +24,7 @@
 #include "gateway/app/status_channel.hpp"
 #include "gateway/comms/gateway_comms.hpp"
 #include "gateway/nmea/shore_feed.hpp"
+#include "gateway/view/view_server.hpp"
 #include "gateway/recording/mission_journal.hpp"
 #include "gateway/recording/mission_recorder.hpp"
 #include "gateway/recording/startup_tracker.hpp"
@@ -44,6 +45,8 @@ struct RunSettings {
   // A rejoining gateway records into the first free PATH-2.mcap, PATH-3.mcap, ... instead.
   std::string mcap_path;
   bool nmea = false;  // --nmea: NMEA 0183 and AIS to chart plotters (the scenario's shore:)
+  int view_port = -1;  // --view-port: the live web view on 127.0.0.1:PORT (0: a free port); -1: none
+  std::string view_case;  // --view-case: the campaign case the view names
 };
 
 enum class EndReason { kCompleted, kInterrupted, kStartupTimeout, kMissionTimeout, kStalled, kOutputError };
@@ -98,6 +101,7 @@ class MissionRunner {
   void start_chart_plotters();  // at the mission's start or rejoin: UTC of mission time 0
   void feed_chart_plotters();   // the truth batch's sentences, sent
   void close_chart_plotters();  // counts logged
+  void emit_view(bool now = false);  // a state into view.jsonl and to the view's clients, at 5 Hz (or now)
   // mission_outputs.cpp
   bool write_outputs(EndReason reason, bool& checks_pass);
   std::vector<Metric> fleet_metrics(double sim_s, double wall_s) const;
@@ -137,6 +141,10 @@ class MissionRunner {
   std::unique_ptr<nmea::ShoreFeed> shore_feed_;
   std::unique_ptr<NmeaOutput> nmea_out_;
   std::vector<std::string> sentences_;
+  std::ofstream view_log_;                  // DIR/view.jsonl: the view's header and states
+  std::unique_ptr<ViewServer> view_server_;
+  Clock::time_point next_view_{};
+  std::size_t view_transitions_ = 0;        // transitions already in a state
 
   StatusChannel status_;
   MissionPhase phase_ = MissionPhase::kStarting;

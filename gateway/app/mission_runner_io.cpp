@@ -145,6 +145,7 @@ void MissionRunner::drain() {
   }
   recorder_.process();
   flush_journal();
+  emit_view();
 }
 
 void MissionRunner::record_truth(const VesselTruth& t) {

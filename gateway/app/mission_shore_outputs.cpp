@@ -1,5 +1,6 @@
-// MissionRunner: the shore side's outputs for other tools: the MCAP recording (--mcap) and the
-// NMEA 0183 and AIS sentences for chart plotters (--nmea).
+// MissionRunner: the shore side's outputs for people and other tools: the web view's states
+// (view.jsonl, and --view-port's server), the MCAP recording (--mcap) and the NMEA 0183 and AIS
+// sentences for chart plotters (--nmea).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -7,11 +8,28 @@
 #include <filesystem>
 
 #include "gateway/app/mission_runner.hpp"
+#include "gateway/view/view_state.hpp"
 
 namespace flotilla::gateway {
+namespace {
+constexpr auto kViewPeriod = std::chrono::milliseconds(200);  // the view's states: 5 Hz, wall time
+}  // namespace
 
 bool MissionRunner::open_shore_outputs(std::string& error) {
   if (!settings_.mcap_path.empty() && !open_recording(error)) return false;
+  const std::string header = view_header_json(config_, settings_.view_case);
+  const std::string view_path = settings_.out_dir + "/view.jsonl";
+  view_log_.open(view_path, settings_.rejoin ? std::ios::app : std::ios::trunc);
+  if (!view_log_) {
+    error = view_path + ": cannot open for writing";
+    return false;
+  }
+  view_log_ << header << '\n';
+  if (settings_.view_port >= 0) {
+    view_server_ = ViewServer::start(static_cast<std::uint16_t>(settings_.view_port), header, error);
+    if (!view_server_) return false;
+    spdlog::info("view: http://127.0.0.1:{}/", view_server_->port());
+  }
   if (!settings_.nmea) return true;
   if (!config_.shore.has_origin) {
     error = "--nmea needs shore.geodetic_origin (latitude_deg, longitude_deg) in " + config_.scenario_file;
@@ -72,7 +90,28 @@ void MissionRunner::feed_chart_plotters() {
   nmea_out_->send(sentences_);
 }
 
+void MissionRunner::emit_view(bool now) {
+  if (!now && Clock::now() < next_view_) return;
+  next_view_ = Clock::now() + kViewPeriod;
+  ViewInputs in;
+  in.wall_s = seconds_since(gateway_start_);
+  in.phase = mission_phase_name(phase_);
+  in.recorder = &recorder_;
+  in.telemetry = &telemetry_;
+  in.transitions_from = view_transitions_;
+  view_transitions_ = telemetry_.transitions().size();
+  std::string line = view_state_json(in);
+  view_log_ << line << '\n';
+  view_log_.flush();  // whole lines on disk, for `tools/flotilla view` after a crash too
+  if (view_server_) view_server_->publish(std::move(line));
+}
+
 void MissionRunner::close_chart_plotters() {
+  emit_view(true);  // the end's state
+  if (view_server_) {
+    spdlog::info("view: {} pages served, {} WebSocket clients", view_server_->pages_served(),
+                 view_server_->clients_seen());
+  }
   if (!shore_feed_) return;
   spdlog::info("nmea: sent {}: {} datagrams, {} failed; {} TCP clients", shore_feed_->counts_text(),
                nmea_out_->datagrams_sent(), nmea_out_->send_failures(), nmea_out_->tcp_clients_seen());

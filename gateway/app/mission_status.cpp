@@ -35,6 +35,10 @@ StatusReport MissionRunner::status_report() const {
   const FleetSnapshot& now = recorder_.latest();
   if (now.valid) {
     r.mission_time_s = now.t_s;
+    if (mission_start_ && now.t_s > 0.5 && phase_ == MissionPhase::kRunning) {  // a pace to go by
+      const double wall_s = seconds_since(*mission_start_);
+      r.wall_left_s = (config_.duration_s - now.t_s) * wall_s / now.t_s;
+    }
     r.min_distance_m = now.min_distance_m;
     r.max_pos_error_m = now.max_pos_error_m;
     r.watchdog_tripped = now.watchdog_tripped;

@@ -95,6 +95,8 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   r.compute_mean_us = s.compute_mean_us();
   r.compute_max_us = s.compute_max_us();
   r.neighbour_count = s.neighbour_count();
+  const std::size_t heard = std::min<std::size_t>(s.neighbour_count(), r.neighbour_ids.size());
+  std::copy_n(s.neighbour_ids().begin(), heard, r.neighbour_ids.begin());
   r.obstacle_count = s.obstacle_count();
   r.rejected_non_finite = s.rejected_non_finite();
   r.rejected_bad_id = s.rejected_bad_id();

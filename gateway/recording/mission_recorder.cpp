@@ -35,6 +35,7 @@ std::size_t MissionRecorder::process() {
     const ReferenceState origin = evaluate_reference(reference_, t_s);
 
     positions_m_.clear();
+    latest_rows_.clear();
     double max_error_m = 0.0;
     int tripped = 0;
     for (const VesselTruth& v : tick.vessels) {
@@ -48,9 +49,8 @@ std::size_t MissionRecorder::process() {
       if (v.lost_cause != 0 && std::none_of(lost_.begin(), lost_.end(),
                                             [&](const LostVessel& l) { return l.vessel_id == v.vessel_id; }))
         lost_.push_back(LostVessel{v.vessel_id, v.lost_stamp_s, v.lost_cause});
-      if (schedule_.records(tick.seq)) {
-        run_.add_row(TrajectoryRow{t_s, v.vessel_id, v.eta, v.nu, eta_d, v.tau_applied_n});
-      }
+      latest_rows_.push_back(TrajectoryRow{t_s, v.vessel_id, v.eta, v.nu, eta_d, v.tau_applied_n});
+      if (schedule_.records(tick.seq)) run_.add_row(latest_rows_.back());
     }
     if (schedule_.records(tick.seq)) ++sample_times_;
     run_.track_separation(positions_m_);

@@ -50,6 +50,8 @@ class MissionRecorder {
   const TruthAssembler& assembler() const { return assembler_; }
   const SampleSchedule& schedule() const { return schedule_; }
   const FleetSnapshot& latest() const { return latest_; }
+  // Every vessel's row at the newest complete tick (its truth with eta_d), vessel 1 first.
+  const std::vector<TrajectoryRow>& latest_rows() const { return latest_rows_; }
   std::uint64_t ticks_recorded() const { return ticks_recorded_; }
   std::uint64_t sample_times_recorded() const { return sample_times_; }
   // In the order the plant lost them.
@@ -64,6 +66,7 @@ class MissionRecorder {
   TruthAssembler assembler_;
   RunRecorder run_;
   FleetSnapshot latest_;
+  std::vector<TrajectoryRow> latest_rows_;
   std::vector<Vector2> positions_m_;
   std::vector<LostVessel> lost_;
   std::vector<double> commands_saturated_;

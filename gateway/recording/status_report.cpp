@@ -1,5 +1,6 @@
 #include "gateway/recording/status_report.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -79,9 +80,11 @@ std::string status_text_line(const StatusReport& r) {
   const auto rejected = static_cast<unsigned long long>(r.rejected_total);
   char line[256];
   if (r.mission_time_s) {
+    char left[32] = "";
+    if (r.wall_left_s) std::snprintf(left, sizeof(left), ", %.0f s left", std::max(0.0, *r.wall_left_s));
     std::snprintf(line, sizeof(line),
-                  "[gateway] t %5.1f/%.1f s | min dist %.2f m | max pos err %.3f m | modes %s | rejected %llu",
-                  *r.mission_time_s, r.duration_s, r.min_distance_m, r.max_pos_error_m, modes.c_str(), rejected);
+                  "[gateway] t %5.1f/%.1f s%s | min dist %.2f m | max pos err %.3f m | modes %s | rejected %llu",
+                  *r.mission_time_s, r.duration_s, left, r.min_distance_m, r.max_pos_error_m, modes.c_str(), rejected);
     if (r.vessels_lost > 0) {
       const std::size_t used = std::strlen(line);
       std::snprintf(line + used, sizeof(line) - used, " | LOST %d", r.vessels_lost);

@@ -26,6 +26,7 @@ struct StatusReport {
   // The newest complete tick of the record (nullopt: none yet). Distance and error are NaN when a
   // position is (a diverged vessel): null in JSON, "nan" in the human line.
   std::optional<double> mission_time_s;
+  std::optional<double> wall_left_s;  // the status line's estimate of the wall time left (the mission's pace so far)
   double min_distance_m = 0.0;
   double max_pos_error_m = 0.0;
   int vessels_lost = 0;        // vessels the plant recorded as lost

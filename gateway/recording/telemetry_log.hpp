@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/fleet_capacity.hpp"
+
 namespace flotilla::gateway {
 
 inline constexpr std::size_t kMaxRecentTransitions = 8;
@@ -42,6 +44,7 @@ struct TelemetryRecord {
   double compute_max_us = 0.0;
   std::uint16_t neighbour_count = 0;
   std::uint16_t obstacle_count = 0;  // silent neighbours kept as obstacles
+  std::array<std::int32_t, kMaxVessels - 1> neighbour_ids{};  // the first neighbour_count: the vessels it hears
   std::uint64_t rejected_non_finite = 0;
   std::uint64_t rejected_bad_id = 0;
   std::uint64_t rejected_bad_stamp = 0;

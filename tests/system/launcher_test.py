@@ -284,7 +284,8 @@ class NamespaceHostLayout(unittest.TestCase):
 class SubcommandTable(unittest.TestCase):
     def test_every_subcommand_parses_and_the_table_is_the_parsers(self):
         names = [m.__name__.rsplit(".", 1)[1] for m in cli.SUBCOMMANDS]
-        self.assertEqual(names, ["reproduce", "run", "timing", "faults", "replay", "port_report", "discovery_report"])
+        self.assertEqual(names, ["reproduce", "run", "timing", "faults", "replay", "port_report", "discovery_report",
+                                 "view"])
         parser = cli.build_parser()
         args = parser.parse_args(["run", PAPER, "--out", "/tmp/x", "--clock", "lockstep"])
         self.assertEqual((args.command, args.clock, args.func.__name__), ("run", "lockstep", "cmd_run"))

@@ -203,3 +203,12 @@ set_tests_properties(flotilla_nmea_test PROPERTIES
   ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 900
   RUN_SERIAL TRUE)
+
+# The web view in headless chromium (installed by the test) during a real partitioned run and on
+# the finished run with its slider: vessels where the truth is, modes, plots, no console errors.
+add_test(NAME flotilla_view_test
+  COMMAND ${FLOTILLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/system/view_test.py)
+set_tests_properties(flotilla_view_test PROPERTIES
+  ENVIRONMENT "FLOTILLA_BIN_DIR=${PROJECT_BINARY_DIR}/bin;FLOTILLA_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 900
+  RUN_SERIAL TRUE)

@@ -118,6 +118,10 @@ TEST(GatewayStatusText, TheHumanLineKeepsItsFormat) {
   r.modes = {1, 1, 1, 1};
   EXPECT_EQ(status_text_line(r),
             "[gateway] t  12.0/120.0 s | min dist 3.98 m | max pos err 0.012 m | modes N N N N | rejected 0");
+  r.wall_left_s = 108.4;  // the pace so far: 12 s simulated in 12.04 s
+  EXPECT_EQ(status_text_line(r),
+            "[gateway] t  12.0/120.0 s, 108 s left | min dist 3.98 m | max pos err 0.012 m | modes N N N N | rejected 0");
+  r.wall_left_s.reset();
   r.vessels_lost = 2;
   r.modes = {1, 2, 3, -1};
   EXPECT_EQ(status_text_line(r),

@@ -49,3 +49,10 @@ gtest_discover_tests(mcap_writer_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 6
 add_executable(gateway_nmea_test ${CMAKE_CURRENT_LIST_DIR}/gateway_nmea_test.cpp)
 target_link_libraries(gateway_nmea_test PRIVATE flotilla_gateway_nmea GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(gateway_nmea_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)
+
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(gateway_view_test ${CMAKE_CURRENT_LIST_DIR}/gateway_view_test.cpp)
+target_link_libraries(gateway_view_test PRIVATE flotilla_gateway_view flotilla_config nlohmann_json::nlohmann_json
+                      GTest::gtest_main flotilla_warnings)
+target_compile_definitions(gateway_view_test PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(gateway_view_test TEST_PREFIX "gateway." DISCOVERY_TIMEOUT 60)

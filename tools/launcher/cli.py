@@ -7,7 +7,7 @@ the order `flotilla --help` shows them.
 
 import argparse
 
-from launcher import discovery_report, faults, port_report, replay, reproduce, run, timing
+from launcher import discovery_report, faults, port_report, replay, reproduce, run, timing, view
 from launcher.common import EXIT_INTERRUPTED, EXIT_USAGE, UsageError, err
 
 SUBCOMMANDS = [
@@ -18,6 +18,7 @@ SUBCOMMANDS = [
     replay,
     port_report,
     discovery_report,
+    view,
 ]
 
 

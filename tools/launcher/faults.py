@@ -5,6 +5,7 @@ and, with sweeps, the survival envelope."""
 import json
 import os
 import sys
+import time
 
 from launcher import child, paths
 from launcher.common import EXIT_CHECKS_FAILED, EXIT_INTERRUPTED, EXIT_OK, UsageError, run_err
@@ -38,6 +39,8 @@ def add_parser(subparsers):
     p.add_argument("--cases", metavar="NAMES",
                    help="comma-separated case names to run (default: all); a sweep case's name selects "
                         "all its points, NAME@VALUE one of them")
+    p.add_argument("--view", action="store_true",
+                   help="serve each case's live web view in turn, on the scenario's shore.view_port, naming the case")
     p.add_argument("--check", action="store_true",
                    help="validate the campaign and every case's (every sweep point's) scenario, list them, "
                         "run nothing")
@@ -115,17 +118,30 @@ def _judge_case(campaign, case, case_dir, info, rc):
             "run_completed": completed, "rules": rules, "figures": figures}
 
 
+def _time_left(remaining_s, done_s, wall_s):
+    """'about 9 min left': the cases still to run at the pace of those run so far (wall time per
+    planned second, start-up included), or at their planned length before any has run."""
+    pace = wall_s / done_s if done_s > 0 else 1.0
+    left = sum(remaining_s) * pace
+    return f"about {left / 60:.0f} min left" if left >= 90 else f"about {left:.0f} s left"
+
+
 def _run_cases(args, campaign, prepared):
     """Each case as `flotilla run`, one after the other; the results, or None if interrupted."""
     run_child = getattr(args, "run_child", None) or child.run_child
     results = []
+    started, done_s = time.monotonic(), 0.0
+    planned = [float(p[0]["duration_s"]) for p in prepared]
     for k, (case, case_dir, scenario, overrides, info) in enumerate(prepared):
-        print(f"flotilla faults: case {k + 1}/{len(prepared)}: {case['name']} ({case['duration_s']:g} s)",
+        print(f"flotilla faults: case {k + 1}/{len(prepared)}: {case['name']} ({case['duration_s']:g} s); "
+              f"{_time_left(planned[k:], done_s, time.monotonic() - started)}; outputs in {case_dir}",
               file=sys.stderr, flush=True)
         argv = [sys.executable, paths.FLOTILLA_SCRIPT, "run", scenario, "--out", case_dir,
                 "--domain", str(args.domain), "--clock", case.get("clock", "realtime"), "--no-plots"] + \
-            [x for kv in overrides for x in ("--set", kv)]
+            [x for kv in overrides for x in ("--set", kv)] + \
+            (["--view", "--view-case", case["name"]] if getattr(args, "view", False) else [])
         rc, sig = run_child(argv)
+        done_s += planned[k]
         if rc == EXIT_INTERRUPTED or sig is not None:
             return None
         results.append(_judge_case(campaign, case, case_dir, info, rc))

@@ -241,7 +241,9 @@ def fleet_children(args, info, overrides, out_dir, timing_dir=None):
                                + ["--journal", os.path.join(out_dir, "checkpoints", "gateway.journal")]
                                + status
                                + (["--mcap", os.path.join(out_dir, MCAP_FILE)] if getattr(args, "mcap", False) else [])
-                               + (["--nmea"] if getattr(args, "nmea", False) else []),
+                               + (["--nmea"] if getattr(args, "nmea", False) else [])
+                               + (["--view-port", str(info["view_port"])] if getattr(args, "view", False) else [])
+                               + (["--view-case", args.view_case] if getattr(args, "view_case", None) else []),
                                os.path.join(logs, "gateway.log")))
     return children
 

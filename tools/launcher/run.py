@@ -4,6 +4,7 @@ supervised until the gateway ends the mission, stopped; then figures, metrics, c
 cmd_run is: prepare (everything checked, nothing started, nothing written), FleetRun.execute
 (start, supervise, stop, clean up), finish (figures, summary, exit code)."""
 
+import argparse
 import os
 import shutil
 
@@ -57,6 +58,10 @@ def add_parser(subparsers):
     p.add_argument("--mcap", action="store_true",
                    help="also record every DDS sample the gateway takes or writes into DIR/run.mcap (MCAP, "
                         "CDR with the OMG IDL schemas: Foxglove opens it)")
+    p.add_argument("--view", action="store_true",
+                   help="serve the live web view on http://127.0.0.1:PORT/ (the scenario's shore.view_port, 8090); "
+                        "DIR/view.jsonl is written with or without it (tools/flotilla view DIR)")
+    p.add_argument("--view-case", metavar="NAME", help=argparse.SUPPRESS)  # the campaign's case, for the view
     p.add_argument("--nmea", action="store_true",
                    help="send NMEA 0183 (the own ship's GGA, RMC, HDT, VTG) and AIS (every vessel's messages 1 "
                         "and 5) to chart plotters on UDP 127.0.0.1 (the scenario's shore.nmea; default port 10110)")
@@ -127,6 +132,8 @@ def prepare(args):
 
 def cmd_run(args):
     info, children, network = prepare(args)
+    if args.view:
+        print(f"view: http://127.0.0.1:{info['view_port']}/", flush=True)
     run = FleetRun(args, info, children, network)
     run.execute()
     return finish(args, run)
@@ -174,6 +181,8 @@ def _summary(args, run):
         summary = None
     print_processes(run.children)
     print_written(args.out, run.run_started)
+    if os.path.isfile(os.path.join(args.out, "view.jsonl")):
+        print(f"\nThe run in the web view, with a time slider: tools/flotilla view {args.out}")
     print_process_errors(run.children)
     return summary
 

@@ -1,8 +1,8 @@
 // flotilla-scenario-info: validates a scenario and prints what a launcher needs to start its fleet.
 //   flotilla-scenario-info SCENARIO [--set KEY=VALUE]...
-// Prints one JSON object on stdout:
+// Prints one JSON object on stdout (nlohmann):
 //   {"name": ..., "duration_s": ..., "control_rate_hz": ..., "vessel_ids": [1, ...],
-//    "domain_id": ..., "transport": "shm|udp|both", "network": "loopback|namespaces", "vessels_per_host": n, "discovery": "simple|server", "security": bool, "keys_dir": str|null, "sample_period_s": ..., "startup_timeout_s": ...,
+//    "domain_id": ..., "transport": "shm|udp|both", "network": "loopback|namespaces", "vessels_per_host": n, "discovery": "simple|server", "security": bool, "keys_dir": str|null, "sample_period_s": ..., "startup_timeout_s": ..., "view_port": n, "nmea_udp_port": n,
 //    "realtime": {"fifo_priority", "comms_fifo_priority", "cpu", "lock_memory", "warmup_cycles"},
 //    "timing_budget": {...}, "fault_kinds": [the kind of each entry of faults:, in order],
 //    "process_faults": [{"kind", "vessel", "start_s", "end_s" (null: none)}, ...],
@@ -14,8 +14,11 @@
 #include <variant>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
 #include "common/config/scenario_loader.hpp"
-#include "common/results/json_text.hpp"
 
 namespace {
 
@@ -59,58 +62,50 @@ int main(int argc, char** argv) {
   }
   const flotilla::Scenario& scenario = std::get<flotilla::Scenario>(loaded);
 
-  std::string ids;
-  for (const flotilla::VesselSpec& vessel : scenario.vessels) {
-    ids += (ids.empty() ? "" : ", ") + std::to_string(vessel.id);
-  }
-  using flotilla::json_number;
-  using flotilla::json_string;
-  std::string fault_kinds, process_faults, network_faults;
+  using nlohmann::ordered_json;
+  const auto number = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  ordered_json ids = ordered_json::array(), kinds = ordered_json::array();
+  ordered_json process_faults = ordered_json::array(), network_faults = ordered_json::array();
+  for (const flotilla::VesselSpec& vessel : scenario.vessels) ids.push_back(vessel.id);
   for (const flotilla::FaultSpec& fault : scenario.faults) {
-    fault_kinds += (fault_kinds.empty() ? "" : ", ") + json_string(flotilla::fault_kind_name(fault.kind));
+    kinds.push_back(flotilla::fault_kind_name(fault.kind));
     if (flotilla::fault_class(fault.kind) == flotilla::FaultClass::kNetwork) {
-      std::string links;
+      ordered_json links = ordered_json::array();
       for (std::int32_t from = 0; from < flotilla::kFaultEndpointCount; ++from) {
         for (std::int32_t to = 0; to < flotilla::kFaultEndpointCount; ++to) {
-          if (!fault.links.contains(from, to)) continue;
-          links += (links.empty() ? "[" : ", [") + std::to_string(from) + ", " + std::to_string(to) + "]";
+          if (fault.links.contains(from, to)) links.push_back({from, to});
         }
       }
-      network_faults += std::string(network_faults.empty() ? "" : ", ") + "{\"kind\": " +
-                        json_string(flotilla::fault_kind_name(fault.kind)) + ", \"start_s\": " + json_number(fault.start_s) +
-                        ", \"end_s\": " + json_number(fault.effective_end_s(scenario.duration_s)) +
-                        ", \"links\": [" + links + "], \"probability\": " + json_number(fault.link.loss_probability) +
-                        ", \"delay_ms\": " + json_number(fault.link.delay_ms) +
-                        ", \"jitter_ms\": " + json_number(fault.link.jitter_ms) +
-                        ", \"reorder_delay_ms\": " + json_number(fault.link.reorder_delay_ms) + "}";
+      network_faults.push_back({{"kind", flotilla::fault_kind_name(fault.kind)}, {"start_s", number(fault.start_s)},
+                                {"end_s", number(fault.effective_end_s(scenario.duration_s))}, {"links", links},
+                                {"probability", number(fault.link.loss_probability)},
+                                {"delay_ms", number(fault.link.delay_ms)}, {"jitter_ms", number(fault.link.jitter_ms)},
+                                {"reorder_delay_ms", number(fault.link.reorder_delay_ms)}});
     }
     if (flotilla::fault_class(fault.kind) != flotilla::FaultClass::kProcess) continue;
-    process_faults += std::string(process_faults.empty() ? "" : ", ") + "{\"kind\": " +
-                      json_string(flotilla::fault_kind_name(fault.kind)) + ", \"vessel\": " + std::to_string(fault.vessel) +
-                      ", \"start_s\": " + json_number(fault.start_s) +
-                      ", \"end_s\": " + (fault.end_s ? json_number(*fault.end_s) : std::string("null")) + "}";
+    process_faults.push_back({{"kind", flotilla::fault_kind_name(fault.kind)}, {"vessel", fault.vessel},
+                              {"start_s", number(fault.start_s)},
+                              {"end_s", fault.end_s ? number(*fault.end_s) : ordered_json(nullptr)}});
   }
   const flotilla::RealtimeSpec& rt = scenario.firmware.realtime;
   const flotilla::TimingBudget& budget = scenario.firmware.timing_budget;
-  std::printf(
-      "{\"name\": %s, \"duration_s\": %s, \"control_rate_hz\": %s, \"vessel_ids\": [%s], "
-      "\"domain_id\": %u, \"transport\": %s, \"network\": %s, \"vessels_per_host\": %d, \"discovery\": %s, \"security\": %s, \"keys_dir\": %s, "
-      "\"sample_period_s\": %s, \"startup_timeout_s\": %s, "
-      "\"realtime\": {\"fifo_priority\": %d, \"comms_fifo_priority\": %d, \"cpu\": %d, \"lock_memory\": %s, "
-      "\"warmup_cycles\": %d}, "
-      "\"timing_budget\": {\"wakeup_p99_vs_cyclictest\": %s, \"sensor_to_actuator_p99_periods\": %s, "
-      "\"sensor_to_actuator_p50_vs_dds\": %s, \"max_overruns\": %d, \"max_allocations\": %d, "
-      "\"max_page_faults\": %d}, \"fault_kinds\": [%s], \"process_faults\": [%s], \"network_faults\": [%s]}\n",
-      json_string(scenario.name).c_str(), json_number(scenario.duration_s).c_str(),
-      json_number(scenario.firmware.control_rate_hz).c_str(), ids.c_str(),
-      static_cast<unsigned>(scenario.fleet.domain_id), json_string(scenario.fleet.transport).c_str(),
-      json_string(scenario.fleet.network).c_str(), scenario.fleet.vessels_per_host, json_string(scenario.fleet.discovery).c_str(),
-      scenario.fleet.security ? "true" : "false",
-      scenario.fleet.keys_dir.empty() ? "null" : json_string(scenario.fleet.keys_dir).c_str(),
-      json_number(scenario.sample_period_s).c_str(), json_number(scenario.fleet.startup_timeout_s).c_str(),
-      rt.fifo_priority, rt.comms_fifo_priority, rt.cpu, rt.lock_memory ? "true" : "false", rt.warmup_cycles,
-      json_number(budget.wakeup_p99_vs_cyclictest).c_str(), json_number(budget.sensor_to_actuator_p99_periods).c_str(),
-      json_number(budget.sensor_to_actuator_p50_vs_dds).c_str(), budget.max_overruns, budget.max_allocations,
-      budget.max_page_faults, fault_kinds.c_str(), process_faults.c_str(), network_faults.c_str());
+  const ordered_json info = {
+      {"name", scenario.name}, {"duration_s", number(scenario.duration_s)},
+      {"control_rate_hz", number(scenario.firmware.control_rate_hz)}, {"vessel_ids", ids},
+      {"domain_id", scenario.fleet.domain_id}, {"transport", scenario.fleet.transport}, {"network", scenario.fleet.network},
+      {"vessels_per_host", scenario.fleet.vessels_per_host}, {"discovery", scenario.fleet.discovery},
+      {"security", scenario.fleet.security},
+      {"keys_dir", scenario.fleet.keys_dir.empty() ? ordered_json(nullptr) : ordered_json(scenario.fleet.keys_dir)},
+      {"sample_period_s", number(scenario.sample_period_s)}, {"startup_timeout_s", number(scenario.fleet.startup_timeout_s)},
+      {"view_port", scenario.shore.view_port}, {"nmea_udp_port", scenario.shore.nmea.udp_port},
+      {"realtime", {{"fifo_priority", rt.fifo_priority}, {"comms_fifo_priority", rt.comms_fifo_priority}, {"cpu", rt.cpu},
+                    {"lock_memory", rt.lock_memory}, {"warmup_cycles", rt.warmup_cycles}}},
+      {"timing_budget", {{"wakeup_p99_vs_cyclictest", number(budget.wakeup_p99_vs_cyclictest)},
+                         {"sensor_to_actuator_p99_periods", number(budget.sensor_to_actuator_p99_periods)},
+                         {"sensor_to_actuator_p50_vs_dds", number(budget.sensor_to_actuator_p50_vs_dds)},
+                         {"max_overruns", budget.max_overruns}, {"max_allocations", budget.max_allocations},
+                         {"max_page_faults", budget.max_page_faults}}},
+      {"fault_kinds", kinds}, {"process_faults", process_faults}, {"network_faults", network_faults}};
+  std::printf("%s\n", info.dump().c_str());
   return std::fflush(stdout) == 0 ? 0 : 1;
 }
