@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libboost-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev libgeographiclib-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libzstd-dev libgeographiclib-dev nlohmann-json3-dev
   rt-tests nftables iproute2 procps openssl
   python3 python3-numpy python3-matplotlib python3-yaml
 )
