@@ -8,7 +8,8 @@
 add_library(flotilla_fault_model
   link_faults.cpp fault_table.cpp network_fault_schedule.cpp lockstep_link_faults.cpp fault_record.cpp)
 target_include_directories(flotilla_fault_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flotilla_fault_model PRIVATE flotilla_warnings)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(flotilla_fault_model PRIVATE nlohmann_json::nlohmann_json flotilla_warnings)
 flotilla_forbid_links(flotilla_fault_model fastrtps fastcdr yaml-cpp spdlog::spdlog spdlog)
 
 # Sensor and actuator faults, applied by the plant (pure, on the vessel model).

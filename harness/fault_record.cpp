@@ -1,5 +1,6 @@
 #include "harness/fault_record.hpp"
 
+#include <nlohmann/json.hpp>
 
 #include "common/rt/mono_clock.hpp"
 
@@ -40,11 +41,11 @@ void FaultRecord::write(std::size_t fault, bool start, double t_s) {
   if (file_ == nullptr) return;
   const double mono_s = static_cast<double>(rt::monotonic_now_ns()) * 1e-9;
   const FaultSpec& f = timeline_[fault];
-  if (std::fprintf(file_,
-                   "{\"process\": \"%s\", \"kind\": \"%s\", \"start_s\": %.17g, \"vessel\": %d, \"event\": \"%s\", "
-                   "\"mission_time_s\": %.9f, \"t_monotonic_s\": %.9f}\n",
-                   process_.c_str(), fault_kind_name(f.kind), f.start_s, static_cast<int>(f.vessel),
-                   start ? "start" : "end", t_s, mono_s) < 0)
+  const nlohmann::ordered_json line = {{"process", process_},       {"kind", fault_kind_name(f.kind)},
+                                       {"start_s", f.start_s},       {"vessel", f.vessel},
+                                       {"event", start ? "start" : "end"}, {"mission_time_s", t_s},
+                                       {"t_monotonic_s", mono_s}};
+  if (std::fprintf(file_, "%s\n", line.dump().c_str()) < 0)
     failed_ = true;
 }
 

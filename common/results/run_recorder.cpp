@@ -1,6 +1,6 @@
 #include "common/results/run_recorder.hpp"
 
-#include "common/results/json_text.hpp"
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -13,14 +13,23 @@
 namespace flotilla {
 namespace {
 
-std::string format_metric_value(const Metric& metric) {
-  if (!metric.is_list) return metric.values.empty() ? "null" : json_number(metric.values.front());
-  std::string out = "[";
-  for (std::size_t k = 0; k < metric.values.size(); ++k) {
-    if (k > 0) out += ", ";
-    out += json_number(metric.values[k]);
-  }
-  return out + "]";
+using nlohmann::ordered_json;
+
+// A number, or null when it is not finite (a diverged run must not read as a small number).
+ordered_json json_value(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json metric_value(const Metric& metric) {
+  if (!metric.is_list) return metric.values.empty() ? ordered_json(nullptr) : json_value(metric.values.front());
+  ordered_json list = ordered_json::array();
+  for (double v : metric.values) list.push_back(json_value(v));
+  return list;
+}
+
+// A number in a message: 9 significant digits.
+std::string number_text(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
+  return buffer;
 }
 
 Metric scalar(const std::string& name, double value) { return Metric{name, {value}, false, {}}; }
@@ -199,8 +208,8 @@ std::vector<CheckResult> evaluate_checks(const std::vector<Metric>& metrics,
       result.note = "no value: " + (found->empty_window.empty() ? std::string("its window was empty") : found->empty_window);
     if (found != metrics.end() && found->values.empty() && found->window_start_s > planned_duration_s) {
       result.applicable = false;
-      result.note = "not applicable: the run was planned to end (" + json_number(planned_duration_s) +
-                    " s) before its window starts (" + json_number(found->window_start_s) + " s)";
+      result.note = "not applicable: the run was planned to end (" + number_text(planned_duration_s) +
+                    " s) before its window starts (" + number_text(found->window_start_s) + " s)";
     }
     if (!check.target.empty()) {
       bound << "within " << check.tolerance << " of [";
@@ -239,25 +248,23 @@ bool write_metrics_json(const std::string& path, const std::string& scenario_nam
   }
   bool all_pass = true;
   for (const CheckResult& c : checks) all_pass = all_pass && c.pass;
-  file << "{\n  \"scenario\": " << json_string(scenario_name) << ",\n  \"info\": {";
-  for (std::size_t k = 0; k < info.size(); ++k) {
-    file << (k ? ", " : "") << json_string(info[k].first) << ": " << json_string(info[k].second);
+  ordered_json doc = {{"scenario", scenario_name}, {"info", ordered_json::object()}};
+  for (const auto& [key, value] : info) doc["info"][key] = value;
+  for (const Metric& m : metrics) doc[m.name] = metric_value(m);
+  for (const auto& [name, text] : json_values) doc[name] = ordered_json::parse(text);
+  ordered_json list = ordered_json::array();
+  for (const CheckResult& c : checks) {
+    ordered_json check = {{"metric", c.metric},
+                          {"pass", c.applicable ? ordered_json(c.pass) : ordered_json(nullptr)},
+                          {"value", c.value.values.empty() ? ordered_json(nullptr) : metric_value(c.value)},
+                          {"bound", c.bound}};
+    if (!c.applicable) check["applicable"] = false;
+    if (!c.note.empty()) check["note"] = c.note;
+    list.push_back(check);
   }
-  file << "},\n";
-  for (const Metric& m : metrics) file << "  " << json_string(m.name) << ": " << format_metric_value(m) << ",\n";
-  for (const auto& [name, json] : json_values) file << "  " << json_string(name) << ": " << json << ",\n";
-  file << "  \"checks\": [";
-  for (std::size_t k = 0; k < checks.size(); ++k) {
-    const CheckResult& c = checks[k];
-    file << (k ? ",\n" : "\n") << "    {\"metric\": " << json_string(c.metric) << ", \"pass\": "
-         << (!c.applicable ? "null" : c.pass ? "true" : "false") << ", \"value\": "
-         << (c.value.values.empty() ? std::string("null") : format_metric_value(c.value))
-         << ", \"bound\": " << json_string(c.bound)
-         << (c.applicable ? std::string() : std::string(", \"applicable\": false"))
-         << (c.note.empty() ? std::string() : ", \"note\": " + json_string(c.note)) << "}";
-  }
-  file << (checks.empty() ? "],\n" : "\n  ],\n");
-  file << "  \"pass\": " << (all_pass ? "true" : "false") << "\n}\n";
+  doc["checks"] = list;
+  doc["pass"] = all_pass;
+  file << doc.dump(2) << '\n';
   if (!file) {
     error = path + ": write failed";
     return false;

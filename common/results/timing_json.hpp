@@ -3,12 +3,12 @@
 //    "negative": N, "buckets": [[lower_us, upper_us, count], ...]}   (non-empty buckets only)
 #pragma once
 
-#include <string>
+#include <nlohmann/json.hpp>
 
 #include "common/rt/latency_histogram.hpp"
 
 namespace flotilla {
 
-std::string histogram_json(const rt::LatencyHistogram& histogram);
+nlohmann::ordered_json histogram_json(const rt::LatencyHistogram& histogram);
 
 }  // namespace flotilla

@@ -1,12 +1,12 @@
 // MissionRunner: the run's outputs at the end (trajectory.csv, metrics.json, modes.csv; the
 // journal removed once a completed mission is written).
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <limits>
 
-#include "common/results/json_text.hpp"
 #include "gateway/app/mission_runner.hpp"
 
 namespace flotilla::gateway {
@@ -26,13 +26,11 @@ void set_metric(std::vector<Metric>& metrics, const std::string& name, double va
 
 // metrics.json's lost_vessels: [{"vessel": i, "t_s": t, "cause": "..."}, ...]
 std::string lost_vessels_json(const std::vector<LostVessel>& lost) {
-  std::string out = "[";
-  for (std::size_t k = 0; k < lost.size(); ++k) {
-    out += (k ? ", " : "") + std::string("{\"vessel\": ") + std::to_string(lost[k].vessel_id) +
-           ", \"t_s\": " + json_number(lost[k].t_s) + ", \"cause\": " + json_string(lost_cause_name(lost[k].cause)) +
-           "}";
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const LostVessel& l : lost) {
+    out.push_back({{"vessel", l.vessel_id}, {"t_s", l.t_s}, {"cause", lost_cause_name(l.cause)}});
   }
-  return out + "]";
+  return out.dump();
 }
 
 }  // namespace

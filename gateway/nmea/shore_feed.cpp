@@ -59,9 +59,12 @@ void ShoreFeed::on_truth(const VesselTruth& t, std::vector<std::string>& out) {
   if (t.vessel_id < 1 || static_cast<std::size_t>(t.vessel_id) > vessels_.size()) return;
   VesselState& v = vessels_[static_cast<std::size_t>(t.vessel_id - 1)];
   const VesselIdentity& id = shore_.identities[static_cast<std::size_t>(t.vessel_id - 1)];
+  const bool ais = due(t.seq, v.last_ais_seq, ais_ticks_);
+  const bool gps = t.vessel_id == shore_.nmea.own_ship && due(t.seq, v.last_gps_seq, gps_ticks_);
+  if (!ais && !gps) return;  // most ticks: nothing to convert
   const double utc_s = utc0_s_ + static_cast<double>(t.seq) / control_rate_hz_;
   const GeoFix fix = fix_of(t);
-  if (due(t.seq, v.last_ais_seq, ais_ticks_)) {
+  if (ais) {
     out.push_back(ais_position_report(id.mmsi, fix, static_cast<int>(std::fmod(std::floor(utc_s), 60.0))));
     count(SentenceKind::kAisPosition);
     if (v.last_static_seq < 0 || t.seq >= static_cast<std::uint64_t>(v.last_static_seq) + static_ticks_) {
@@ -79,7 +82,7 @@ void ShoreFeed::on_truth(const VesselTruth& t, std::vector<std::string>& out) {
       count(SentenceKind::kAisStatic);
     }
   }
-  if (t.vessel_id == shore_.nmea.own_ship && due(t.seq, v.last_gps_seq, gps_ticks_)) {
+  if (gps) {
     const UtcTime utc = utc_of(utc_s);
     out.push_back(gga(utc, fix));
     out.push_back(rmc(utc, fix));

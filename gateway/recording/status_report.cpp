@@ -4,22 +4,24 @@
 #include <cstdio>
 #include <cstring>
 
-#include "common/results/json_text.hpp"
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
 #include "gateway/recording/telemetry_log.hpp"
 
 namespace flotilla::gateway {
 
 namespace {
 
-std::string json_optional(const std::optional<double>& value) { return value ? json_number(*value) : "null"; }
+using nlohmann::ordered_json;
 
-std::string modes_json(const std::vector<int>& modes) {
-  std::string out = "[";
-  for (std::size_t k = 0; k < modes.size(); ++k) {
-    if (k > 0) out += ", ";
-    out += modes[k] < 0 ? "null" : json_string(mode_name(static_cast<std::uint8_t>(modes[k])));
-  }
-  return out + "]";
+ordered_json number(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+
+ordered_json modes_json(const std::vector<int>& modes) {
+  ordered_json out = ordered_json::array();
+  for (int m : modes) out.push_back(m < 0 ? ordered_json(nullptr) : ordered_json(mode_name(static_cast<std::uint8_t>(m))));
+  return out;
 }
 
 std::string modes_letters(const std::vector<int>& modes) {
@@ -50,29 +52,27 @@ const char* mission_phase_name(MissionPhase phase) {
 }
 
 std::string status_json_line(const StatusReport& r) {
-  char monotonic[48];
-  std::snprintf(monotonic, sizeof(monotonic), "%.6f", r.t_monotonic_s);  // microseconds, at any uptime
   const bool tick = r.mission_time_s.has_value();
-  std::string out = std::string("{\"t_monotonic_s\": ") + monotonic;
-  out += ", \"state\": " + json_string(mission_phase_name(r.state));
-  out += ", \"epoch\": " + std::to_string(r.epoch);
-  out += ", \"mission_time_s\": " + json_optional(r.mission_time_s);
-  out += ", \"duration_s\": " + json_number(r.duration_s);
-  out += ", \"vessels\": " + std::to_string(r.vessel_count);
-  out += ", \"vessels_heard\": " + std::to_string(r.vessels_heard);
-  out += ", \"vessels_up\": " + std::to_string(r.vessels_up);
-  out += std::string(", \"plant_up\": ") + (r.plant_up ? "true" : "false");
-  out += ", \"vessels_lost\": " + std::to_string(r.vessels_lost);
-  out += ", \"watchdog_tripped\": " + std::to_string(r.watchdog_tripped);
-  out += ", \"min_distance_m\": " + (tick ? json_number(r.min_distance_m) : std::string("null"));
-  out += ", \"max_pos_error_m\": " + (tick ? json_number(r.max_pos_error_m) : std::string("null"));
-  out += ", \"modes\": " + modes_json(r.modes);
-  out += ", \"rejected_total\": " + std::to_string(r.rejected_total);
+  ordered_json line = {{"t_monotonic_s", r.t_monotonic_s},
+                       {"state", mission_phase_name(r.state)},
+                       {"epoch", r.epoch},
+                       {"mission_time_s", tick ? number(*r.mission_time_s) : ordered_json(nullptr)},
+                       {"duration_s", number(r.duration_s)},
+                       {"vessels", r.vessel_count},
+                       {"vessels_heard", r.vessels_heard},
+                       {"vessels_up", r.vessels_up},
+                       {"plant_up", r.plant_up},
+                       {"vessels_lost", r.vessels_lost},
+                       {"watchdog_tripped", r.watchdog_tripped},
+                       {"min_distance_m", tick ? number(r.min_distance_m) : ordered_json(nullptr)},
+                       {"max_pos_error_m", tick ? number(r.max_pos_error_m) : ordered_json(nullptr)},
+                       {"modes", modes_json(r.modes)},
+                       {"rejected_total", r.rejected_total}};
   if (r.state == MissionPhase::kDone) {
-    out += ", \"end\": " + json_string(r.end);
-    out += ", \"exit_code\": " + (r.exit_code ? std::to_string(*r.exit_code) : std::string("null"));
+    line["end"] = r.end;
+    line["exit_code"] = r.exit_code ? ordered_json(*r.exit_code) : ordered_json(nullptr);
   }
-  return out + "}\n";
+  return line.dump() + "\n";
 }
 
 std::string status_text_line(const StatusReport& r) {

@@ -133,17 +133,20 @@ void CommandIntake::on_sample_sent(std::size_t index, std::uint64_t seq) {
 bool CommandIntake::write_latency_report(const std::string& path, bool lockstep, long rss_kib) {
   std::ofstream file(path);
   if (!file) return false;
-  file << "{\"clock\": " << (lockstep ? "\"lockstep\"" : "\"realtime\"") << ", \"rss_kib\": " << rss_kib
-       << ", \"vessels\": [";
+  nlohmann::ordered_json vessels = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < latency_.size(); ++i) {
     ActuatorLatency& l = latency_[i];
     l.finish();
-    file << (i ? ",\n  " : "\n  ") << "{\"id\": " << plant_.vessel(i).id << ", \"samples_sent\": " << l.samples_sent()
-         << ", \"answered\": " << l.answered() << ", \"answered_late\": " << l.late()
-         << ", \"unanswered\": " << l.unanswered()
-         << ", \"sensor_to_actuator_us\": " << histogram_json(l.histogram()) << "}";
+    vessels.push_back({{"id", plant_.vessel(i).id},
+                       {"samples_sent", l.samples_sent()},
+                       {"answered", l.answered()},
+                       {"answered_late", l.late()},
+                       {"unanswered", l.unanswered()},
+                       {"sensor_to_actuator_us", histogram_json(l.histogram())}});
   }
-  file << "]}\n";
+  file << nlohmann::ordered_json{{"clock", lockstep ? "lockstep" : "realtime"}, {"rss_kib", rss_kib}, {"vessels", vessels}}
+              .dump()
+       << '\n';
   return static_cast<bool>(file);
 }
 

@@ -90,7 +90,8 @@ def run_with_frozen_servers(out, roles, startup_timeout_s=20):
                 pids = []
             if len(pids) == len(roles) and all(freeze(pid, signal.SIGSTOP) for pid in pids):
                 frozen = pids
-        elif os.path.exists(status) and '"state": "running"' in read_text(status):
+        elif os.path.exists(status) and any(json.loads(line).get("state") == "running"
+                                            for line in read_text(status).splitlines() if line.endswith("}")):
             running_while_frozen = True
             break
         time.sleep(0.02)

@@ -1,6 +1,7 @@
 // Tests of flotilla-gateway's command line: bad arguments and bad config exit 2 with one clear
 // line on stderr, before any DDS participant exists; --status-out writes the status channel.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -125,24 +126,18 @@ TEST(GatewayCli, TheStatusChannelFollowsAMissionThatNeverStarts) {
   std::vector<std::string> lines;
   for (std::string line; std::getline(file, line);) lines.push_back(line);
   ASSERT_GE(lines.size(), 4u);
-  const auto state_of = [](const std::string& line) {
-    const std::string key = "\"state\": \"";
-    const std::size_t at = line.find(key);
-    if (at == std::string::npos) return std::string();
-    const std::size_t from = at + key.size();
-    return line.substr(from, line.find('"', from) - from);
-  };
-  EXPECT_EQ(state_of(lines.front()), "starting");
-  EXPECT_EQ(state_of(lines[1]), "waiting");
-  EXPECT_EQ(state_of(lines[lines.size() - 2]), "stopped");
-  EXPECT_EQ(state_of(lines.back()), "done");
-  for (const std::string& line : lines) {
-    EXPECT_EQ(line.front(), '{');
-    EXPECT_EQ(line.back(), '}');
-    EXPECT_NE(line.find("\"mission_time_s\": null"), std::string::npos) << line;
-    EXPECT_NE(line.find("\"vessels_heard\": 0,"), std::string::npos) << line;
+  std::vector<nlohmann::ordered_json> parsed;
+  for (const std::string& line : lines) parsed.push_back(nlohmann::ordered_json::parse(line));  // one object a line
+  EXPECT_EQ(parsed.front()["state"], "starting");
+  EXPECT_EQ(parsed[1]["state"], "waiting");
+  EXPECT_EQ(parsed[parsed.size() - 2]["state"], "stopped");
+  EXPECT_EQ(parsed.back()["state"], "done");
+  for (const nlohmann::ordered_json& line : parsed) {
+    EXPECT_TRUE(line["mission_time_s"].is_null()) << line;
+    EXPECT_EQ(line["vessels_heard"], 0) << line;
   }
-  EXPECT_NE(lines.back().find("\"end\": \"startup timeout\", \"exit_code\": 1}"), std::string::npos) << lines.back();
+  EXPECT_EQ(parsed.back()["end"], "startup timeout");
+  EXPECT_EQ(parsed.back()["exit_code"], 1);
   std::filesystem::remove(status);
   std::filesystem::remove_all(out_dir());
 }

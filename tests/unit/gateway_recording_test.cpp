@@ -2,6 +2,7 @@
 // truth into complete ticks and turning ticks into trajectory rows. The telemetry log and the
 // start-up tracker: gateway_telemetry_log_test.cpp.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -335,11 +336,13 @@ TEST(RunMetrics, AWindowWithNoDataIsNullAndFailsItsCheckUnlessTheRunWasPlannedSh
   std::string error;
   ASSERT_TRUE(write_metrics_json(path, "t", {}, metrics, {planned_long}, error)) << error;
   std::ifstream in(path);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("\"max_pos_error_after_30s_m\": null"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"pass\": false, \"value\": null"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"note\": \"no value: no data in its window"), std::string::npos) << text;
-  EXPECT_NE(text.find("\"pass\": false\n}"), std::string::npos) << text;
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  EXPECT_TRUE(doc["max_pos_error_after_30s_m"].is_null()) << doc;
+  ASSERT_EQ(doc["checks"].size(), 1u);
+  EXPECT_EQ(doc["checks"][0]["pass"], false);
+  EXPECT_TRUE(doc["checks"][0]["value"].is_null());
+  EXPECT_EQ(doc["checks"][0]["note"].get<std::string>().rfind("no value: no data in its window", 0), 0u) << doc;
+  EXPECT_EQ(doc["pass"], false);
   std::filesystem::remove(path);
 }
 

@@ -2,6 +2,7 @@
 // status channel (--status-out) and the human status line, both from one StatusReport; and of
 // the gateway's slice of a scenario (common/config/gateway_slice).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +17,8 @@
 #include "gateway/recording/status_report.hpp"
 
 namespace flotilla::gateway {
+using nlohmann::ordered_json;
+
 namespace {
 
 // A running mission of 4 vessels at t = 12 s (the README's example line).
@@ -41,11 +44,12 @@ TEST(GatewayStatusJson, ARunningMissionIsOneObjectOnOneLine) {
   // GIVEN a running mission; WHEN formatted for the status channel
   const std::string line = status_json_line(running_report());
   // THEN it is exactly this object (keys in the documented order), then one newline
-  EXPECT_EQ(line,
+  EXPECT_EQ(line.back(), '\n');
+  EXPECT_EQ(ordered_json::parse(line), ordered_json::parse(
             "{\"t_monotonic_s\": 12345.678901, \"state\": \"running\", \"epoch\": 2, \"mission_time_s\": 12, "
             "\"duration_s\": 120, \"vessels\": 4, \"vessels_heard\": 4, \"vessels_up\": 4, \"plant_up\": true, "
             "\"vessels_lost\": 0, \"watchdog_tripped\": 0, \"min_distance_m\": 3.98, \"max_pos_error_m\": 0.012, "
-            "\"modes\": [\"nominal\", \"nominal\", \"degraded\", \"failsafe\"], \"rejected_total\": 7}\n");
+            "\"modes\": [\"nominal\", \"nominal\", \"degraded\", \"failsafe\"], \"rejected_total\": 7}"));
   EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1);
 }
 
@@ -62,11 +66,11 @@ TEST(GatewayStatusJson, WaitingHasNullsWhereNothingIsKnownYet) {
   r.modes = {0, 0, -1};
   const std::string line = status_json_line(r);
   // THEN the mission time, distance and error are null, so is vessel 3's mode
-  EXPECT_EQ(line,
+  EXPECT_EQ(ordered_json::parse(line), ordered_json::parse(
             "{\"t_monotonic_s\": 5.500000, \"state\": \"waiting\", \"epoch\": 1, \"mission_time_s\": null, "
             "\"duration_s\": 60, \"vessels\": 3, \"vessels_heard\": 2, \"vessels_up\": 1, \"plant_up\": false, "
             "\"vessels_lost\": 0, \"watchdog_tripped\": 0, \"min_distance_m\": null, \"max_pos_error_m\": null, "
-            "\"modes\": [\"waiting\", \"waiting\", null], \"rejected_total\": 0}\n");
+            "\"modes\": [\"waiting\", \"waiting\", null], \"rejected_total\": 0}"));
 }
 
 TEST(GatewayStatusJson, ADivergedVesselGivesNullNotANumber) {
@@ -77,8 +81,9 @@ TEST(GatewayStatusJson, ADivergedVesselGivesNullNotANumber) {
   r.vessels_lost = 1;
   const std::string line = status_json_line(r);
   // THEN both are null (JSON has no NaN) and the loss is counted
-  EXPECT_NE(line.find("\"min_distance_m\": null, \"max_pos_error_m\": null"), std::string::npos) << line;
-  EXPECT_NE(line.find("\"vessels_lost\": 1,"), std::string::npos) << line;
+  const ordered_json parsed = ordered_json::parse(line);
+  EXPECT_TRUE(parsed["min_distance_m"].is_null() && parsed["max_pos_error_m"].is_null()) << line;
+  EXPECT_EQ(parsed["vessels_lost"], 1) << line;
   EXPECT_EQ(line.find("nan"), std::string::npos) << line;
   EXPECT_EQ(line.find("inf"), std::string::npos) << line;
 }
@@ -93,14 +98,19 @@ TEST(GatewayStatusJson, OnlyTheLastLineCarriesTheEndAndTheExitCode) {
   r.exit_code = 0;
   const std::string done = status_json_line(r);
   // THEN the stopped line has no end, the done line ends with end and exit_code
-  EXPECT_EQ(stopped.find("\"end\""), std::string::npos) << stopped;
-  EXPECT_NE(stopped.find("\"state\": \"stopped\""), std::string::npos) << stopped;
-  const std::string tail = ", \"rejected_total\": 7, \"end\": \"completed\", \"exit_code\": 0}\n";
-  ASSERT_GE(done.size(), tail.size());
-  EXPECT_EQ(done.substr(done.size() - tail.size()), tail) << done;
+  EXPECT_FALSE(ordered_json::parse(stopped).contains("end")) << stopped;
+  EXPECT_EQ(ordered_json::parse(stopped)["state"], "stopped") << stopped;
+  const ordered_json last = ordered_json::parse(done);
+  std::vector<std::string> keys;
+  for (const auto& item : last.items()) keys.push_back(item.key());
+  ASSERT_GE(keys.size(), 3u);
+  EXPECT_EQ(std::vector<std::string>(keys.end() - 3, keys.end()),
+            (std::vector<std::string>{"rejected_total", "end", "exit_code"})) << done;
+  EXPECT_EQ(last["end"], "completed");
+  EXPECT_EQ(last["exit_code"], 0);
   // AND a gateway that ended before its mission gives a null exit code only if none was set
   r.exit_code.reset();
-  EXPECT_NE(status_json_line(r).find("\"exit_code\": null}"), std::string::npos);
+  EXPECT_TRUE(ordered_json::parse(status_json_line(r))["exit_code"].is_null());
 }
 
 TEST(GatewayStatusJson, StateNames) {

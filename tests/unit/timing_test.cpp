@@ -2,6 +2,7 @@
 // known inputs, its JSON form (what tools/flotilla timing reads), and the control loop's own
 // accounting (cycles, warm-up, compute windows, allocations) over real lockstep ticks.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <cstdint>
@@ -76,12 +77,12 @@ TEST(HistogramJson, ListsTheNonEmptyBucketsAndTheSummaryThatTheyAddUpTo) {
   for (int k = 0; k < 3; ++k) h.record_ns(20 * kUs);
   h.record_ns(2'345 * kUs);
   h.record_ns(500'000 * kUs);
-  const std::string json = histogram_json(h);
-  EXPECT_NE(json.find("\"count\": 5"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"p50\": 21"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"max\": 500000"), std::string::npos) << json;
+  const nlohmann::json json = nlohmann::json::parse(histogram_json(h).dump());
+  EXPECT_EQ(json["count"], 5);
+  EXPECT_EQ(json["p50"], 21.0);
+  EXPECT_EQ(json["max"], 500000.0);
   // one entry per non-empty bucket: [lower, upper, count]; the overflow's upper edge is null
-  EXPECT_NE(json.find("\"buckets\": [[20, 21, 3], [2340, 2350, 1], [100000, null, 1]]"), std::string::npos) << json;
+  EXPECT_EQ(json["buckets"], nlohmann::json::parse("[[20, 21, 3], [2340, 2350, 1], [100000, null, 1]]")) << json;
 }
 
 // A real executive and control loop in lockstep: every tick posted is one step.

@@ -39,7 +39,6 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
-#include "common/results/json_text.hpp"
 #include "common/results/timing_json.hpp"
 #include "common/rt/latency_histogram.hpp"
 #include "common/rt/mono_clock.hpp"
@@ -88,18 +87,14 @@ std::int64_t realtime_minus_monotonic_ns() {
   return flotilla::rt::realtime_now_ns() - mono_ns;
 }
 
-void write_stalls(std::ofstream& file, double slow_us, const StallLog& sends, const StallLog& round_trips) {
-  file << ",\n \"slow_threshold_us\": " << flotilla::json_number(slow_us)
-       << ", \"stalls_dropped\": " << sends.dropped + round_trips.dropped << ",\n \"stalls\": [";
-  bool first = true;
+void add_stalls(nlohmann::ordered_json& doc, double slow_us, const StallLog& sends, const StallLog& round_trips) {
+  doc["slow_threshold_us"] = slow_us;
+  doc["stalls_dropped"] = sends.dropped + round_trips.dropped;
+  nlohmann::ordered_json stalls = nlohmann::ordered_json::array();
   for (const StallLog* log : {&sends, &round_trips}) {
-    for (const Stall& s : log->stalls) {
-      file << (first ? "" : ",\n  ") << "{\"kind\": \"" << s.kind << "\", \"start_ns\": " << s.start_ns
-           << ", \"end_ns\": " << s.end_ns << "}";
-      first = false;
-    }
+    for (const Stall& s : log->stalls) stalls.push_back({{"kind", s.kind}, {"start_ns", s.start_ns}, {"end_ns", s.end_ns}});
   }
-  file << "]";
+  doc["stalls"] = stalls;
 }
 
 std::atomic<bool> g_stop{false};
@@ -257,14 +252,12 @@ int run_ping(Endpoints& e, double rate_hz, double duration_s, double warmup_s, d
   std::uint64_t unanswered = 0;  // measured pings with no answer, flag by flag
   for (std::uint64_t k = warmup + 1; k <= total; ++k) unanswered += answered_seq[static_cast<std::size_t>(k)] == 0 ? 1 : 0;
   std::ofstream file(out);
-  file << "{\"role\": \"ping\", \"transport\": " << flotilla::json_string(transport)
-       << ", \"rate_hz\": " << flotilla::json_number(rate_hz) << ", \"fifo_priority\": " << fifo_priority
-       << ", \"sent\": " << measured
-       << ", \"answered\": " << round_trip.count()
-       << ", \"unanswered\": " << unanswered << ", \"unexpected\": " << unexpected
-       << ",\n \"round_trip_us\": " << flotilla::histogram_json(round_trip);
-  write_stalls(file, slow_us, send_stalls, round_trip_stalls);
-  file << "}\n";
+  nlohmann::ordered_json doc = {{"role", "ping"}, {"transport", transport}, {"rate_hz", rate_hz},
+                                {"fifo_priority", fifo_priority}, {"sent", measured}, {"answered", round_trip.count()},
+                                {"unanswered", unanswered}, {"unexpected", unexpected},
+                                {"round_trip_us", flotilla::histogram_json(round_trip)}};
+  add_stalls(doc, slow_us, send_stalls, round_trip_stalls);
+  file << doc.dump() << '\n';
   if (!file) {
     std::fprintf(stderr, "flotilla-dds-pingpong: cannot write %s\n", out.c_str());
     return 1;

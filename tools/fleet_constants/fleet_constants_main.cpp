@@ -2,11 +2,12 @@
 // (common/fleet_capacity.hpp) as one JSON object, so that the Python side reads them from the
 // same definition as the C++ side (build/bin/fleet_constants.json, tools/launcher/fleet_constants.py).
 // Usage: flotilla-fleet-constants [OUT.json]   (stdout without an argument)
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "common/dds/topic_names.hpp"
@@ -16,44 +17,40 @@ namespace {
 
 std::string constants_json() {
   using namespace flotilla;
-  std::ostringstream o;
-  o << "{\n"
-    << "  \"max_vessels\": " << kMaxVessels << ",\n"
-    << "  \"max_neighbours\": " << kMaxNeighbours << ",\n"
-    << "  \"max_formation_phases\": " << kMaxFormationPhases << ",\n"
-    << "  \"plant_participant_id\": " << kPlantParticipantId << ",\n"
-    << "  \"gateway_participant_id\": " << kGatewayParticipantId << ",\n"
-    << "  \"gateway_rejoin_participant_id\": " << kGatewayRejoinParticipantId << ",\n"
-    << "  \"vessel_participant_id_offset\": " << vessel_participant_id(0) << ",\n"
-    << "  \"first_tool_participant_id\": " << kFirstToolParticipantId << ",\n"
-    << "  \"max_participants\": " << kMaxParticipants << ",\n"
-    << "  \"max_domain_id\": " << kMaxDomainId << ",\n"
-    << "  \"port_base\": " << kPortBase << ",\n"
-    << "  \"domain_id_gain\": " << kDomainIdGain << ",\n"
-    << "  \"participant_id_gain\": " << kParticipantIdGain << ",\n"
-    << "  \"discovery_unicast_offset\": " << kDiscoveryUnicastOffset << ",\n"
-    << "  \"user_unicast_offset\": " << kUserUnicastOffset << ",\n"
-    << "  \"discovery_server_count\": " << kDiscoveryServerCount << ",\n"
-    << "  \"discovery_server_port_offset\": " << kDiscoveryServerPortOffset << ",\n"
-    << "  \"shm_data_port_base\": " << kShmDataPortBase << ",\n"
-    << "  \"shm_data_ports_per_process\": " << kShmDataPortsPerProcess << ",\n"
-    << "  \"loopback_address\": \"" << kLoopbackAddress << "\",\n"
-    << "  \"namespace_octet0\": " << kNamespaceOctet0 << ",\n"
-    << "  \"namespace_octet1\": " << kNamespaceOctet1 << ",\n"
-    << "  \"namespace_host_offset\": " << kNamespaceHostOffset << ",\n"
-    << "  \"namespace_prefix_length\": " << kNamespacePrefixLength << ",\n"
-    << "  \"namespace_output_port_offset\": " << kNamespaceOutputPortOffset << ",\n"
-    << "  \"topics\": {\"sensor_prefix\": \"" << dds::kSensorTopicPrefix << "\", \"actuator_prefix\": \""
-    << dds::kActuatorTopicPrefix << "\", \"nav\": \"" << dds::kNavTopic << "\", \"formation\": \"" << dds::kFormationTopic
-    << "\", \"telemetry\": \"" << dds::kTelemetryTopic << "\", \"truth\": \"" << dds::kTruthTopic << "\", \"truth_replay_request\": \""
-    << dds::kTruthReplayRequestTopic << "\", \"truth_replay\": \"" << dds::kTruthReplayTopic << "\", \"ping\": \""
-    << dds::kPingTopic << "\", \"pong\": \"" << dds::kPongTopic << "\"},\n"
-    << "  \"partitions\": {\"vessel_prefix\": \"" << dds::kVesselPartitionPrefix << "\", \"any_vessel\": \""
-    << dds::kAnyVesselPartition << "\", \"plant\": \"" << dds::kPlantPartition << "\", \"gateway\": \""
-    << dds::kGatewayPartition << "\", \"ping\": \"" << dds::kPingPartition << "\", \"pong\": \"" << dds::kPongPartition
-    << "\"}\n"
-    << "}\n";
-  return o.str();
+  const nlohmann::ordered_json constants = {
+      {"max_vessels", kMaxVessels},
+      {"max_neighbours", kMaxNeighbours},
+      {"max_formation_phases", kMaxFormationPhases},
+      {"plant_participant_id", kPlantParticipantId},
+      {"gateway_participant_id", kGatewayParticipantId},
+      {"gateway_rejoin_participant_id", kGatewayRejoinParticipantId},
+      {"vessel_participant_id_offset", vessel_participant_id(0)},
+      {"first_tool_participant_id", kFirstToolParticipantId},
+      {"max_participants", kMaxParticipants},
+      {"max_domain_id", kMaxDomainId},
+      {"port_base", kPortBase},
+      {"domain_id_gain", kDomainIdGain},
+      {"participant_id_gain", kParticipantIdGain},
+      {"discovery_unicast_offset", kDiscoveryUnicastOffset},
+      {"user_unicast_offset", kUserUnicastOffset},
+      {"discovery_server_count", kDiscoveryServerCount},
+      {"discovery_server_port_offset", kDiscoveryServerPortOffset},
+      {"shm_data_port_base", kShmDataPortBase},
+      {"shm_data_ports_per_process", kShmDataPortsPerProcess},
+      {"loopback_address", kLoopbackAddress},
+      {"namespace_octet0", kNamespaceOctet0},
+      {"namespace_octet1", kNamespaceOctet1},
+      {"namespace_host_offset", kNamespaceHostOffset},
+      {"namespace_prefix_length", kNamespacePrefixLength},
+      {"namespace_output_port_offset", kNamespaceOutputPortOffset},
+      {"topics", {{"sensor_prefix", dds::kSensorTopicPrefix}, {"actuator_prefix", dds::kActuatorTopicPrefix},
+                  {"nav", dds::kNavTopic}, {"formation", dds::kFormationTopic}, {"telemetry", dds::kTelemetryTopic},
+                  {"truth", dds::kTruthTopic}, {"truth_replay_request", dds::kTruthReplayRequestTopic},
+                  {"truth_replay", dds::kTruthReplayTopic}, {"ping", dds::kPingTopic}, {"pong", dds::kPongTopic}}},
+      {"partitions", {{"vessel_prefix", dds::kVesselPartitionPrefix}, {"any_vessel", dds::kAnyVesselPartition},
+                      {"plant", dds::kPlantPartition}, {"gateway", dds::kGatewayPartition},
+                      {"ping", dds::kPingPartition}, {"pong", dds::kPongPartition}}}};
+  return constants.dump(2) + "\n";
 }
 
 }  // namespace

@@ -5,7 +5,11 @@
 // several). host: the executive is stepped here. cortex-m7: OUTPUTS are the outputs streams the
 // Cortex-M7 build wrote in QEMU for those records (port/cortex-m7), compared instead.
 // Exit 0 only when every recorded tick matched.
+#include <nlohmann/json.hpp>
+
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -30,18 +34,9 @@ struct SegmentResult {
   bool complete = true;  // no gap, no corruption (a truncated last block is a killed process: complete)
 };
 
-std::string number(double v) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
-  return std::strcmp(buffer, "nan") == 0 || std::strcmp(buffer, "inf") == 0 || std::strcmp(buffer, "-inf") == 0
-             ? "null" : std::string(buffer);
-}
+using nlohmann::ordered_json;
 
-std::string escaped(const std::string& s) {
-  std::string out;
-  for (const char c : s) out += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return out;
-}
+ordered_json number(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
 
 // Replays one record; the outputs stream (cortex-m7) replaces the host's stepping when given.
 SegmentResult replay_segment(const std::string& path, const std::string& outputs_path, std::size_t segment,
@@ -102,29 +97,23 @@ SegmentResult replay_segment(const std::string& path, const std::string& outputs
 
 void write_json(const std::string& out, std::int32_t vessel, const std::string& target, const ReplayTally& t,
                 const std::vector<SegmentResult>& segments, bool complete) {
-  std::FILE* f = std::fopen(out.c_str(), "w");
-  if (f == nullptr) return;
-  std::fprintf(f, "{\"vessel\": %d, \"target\": \"%s\", \"ticks\": %llu, \"ticks_matched\": %llu, \"complete\": %s,\n",
-               vessel, target.c_str(), static_cast<unsigned long long>(t.ticks),
-               static_cast<unsigned long long>(t.ticks_matched), complete ? "true" : "false");
+  ordered_json doc = {{"vessel", vessel}, {"target", target}, {"ticks", t.ticks}, {"ticks_matched", t.ticks_matched},
+                      {"complete", complete}, {"first_difference", nullptr}};
   if (t.first_difference) {
     const ReplayDifference& d = *t.first_difference;
-    std::fprintf(f, " \"first_difference\": {\"segment\": %zu, \"tick\": %llu, \"field\": \"%s\", \"recorded\": %s, \"replayed\": %s},\n",
-                 d.segment, static_cast<unsigned long long>(d.tick_index), d.field.c_str(), number(d.recorded).c_str(),
-                 number(d.replayed).c_str());
-  } else {
-    std::fprintf(f, " \"first_difference\": null,\n");
+    doc["first_difference"] = {{"segment", d.segment}, {"tick", d.tick_index}, {"field", d.field},
+                               {"recorded", number(d.recorded)}, {"replayed", number(d.replayed)}};
   }
-  std::fprintf(f, " \"max_relative_difference\": {\"tau_n\": %s, \"theta_hat\": %s, \"mode\": %s, \"mode_reasons\": %s, "
-                  "\"publish_command\": %s},\n \"segments\": [",
-               number(t.max_rel_tau).c_str(), number(t.max_rel_theta_hat).c_str(), number(t.max_rel_mode).c_str(),
-               number(t.max_rel_mode_reasons).c_str(), number(t.max_rel_publish_command).c_str());
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    std::fprintf(f, "%s{\"file\": \"%s\", \"ticks\": %llu, \"end\": \"%s\"}", k ? ", " : "", escaped(segments[k].path).c_str(),
-                 static_cast<unsigned long long>(segments[k].ticks), segments[k].end.c_str());
+  doc["max_relative_difference"] = {{"tau_n", number(t.max_rel_tau)}, {"theta_hat", number(t.max_rel_theta_hat)},
+                                    {"mode", number(t.max_rel_mode)}, {"mode_reasons", number(t.max_rel_mode_reasons)},
+                                    {"publish_command", number(t.max_rel_publish_command)}};
+  ordered_json list = ordered_json::array();
+  for (const SegmentResult& segment : segments) {
+    list.push_back({{"file", segment.path}, {"ticks", segment.ticks}, {"end", segment.end}});
   }
-  std::fprintf(f, "]}\n");
-  std::fclose(f);
+  doc["segments"] = list;
+  std::ofstream file(out);
+  file << doc.dump() << '\n';
 }
 
 int usage() {

@@ -12,6 +12,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)  # compare_outputs --json
 
 get_filename_component(FLOTILLA_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
 file(GLOB FLOTILLA_MODEL_SOURCES CONFIGURE_DEPENDS "${FLOTILLA_ROOT}/model/*.cpp")
@@ -28,6 +29,6 @@ target_compile_definitions(flotilla_core_host PUBLIC EIGEN_DONT_VECTORIZE)
 
 foreach(tool make_record compare_outputs host_replay)
   add_executable(${tool} ${tool}.cpp file_stream.cpp)
-  target_link_libraries(${tool} PRIVATE flotilla_core_host)
+  target_link_libraries(${tool} PRIVATE flotilla_core_host nlohmann_json::nlohmann_json)
   target_compile_options(${tool} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion)
 endforeach()

@@ -4,7 +4,10 @@
 // Prints whether they are bit-equal; if not, the first differing tick and field, and per output
 // the number of differing ticks, the largest relative difference and the largest difference in
 // units in the last place. Exit 0 bit-equal, 1 different, 2 unreadable or of different lengths.
+#include <nlohmann/json.hpp>
+
 #include <cmath>
+#include <fstream>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -76,40 +79,34 @@ void compare_tick(std::uint64_t tick, const record::TickOutputs& a, const record
   if (differs) ++r.differing_ticks;
 }
 
-void print_result(const Result& r, std::FILE* json) {
+// The result on stdout and, given a path, as JSON (nlohmann): ticks, differing_ticks, bit_equal and,
+// if any differ, first_tick, first_field and per field its differing ticks, largest relative
+// difference and ulps.
+void print_result(const Result& r, const char* json_path) {
   std::printf("ticks compared: %llu, ticks with any differing bit: %llu\n",
               static_cast<unsigned long long>(r.ticks), static_cast<unsigned long long>(r.differing_ticks));
-  if (json != nullptr) {
-    std::fprintf(json, "{\n  \"ticks\": %llu,\n  \"differing_ticks\": %llu,\n  \"bit_equal\": %s",
-                 static_cast<unsigned long long>(r.ticks), static_cast<unsigned long long>(r.differing_ticks),
-                 r.differing_ticks == 0 ? "true" : "false");
-  }
+  nlohmann::ordered_json doc = {{"ticks", r.ticks}, {"differing_ticks", r.differing_ticks}, {"bit_equal", r.differing_ticks == 0}};
   if (r.differing_ticks == 0) {
     std::printf("BIT-EQUAL\n");
-    if (json != nullptr) std::fprintf(json, "\n}\n");
-    return;
-  }
-  std::printf("first difference: tick %llu, %s: %.17g vs %.17g\n", static_cast<unsigned long long>(r.first_tick),
-              field_name(r.first_field).c_str(), r.first_a, r.first_b);
-  if (json != nullptr) {
-    std::fprintf(json, ",\n  \"first_tick\": %llu,\n  \"first_field\": \"%s\",\n  \"fields\": {",
-                 static_cast<unsigned long long>(r.first_tick), field_name(r.first_field).c_str());
-  }
-  bool first = true;
-  for (int f = 0; f < kFields; ++f) {
-    const FieldStats& s = r.fields[f];
-    if (s.differing == 0) continue;
-    std::printf("  %-16s differs on %6llu ticks, max relative %.3e, max %llu ulp\n", field_name(f).c_str(),
-                static_cast<unsigned long long>(s.differing), s.max_relative, static_cast<unsigned long long>(s.max_ulps));
-    if (json != nullptr) {
-      std::fprintf(json, "%s\n    \"%s\": {\"differing_ticks\": %llu, \"max_relative\": %.6e, \"max_ulps\": %llu}",
-                   first ? "" : ",", field_name(f).c_str(), static_cast<unsigned long long>(s.differing), s.max_relative,
-                   static_cast<unsigned long long>(s.max_ulps));
+  } else {
+    std::printf("first difference: tick %llu, %s: %.17g vs %.17g\n", static_cast<unsigned long long>(r.first_tick),
+                field_name(r.first_field).c_str(), r.first_a, r.first_b);
+    doc["first_tick"] = r.first_tick;
+    doc["first_field"] = field_name(r.first_field);
+    nlohmann::ordered_json fields = nlohmann::ordered_json::object();
+    for (int f = 0; f < kFields; ++f) {
+      const FieldStats& s = r.fields[f];
+      if (s.differing == 0) continue;
+      std::printf("  %-16s differs on %6llu ticks, max relative %.3e, max %llu ulp\n", field_name(f).c_str(),
+                  static_cast<unsigned long long>(s.differing), s.max_relative, static_cast<unsigned long long>(s.max_ulps));
+      fields[field_name(f)] = {{"differing_ticks", s.differing}, {"max_relative", s.max_relative}, {"max_ulps", s.max_ulps}};
     }
-    first = false;
+    doc["fields"] = fields;
+    std::printf("DIFFERENT\n");
   }
-  if (json != nullptr) std::fprintf(json, "\n  }\n}\n");
-  std::printf("DIFFERENT\n");
+  if (json_path == nullptr) return;
+  std::ofstream file(json_path);
+  file << doc.dump(2) << '\n';
 }
 
 int run(const char* path_a, const char* path_b, const char* json_path) {
@@ -139,9 +136,7 @@ int run(const char* path_a, const char* path_b, const char* json_path) {
     ++r.ticks;
     compare_tick(ta, oa, ob, r);
   }
-  std::FILE* json = json_path != nullptr ? std::fopen(json_path, "w") : nullptr;
-  print_result(r, json);
-  if (json != nullptr) std::fclose(json);
+  print_result(r, json_path);
   return r.differing_ticks == 0 ? 0 : 1;
 }
 
