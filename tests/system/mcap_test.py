@@ -13,7 +13,7 @@ gateway's nav_samples and telemetry_samples; every NavState, Telemetry and Plant
 the schema, from every vessel; each vessel's newest truth, decoded, equals the last trajectory.csv
 row of that vessel in every field the two share (exactly: both are the same doubles); the last
 FormationCommand decodes as the stopped mission of 4 vessels and 20 s. Then the gateway killed
-and restarted (GatewayLostRecording, below). DDS domains 181, 182.
+and restarted (GatewayLostRecording, below). DDS domains 195, 196.
 """
 import csv
 import json
@@ -76,7 +76,7 @@ class McapRecording(unittest.TestCase):
         install_reader()
         cls.out = os.path.join(WORK, "paper")
         cls.fleet = subprocess.run([FLOTILLA, "run", PAPER, "--out", cls.out, "--duration", str(DURATION_S), "--mcap",
-                                  "--no-plots", "--domain", "181"], capture_output=True, text=True, timeout=600)
+                                  "--no-plots", "--domain", "195"], capture_output=True, text=True, timeout=600)
         cls.mcap = os.path.join(cls.out, "run.mcap")
         cls.result, cls.read = read_mcap(cls.mcap)
         with open(os.path.join(cls.out, "metrics.json")) as f:
@@ -160,7 +160,7 @@ class GatewayLostRecording(unittest.TestCase):
             dst.write(src.read() + f"faults:\n  - {{kind: stop_gateway, start_s: {cls.LOSS[0]}, end_s: {cls.LOSS[1]}}}\n")
         cls.out = os.path.join(WORK, "gateway-lost")
         cls.fleet = subprocess.run([FLOTILLA, "run", scenario, "--out", cls.out, "--duration", "12", "--mcap",
-                                    "--no-plots", "--domain", "182"], capture_output=True, text=True, timeout=600)
+                                    "--no-plots", "--domain", "196"], capture_output=True, text=True, timeout=600)
         cls.killed, cls.killed_read = read_mcap(os.path.join(cls.out, "run.mcap"), "--stream-only")
         cls.rejoined, cls.rejoined_read = read_mcap(os.path.join(cls.out, "run-2.mcap"))
 

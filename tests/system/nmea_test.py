@@ -14,7 +14,7 @@ the formats' resolution), each within its format's resolution:
   (1/100000 minute), speed (0.001 kn, and gpsd's JSON's 0.001 m/s), track (0.01 deg);
 - gpsd's counts equal the gateway's logged counts; on TCP every sentence's checksum is right and
   each HEHDT is the own ship's heading (0.01 deg).
-The largest differences are printed (metres, knots, degrees). DDS domain 183.
+The largest differences are printed (metres, knots, degrees). DDS domain 197.
 """
 import csv
 import json
@@ -118,7 +118,7 @@ class ChartPlotterFeed(unittest.TestCase):
             try:
                 cls.fleet = subprocess.run(
                     [FLOTILLA, "run", PAPER, "--out", cls.out, "--duration", str(DURATION_S), "--nmea", "--no-plots",
-                     "--domain", "183", "--set", f"shore.nmea.udp_port={UDP_PORT}",
+                     "--domain", "197", "--set", f"shore.nmea.udp_port={UDP_PORT}",
                      "--set", f"shore.nmea.tcp_port={TCP_PORT}"], capture_output=True, text=True, timeout=600)
                 time.sleep(1.0)  # gpsd's last reports
             finally:
