@@ -4,6 +4,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
 #include <pthread.h>
 
 #include <atomic>
@@ -141,9 +142,9 @@ void ViewServer::Impl::join(const std::shared_ptr<WsSession>& s) {
   clients.fetch_add(1);
   clients_seen.fetch_add(1);
   s->send(header);
-  std::string all = "{\"type\":\"history\",\"states\":[";
-  for (std::size_t k = 0; k < history.size(); ++k) all += (k ? "," : "") + *history[k];
-  s->send(std::make_shared<const std::string>(all + "]}"));
+  nlohmann::ordered_json states = nlohmann::ordered_json::array();
+  for (const Message& m : history) states.push_back(nlohmann::ordered_json::parse(*m));
+  s->send(std::make_shared<const std::string>(nlohmann::ordered_json{{"type", "history"}, {"states", states}}.dump()));
   s->read();
 }
 
