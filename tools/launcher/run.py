@@ -132,7 +132,7 @@ def prepare(args):
 
 def cmd_run(args):
     info, children, network = prepare(args)
-    if args.view:
+    if getattr(args, "view", False):  # `flotilla timing` runs this without the option
         print(f"view: http://127.0.0.1:{info['view_port']}/", flush=True)
     run = FleetRun(args, info, children, network)
     run.execute()
