@@ -45,7 +45,6 @@ class Writer {
 
   // Creates (truncates) `path` and writes the magic and Header. False with the reason in `error`.
   bool open(const std::string& path, const WriterOptions& options, std::string& error);
-  bool is_open() const { return file_ != nullptr; }
 
   // Ids from 1, in the order added; to be added before the messages that use them.
   std::uint16_t add_schema(const std::string& name, const std::string& encoding, const std::string& data);
@@ -61,8 +60,6 @@ class Writer {
   bool close(std::string& error);
 
   std::uint64_t messages(std::uint16_t channel_id) const;
-  std::uint64_t messages_total() const { return message_count_; }
-  std::uint64_t bytes_written() const { return offset_; }
 
  private:
   struct ChunkIndexEntry {

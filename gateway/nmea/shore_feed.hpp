@@ -53,7 +53,7 @@ class ShoreFeed {
     std::int64_t last_ais_seq = -1, last_static_seq = -1, last_gps_seq = -1;
   };
   bool due(std::uint64_t seq, std::int64_t& last, std::uint64_t period_ticks) const;
-  void count(SentenceKind kind, std::size_t n = 1) { sent_[static_cast<std::size_t>(kind)] += n; }
+  void count(SentenceKind kind) { ++sent_[static_cast<std::size_t>(kind)]; }
 
   ShoreSpec shore_;
   std::unique_ptr<GeographicLib::LocalCartesian> frame_;

@@ -37,14 +37,11 @@ struct ViewServer::Impl {
   Message header;
   std::vector<Message> history;  // the io thread's
   std::set<std::shared_ptr<WsSession>> sessions;
-  std::atomic<int> clients{0};
   std::atomic<std::uint64_t> clients_seen{0}, pages{0};
   std::uint16_t port = 0;
   void accept();
   void join(const std::shared_ptr<WsSession>& s);
-  void leave(const std::shared_ptr<WsSession>& s) {
-    if (sessions.erase(s) > 0) clients.fetch_sub(1);
-  }
+  void leave(const std::shared_ptr<WsSession>& s) { sessions.erase(s); }
 };
 
 namespace {
@@ -139,7 +136,6 @@ void ViewServer::Impl::accept() {
 
 void ViewServer::Impl::join(const std::shared_ptr<WsSession>& s) {
   sessions.insert(s);
-  clients.fetch_add(1);
   clients_seen.fetch_add(1);
   s->send(header);
   nlohmann::ordered_json states = nlohmann::ordered_json::array();
@@ -186,7 +182,6 @@ void ViewServer::publish(std::string state_json) {
 }
 
 std::uint16_t ViewServer::port() const { return impl_->port; }
-int ViewServer::clients() const { return impl_->clients.load(); }
 std::uint64_t ViewServer::clients_seen() const { return impl_->clients_seen.load(); }
 std::uint64_t ViewServer::pages_served() const { return impl_->pages.load(); }
 

@@ -24,7 +24,6 @@ class ViewServer {
   void publish(std::string state_json);
 
   std::uint16_t port() const;
-  int clients() const;                 // WebSocket clients now
   std::uint64_t clients_seen() const;  // since the start
   std::uint64_t pages_served() const;  // HTTP responses
 
