@@ -57,7 +57,7 @@ def add_parser(subparsers):
     p.add_argument("--no-plots", action="store_true", help="do not draw the figures")
     p.add_argument("--mcap", action="store_true",
                    help="also record every DDS sample the gateway takes or writes into DIR/run.mcap (MCAP, "
-                        "CDR with the OMG IDL schemas: Foxglove opens it)")
+                        "CDR with the OMG IDL schemas, which Foxglove's readers decode)")
     p.add_argument("--view", action="store_true",
                    help="serve the live web view on http://127.0.0.1:PORT/ (the scenario's shore.view_port, 8090); "
                         "DIR/view.jsonl is written with or without it (tools/flotilla view DIR)")
