@@ -90,7 +90,7 @@ int MissionRunner::run(GatewayComms& comms) {
   }
   stop_mission(reason);
   const bool recorded = close_recording();
-  close_chart_plotters();
+  close_live_outputs();
   bool checks_pass = false;
   if (!write_outputs(reason, checks_pass) || !recorded) return 1;
   return reason == EndReason::kCompleted && checks_pass ? 0 : 1;

@@ -100,7 +100,7 @@ class MissionRunner {
   bool close_recording();  // unhooked from the comms, summary written, counts logged
   void start_chart_plotters();  // at the mission's start or rejoin: UTC of mission time 0
   void feed_chart_plotters();   // the truth batch's sentences, sent
-  void close_chart_plotters();  // counts logged
+  void close_live_outputs();    // the view's last state; the view's and NMEA's counts logged
   void emit_view(bool now = false);  // a state into view.jsonl and to the view's clients, at 5 Hz (or now)
   // mission_outputs.cpp
   bool write_outputs(EndReason reason, bool& checks_pass);

@@ -106,7 +106,7 @@ void MissionRunner::emit_view(bool now) {
   if (view_server_) view_server_->publish(std::move(line));
 }
 
-void MissionRunner::close_chart_plotters() {
+void MissionRunner::close_live_outputs() {
   emit_view(true);  // the end's state
   if (view_server_) {
     spdlog::info("view: {} pages served, {} WebSocket clients", view_server_->pages_served(),

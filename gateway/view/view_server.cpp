@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "gateway/view/view_assets.hpp"
+#include "gateway/view/view_state.hpp"
 
 namespace flotilla::gateway {
 namespace {
@@ -25,6 +26,7 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using Message = std::shared_ptr<const std::string>;
 constexpr std::size_t kMaxQueued = 256;
+constexpr std::size_t kMaxHistory = 9000;  // states a new client gets at most: 30 min at 5 a second
 
 class WsSession;
 
@@ -176,6 +178,7 @@ void ViewServer::publish(std::string state_json) {
   auto m = std::make_shared<const std::string>(std::move(state_json));
   asio::post(impl_->io, [impl = impl_.get(), m] {
     impl->history.push_back(m);
+    thin_history(impl->history, kMaxHistory);
     const auto sessions = impl->sessions;  // send() may close and remove one
     for (const auto& s : sessions) s->send(m);
   });

@@ -1,9 +1,9 @@
 // The web view's server (gateway/README.md, Live web view): HTTP and WebSocket on 127.0.0.1 with
 // Boost.Beast, on a thread of its own at normal priority. GET / (and /view.js, /view.css) serves
 // the page built into the binary (view_assets.hpp); the WebSocket at /ws sends the header, then
-// every state so far as one "history" message, then each new state as it is published. The view
-// is read-only: what a client sends is read and dropped. A client more than 256 messages behind
-// is closed rather than waited for.
+// every state so far (thinned on a long run: thin_history) as one "history" message, then each
+// new state as it is published. The view is read-only: what a client sends is read and dropped.
+// A client more than 256 messages behind is closed rather than waited for.
 #pragma once
 
 #include <cstdint>

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gateway/app/gateway_config.hpp"
@@ -31,5 +32,15 @@ struct ViewInputs {
 };
 
 std::string view_state_json(const ViewInputs& in);
+
+// A history of states kept for new clients: past `max`, every second state is dropped (the first
+// kept), so a long run keeps its whole span at half the resolution, then a quarter, and so on.
+template <typename State>
+void thin_history(std::vector<State>& history, std::size_t max) {
+  if (history.size() <= max) return;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < history.size(); k += 2) history[kept++] = std::move(history[k]);
+  history.resize(kept);
+}
 
 }  // namespace flotilla::gateway

@@ -87,4 +87,17 @@ TEST(ViewState, TheStateHoldsTheNewestCompleteTickAndTelemetry) {
   EXPECT_TRUE(json::parse(view_state_json(in))["transitions"].empty());
 }
 
+TEST(ViewState, ALongHistoryIsThinnedToHalfItsResolutionKeepingItsSpan) {
+  std::vector<int> history;
+  for (int k = 0; k < 10; ++k) {
+    history.push_back(k);
+    thin_history(history, 6);
+  }
+  // 0..6 was thinned to 0, 2, 4, 6; then 7, 8, 9 came: 0, 2, 4, 6, 7, 8, 9 thinned again
+  EXPECT_EQ(history, (std::vector<int>{0, 4, 7, 9}));
+  std::vector<int> short_one{1, 2, 3};
+  thin_history(short_one, 6);
+  EXPECT_EQ(short_one, (std::vector<int>{1, 2, 3}));
+}
+
 }  // namespace
