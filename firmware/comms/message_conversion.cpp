@@ -67,6 +67,14 @@ void RecentTransitions::add(const ModeTransitionEvent& event) {
   events[static_cast<std::size_t>(count++)] = event;
 }
 
+void fill_waiting_command(msg::ActuatorCommand& command) {
+  command.sensor_seq(0);
+  command.sensor_plant_send_ns(0);
+  command.stamp_s(0.0);
+  command.tau({0.0, 0.0, 0.0});
+  command.mode(msg::kModeWaiting);
+}
+
 void fill_telemetry(msg::Telemetry& telemetry, const StepReport& report, const LoopStats& stats,
                     const RejectCounters& rejects, const RecentTransitions& recent) {
   telemetry.stamp_s(report.stamp_s);

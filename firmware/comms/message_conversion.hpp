@@ -54,6 +54,9 @@ struct RecentTransitions {
   void add(const ModeTransitionEvent& event);
 };
 
+// A waiting vessel's command: zero thrust, answering no sample, mode waiting (never applied: the
+// plant takes it as evidence of the link).
+void fill_waiting_command(msg::ActuatorCommand& command);
 // The step's report, loop statistics, rejection counters and recent transitions as Telemetry.
 void fill_telemetry(msg::Telemetry& telemetry, const StepReport& report, const LoopStats& stats,
                     const RejectCounters& rejects, const RecentTransitions& recent);

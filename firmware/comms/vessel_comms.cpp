@@ -175,6 +175,7 @@ void VesselComms::take_formation_commands() {
         d.mission = mission;
         d.mission_command = formation;
         d.mailboxes.mission.write(mission);
+        mission_epoch_.store(mission.epoch, std::memory_order_relaxed);
         rejects_.count(RejectReason::kAccepted);
         break;
       case MissionVerdict::kSame: rejects_.count(RejectReason::kAccepted); break;  // republished: a no-op
@@ -215,6 +216,7 @@ void VesselComms::take_sensor_states() {
     d.sensor = SensorSample{true, sensor.mission_running(), sensor.seq(), sensor.stamp_s(), sensor.plant_send_ns(),
                             now_ns, to_pose(sensor.eta()), to_pose(sensor.nu())};
     d.sensor_seen = true;
+    sensor_heard_.store(true, std::memory_order_relaxed);
     d.nearby.follow(d.sensor.eta(0), d.sensor.eta(1));
     if (d.harness != nullptr) d.harness->on_sensor(d.sensor, new_tick);
     if (!d.lockstep) {
@@ -367,8 +369,15 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
       d.telemetry.seq(++d.telemetry_seq);
       fill_telemetry(d.telemetry, report, stats, rejects_, d.recent);
       d.telemetry.nav_states_delivered(nav_delivered_.load(std::memory_order_relaxed));
+      d.telemetry.mission_epoch(mission_epoch_.load(std::memory_order_relaxed));
+      d.telemetry.sensor_heard(sensor_heard_.load(std::memory_order_relaxed));
       d.telemetry_writer->write(&d.telemetry);
       d.recent.count = 0;
+      if (report.mode == VesselMode::kWaiting) {  // the plant drops it, and reports the link up (PlantTruth)
+        d.command.seq(++d.command_seq);
+        fill_waiting_command(d.command);
+        d.actuator_writer->write(&d.command);
+      }
     }
     if (signalled && fresh && !d.lockstep && report.sensor_seq > d.config.warmup_cycles)
       transmit_cycle_.record_ns(rt::monotonic_now_ns() - cycle_start_ns);

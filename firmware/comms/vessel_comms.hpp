@@ -5,6 +5,8 @@
 //            are in (vessel_harness.hpp);
 //   transmit: on each control step's report, publishes ActuatorCommand and NavState, and
 //            Telemetry at the fleet's telemetry rate; posts checkpoints to the writer thread.
+//            While waiting it also sends a waiting ActuatorCommand (zero thrust, never applied)
+//            with each Telemetry: the plant's evidence that this vessel's link to it is up.
 // The control thread never calls anything here: it only reads and writes the mailboxes.
 #pragma once
 
@@ -55,6 +57,8 @@ class VesselComms {
   Impl* impl_;
   RejectCounters rejects_;
   std::atomic<std::uint64_t> nav_delivered_{0};  // NavStates of other vessels the reader delivered
+  std::atomic<std::uint32_t> mission_epoch_{0};  // of the FormationCommand held (receive -> Telemetry)
+  std::atomic<bool> sensor_heard_{false};        // a SensorState accepted (receive -> Telemetry)
   rt::LatencyHistogram command_sent_;
   rt::LatencyHistogram transmit_cycle_;
 };

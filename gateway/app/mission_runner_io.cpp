@@ -85,12 +85,12 @@ bool MissionRunner::open_fresh(const std::string& telemetry_path, const JournalM
 bool MissionRunner::resume_from(const JournalContent& journal, std::string& error) {
   if (!journal_.reopen(settings_.journal_path, journal.valid_bytes, error)) return false;
   for (const VesselTruth& t : journal.truth) {
-    startup_.note_truth(t.vessel_id);
+    startup_.note_truth(t);
     recorder_.add_truth(t);
   }
   recorder_.process();
   for (const TelemetryRecord& r : journal.telemetry) {
-    if (telemetry_.add(r)) startup_.note_telemetry(r.vessel_id, r.neighbour_count);
+    if (telemetry_.add(r)) startup_.note_telemetry(r);
   }
   epoch_ = journal.start->epoch;
   gateway_start_ = from_monotonic_ns(journal.start->gateway_start_ns);
@@ -131,7 +131,7 @@ void MissionRunner::drain() {
   comms_->take_telemetry(telemetry_batch_);
   for (const TelemetryRecord& r : telemetry_batch_) {
     if (!telemetry_.add(r)) continue;
-    startup_.note_telemetry(r.vessel_id, r.neighbour_count);
+    startup_.note_telemetry(r);
     telemetry_csv_ << telemetry_csv_row(r);
     journal_.add(r);
   }
@@ -149,7 +149,7 @@ void MissionRunner::drain() {
 }
 
 void MissionRunner::record_truth(const VesselTruth& t) {
-  startup_.note_truth(t.vessel_id);
+  startup_.note_truth(t);
   recorder_.add_truth(t);
   journal_.add(t);
 }

@@ -71,6 +71,7 @@ VesselTruth to_vessel_truth(const msg::PlantTruth& s) {
   t.commands_saturated = s.commands_saturated();
   t.lost_cause = s.lost_cause();
   t.lost_stamp_s = s.lost_stamp_s();
+  t.commands_heard = s.commands_heard();
   return t;
 }
 
@@ -115,6 +116,8 @@ TelemetryRecord to_telemetry_record(const msg::Telemetry& s) {
   double theta_squared = 0.0;
   for (const double v : s.theta_hat()) theta_squared += v * v;
   r.theta_hat_norm = std::sqrt(theta_squared);
+  r.mission_epoch = s.mission_epoch();
+  r.sensor_heard = s.sensor_heard();
   return r;
 }
 

@@ -62,6 +62,8 @@ struct TelemetryRecord {
   std::uint32_t reentries = 0;        // shaped re-entries since the vessel started
   double reentry_left_s = 0.0;        // > 0: re-entering
   double theta_hat_norm = 0.0;        // |Theta_hat|: wind-up shows here
+  std::uint32_t mission_epoch = 0;    // of the FormationCommand the vessel holds (0: none yet)
+  bool sensor_heard = false;          // a SensorState from the plant accepted since the vessel started
 
   std::uint64_t rejected_total() const {
     return rejected_non_finite + rejected_bad_id + rejected_bad_stamp + rejected_impossible + rejected_out_of_order +

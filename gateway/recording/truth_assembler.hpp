@@ -32,6 +32,7 @@ struct VesselTruth {
   std::uint64_t commands_saturated = 0;  // since the plant started
   std::uint8_t lost_cause = 0;           // 0: in the water (PlantTruth.lost_cause)
   double lost_stamp_s = 0.0;
+  bool commands_heard = false;           // the plant has taken a command of this vessel (its link is up)
 };
 
 // Every vessel's truth at one tick, index i holding vessel i + 1.

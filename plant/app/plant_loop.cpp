@@ -186,7 +186,7 @@ void PlantLoop::write_sensors(bool running) {
 
 void PlantLoop::write_truth() {
   const auto seq = static_cast<std::uint64_t>(plant_.tick());
-  for (std::size_t i = 0; i < plant_.vessel_count(); ++i) comms_.write_truth(plant_.vessel(i), seq, plant_.time_s());
+  for (std::size_t i = 0; i < plant_.vessel_count(); ++i) comms_.write_truth(i, plant_.vessel(i), seq, plant_.time_s());
 }
 
 void PlantLoop::write_checkpoint() {

@@ -84,6 +84,7 @@ msg::PlantTruth to_plant_truth(const PlantVessel& v, std::uint64_t seq, double s
 PlantComms::PlantComms(const PlantConfig& config)
     : lockstep_(config.lockstep), control_rate_hz_(config.control_rate_hz), faults_(config.faults) {
   for (const PlantVesselSpec& v : config.vessels) vessel_ids_.push_back(v.id);
+  commands_heard_.assign(vessel_ids_.size(), false);
 }
 
 PlantComms::~PlantComms() { shutdown(); }
@@ -161,8 +162,10 @@ void PlantComms::write_sensor(std::size_t index, const SensorSample& sample) {
   sensor_writers_[index]->write(&out);
 }
 
-void PlantComms::write_truth(const PlantVessel& vessel, std::uint64_t seq, double stamp_s) {
-  truth_publisher_->publish(to_plant_truth(vessel, seq, stamp_s));
+void PlantComms::write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s) {
+  msg::PlantTruth truth = to_plant_truth(vessel, seq, stamp_s);
+  truth.commands_heard(commands_heard_[index]);
+  truth_publisher_->publish(truth);
 }
 
 bool PlantComms::take_command(std::size_t index, ReceivedCommand& out) {
@@ -171,7 +174,11 @@ bool PlantComms::take_command(std::size_t index, ReceivedCommand& out) {
   while (actuator_readers_[index]->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
     const RejectReason verdict = command_verdict(command, vessel_ids_[index]);
-    if (verdict != RejectReason::kAccepted) ++rejected_;
+    if (verdict != RejectReason::kAccepted) {
+      ++rejected_;
+    } else {
+      commands_heard_[index] = true;
+    }
     out = to_received_command(command, info.reception_timestamp.to_ns());
     out.verdict = verdict;
     return true;

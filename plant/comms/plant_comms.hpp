@@ -82,9 +82,11 @@ class PlantComms {
 
   // Vessel `index` (in the slice's order).
   void write_sensor(std::size_t index, const SensorSample& sample);
-  void write_truth(const PlantVessel& vessel, std::uint64_t seq, double stamp_s);
+  // Vessel `index`'s truth; with PlantTruth.commands_heard: a valid command of it taken before.
+  void write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s);
   // The next command of vessel `index` (its verdict in out.verdict); false when none is left.
-  // Invalid ones are also counted in rejected().
+  // Invalid ones are also counted in rejected(); a valid one (a waiting vessel's too) marks the
+  // vessel heard.
   bool take_command(std::size_t index, ReceivedCommand& out);
   // The mission state of the FormationCommand in force: a new one needs a higher epoch, the same
   // epoch again is a no-op if identical (the gateway republishes it) and refused otherwise, and
@@ -110,6 +112,7 @@ class PlantComms {
   bool lockstep_;
   double control_rate_hz_;
   std::vector<std::int32_t> vessel_ids_;
+  std::vector<bool> commands_heard_;  // per vessel: a valid ActuatorCommand taken since start
   FaultTimeline faults_;  // the slice's (the schedule refers to this copy)
   std::shared_ptr<dds::faults::FaultTable> fault_table_;
   std::unique_ptr<NetworkFaultSchedule> fault_schedule_;

@@ -13,7 +13,6 @@
 
 #include "common/config/gateway_slice.hpp"
 #include "common/config/scenario_loader.hpp"
-#include "gateway/recording/startup_tracker.hpp"
 #include "gateway/recording/status_report.hpp"
 
 namespace flotilla::gateway {
@@ -141,28 +140,6 @@ TEST(GatewayStatusText, TheHumanLineKeepsItsFormat) {
   r.modes = {0, 0, 0, 0};
   EXPECT_EQ(status_text_line(r),
             "[gateway] t   -.-/120.0 s | min dist - m | max pos err - m | modes W W W W | rejected 0");
-}
-
-TEST(GatewayStartupTracker, VesselsHeardCountsAnyTelemetry) {
-  // GIVEN 4 vessels; WHEN vessel 2 sees nobody yet and vessel 4 sees everyone
-  StartupTracker tracker(4);
-  tracker.note_telemetry(2, 0);
-  tracker.note_telemetry(4, 3);
-  tracker.note_telemetry(9, 3);  // not of this fleet
-  // THEN both are heard, only vessel 4 is up
-  EXPECT_EQ(tracker.vessels_heard(), 2);
-  EXPECT_EQ(tracker.vessels_up(), 1);
-}
-
-TEST(GatewayStartupTracker, AVesselIsUpWhenItHearsTheCountExpectedOfIt) {
-  // GIVEN 3 vessels of a limited neighbourhood: vessel 1 must hear 1, vessel 2 two, vessel 3 one
-  StartupTracker tracker(3, {1, 2, 1});
-  tracker.note_telemetry(1, 1);
-  tracker.note_telemetry(2, 1);
-  tracker.note_telemetry(3, 1);
-  // THEN vessels 1 and 3 are up, vessel 2 is missing one
-  EXPECT_EQ(tracker.vessels_up(), 2);
-  EXPECT_NE(tracker.missing().find("vessel 2: sees 1/2 neighbours"), std::string::npos) << tracker.missing();
 }
 
 Scenario load_config(const std::string& name, const std::vector<std::string>& overrides) {

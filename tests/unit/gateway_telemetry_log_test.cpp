@@ -14,6 +14,7 @@
 
 #include "gateway/recording/startup_tracker.hpp"
 #include "gateway/recording/telemetry_log.hpp"
+#include "gateway/recording/truth_assembler.hpp"
 
 namespace flotilla::gateway {
 namespace {
@@ -151,28 +152,92 @@ TEST(TelemetryLog, RefusesUnknownVesselsAndFormatsRowsAndModes) {
   std::filesystem::remove(path);
 }
 
+// A vessel's Telemetry as the start-up reads it: ready but for what the test says.
+TelemetryRecord readiness(std::int32_t vessel, std::uint16_t neighbours, bool holds_mission = true,
+                          bool sensor_heard = true) {
+  TelemetryRecord r;
+  r.vessel_id = vessel;
+  r.neighbour_count = neighbours;
+  r.mission_epoch = holds_mission ? 1 : 0;
+  r.sensor_heard = sensor_heard;
+  return r;
+}
+
+VesselTruth truth_of(std::int32_t vessel, bool commands_heard = true) {
+  VesselTruth t;
+  t.vessel_id = vessel;
+  t.commands_heard = commands_heard;
+  return t;
+}
+
 TEST(StartupTracker, UpWhenEveryVesselSeesAllOthersAndThePlantSentTruthOfAll) {
   StartupTracker startup(3);
   EXPECT_FALSE(startup.fleet_up());
   EXPECT_EQ(startup.progress(), "vessels up 0/3, plant not up");
-  startup.note_telemetry(1, 2);
-  startup.note_telemetry(2, 1);  // sees only one of its two neighbours
-  startup.note_truth(1);
+  startup.note_telemetry(readiness(1, 2));
+  startup.note_telemetry(readiness(2, 1));  // sees only one of its two neighbours
+  startup.note_truth(truth_of(1));
   EXPECT_EQ(startup.vessels_up(), 1);
   EXPECT_EQ(startup.progress(), "vessels up 1/3, plant: truth of 1/3 vessels");
   EXPECT_EQ(startup.missing(),
             "vessel 2: sees 1/2 neighbours; vessel 3: no telemetry; plant: no truth of vessel(s) 2, 3");
-  startup.note_telemetry(2, 2);
-  startup.note_telemetry(3, 2);
-  startup.note_truth(2);
-  startup.note_truth(3);
-  startup.note_truth(4);         // ignored: no vessel 4
-  startup.note_telemetry(0, 2);  // ignored
+  startup.note_telemetry(readiness(2, 2));
+  startup.note_telemetry(readiness(3, 2));
+  startup.note_truth(truth_of(2));
+  startup.note_truth(truth_of(3));
+  startup.note_truth(truth_of(4));         // ignored: no vessel 4
+  startup.note_telemetry(readiness(0, 2));  // ignored
   EXPECT_TRUE(startup.fleet_up());
   EXPECT_EQ(startup.progress(), "vessels up 3/3, plant up");
   // The newest telemetry counts: a vessel that loses a neighbour is no longer up
-  startup.note_telemetry(3, 1);
+  startup.note_telemetry(readiness(3, 1));
   EXPECT_FALSE(startup.fleet_up());
+}
+
+TEST(StartupTracker, VesselsHeardCountsAnyTelemetry) {
+  // GIVEN 4 vessels; WHEN vessel 2 sees nobody yet and vessel 4 sees everyone
+  StartupTracker tracker(4);
+  tracker.note_telemetry(readiness(2, 0));
+  tracker.note_telemetry(readiness(4, 3));
+  tracker.note_telemetry(readiness(9, 3));  // not of this fleet
+  // THEN both are heard, only vessel 4 is up
+  EXPECT_EQ(tracker.vessels_heard(), 2);
+  EXPECT_EQ(tracker.vessels_up(), 1);
+}
+
+TEST(StartupTracker, AVesselIsUpWhenItHearsTheCountExpectedOfIt) {
+  // GIVEN 3 vessels of a limited neighbourhood: vessel 1 must hear 1, vessel 2 two, vessel 3 one
+  StartupTracker tracker(3, {1, 2, 1});
+  tracker.note_telemetry(readiness(1, 1));
+  tracker.note_telemetry(readiness(2, 1));
+  tracker.note_telemetry(readiness(3, 1));
+  // THEN vessels 1 and 3 are up, vessel 2 is missing one
+  EXPECT_EQ(tracker.vessels_up(), 2);
+  EXPECT_NE(tracker.missing().find("vessel 2: sees 1/2 neighbours"), std::string::npos) << tracker.missing();
+}
+
+TEST(StartupTracker, WaitsForEveryLinkTheMissionNeedsToCarryData) {
+  // GIVEN 2 vessels that hear each other and a plant that sent truth of both (seen in a secure CI
+  // run: vessel 4 got the running mission 2.6 s after the others, and stood still while they went)
+  StartupTracker tracker(2);
+  tracker.note_truth(truth_of(1));
+  tracker.note_truth(truth_of(2, false));                  // the plant has no command of vessel 2
+  tracker.note_telemetry(readiness(1, 1, false));           // vessel 1: no FormationCommand yet
+  tracker.note_telemetry(readiness(2, 1, true, false));     // vessel 2: no SensorState yet
+  // THEN nobody is up, and each missing link is named
+  EXPECT_EQ(tracker.vessels_up(), 0);
+  EXPECT_FALSE(tracker.plant_up());
+  EXPECT_EQ(tracker.progress(), "vessels up 0/2, plant: hears 1/2 vessels");
+  EXPECT_EQ(tracker.missing(), "vessel 1: no mission (FormationCommand) yet; vessel 2: no SensorState yet; "
+                               "plant: no commands from vessel(s) 2");
+  // WHEN each link carries data THEN the fleet is up; a later truth without the flag (a restarted
+  // plant's) does not take back a vessel already heard
+  tracker.note_telemetry(readiness(1, 1));
+  tracker.note_telemetry(readiness(2, 1));
+  tracker.note_truth(truth_of(2));
+  EXPECT_TRUE(tracker.fleet_up());
+  tracker.note_truth(truth_of(2, false));
+  EXPECT_TRUE(tracker.fleet_up());
 }
 
 }  // namespace
