@@ -237,6 +237,21 @@ class FleetRun(unittest.TestCase):
             self.assertTrue(os.path.isfile(p["log"]), p["log"])
         return processes
 
+    def assert_every_vessel_starts_with_the_mission(self, directory, vessel_ids):
+        """Each vessel's first mode change out of waiting (modes.csv, mission time) within 0.1 s of
+        the mission's start: the gateway starts it only when every link it needs carries data. A
+        CI run once started a secure mission whose vessel 4 got the running command 2.64 s late
+        and stood still while the others went."""
+        with open(os.path.join(directory, "modes.csv")) as f:
+            rows = list(csv.DictReader(f))
+        started = {}
+        for r in rows:
+            if r["from_mode"] == "waiting" and int(r["vessel"]) not in started:
+                started[int(r["vessel"])] = float(r["t_s"])
+        self.assertEqual(sorted(started), vessel_ids, rows)
+        late = {v: t for v, t in started.items() if not 0.0 <= t < 0.1}
+        self.assertEqual(late, {}, "vessels that left waiting late (s of mission time)")
+
     def assert_threads_listed(self, processes):
         """processes.json lists each process's threads (sampled during the mission): a vessel's
         own four by name, its control thread at the SCHED_FIFO priority its log says was granted
@@ -301,6 +316,7 @@ class FleetRun(unittest.TestCase):
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
             self.assert_threads_listed(self.assert_clean_fleet(d, [1, 2, 3, 4]))
+            self.assert_every_vessel_starts_with_the_mission(d, [1, 2, 3, 4])
             with open(os.path.join(d, "trajectory.csv")) as f:
                 lines = f.read().splitlines()
             self.assertEqual(lines[0], HEADER)
@@ -345,6 +361,7 @@ class FleetRun(unittest.TestCase):
         result = flotilla("run", PAPER, "--out", d, "--duration", "10", "--domain", "104")
         self.assertEqual(result.returncode, 0, describe(result, d))
         self.assert_clean_fleet(d, [1, 2, 3, 4])
+        self.assert_every_vessel_starts_with_the_mission(d, [1, 2, 3, 4])
         # the timing is not repeatable, the replay from the recorded inputs is
         replay_vessels(self, d, [1, 2, 3, 4])
         header, fleet, _ = read_trajectory(os.path.join(d, "trajectory.csv"))

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import unittest
+import xml.etree.ElementTree as ET
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from system_test_support import FLOTILLA, PAPER, SOURCE_DIR, describe, main  # noqa: E402
@@ -70,6 +71,21 @@ class FleetKeys(unittest.TestCase):
             result = self.verify(name)
             self.assertNotEqual(result.returncode, 0, name)
             self.assertIn(reason, result.stdout + result.stderr, name)
+
+    def test_a4_the_governance_protects_the_state_streams_payload_and_every_other_topic_whole(self):
+        # the first matching topic rule decides: the three state streams (metadata NONE, data
+        # ENCRYPT), then every other topic (both ENCRYPT); tools/security/README.md says why
+        rules = ET.parse(os.path.join(self.keys, "governance.xml")).getroot().iter("topic_rule")
+        kinds = [(r.findtext("topic_expression"), r.findtext("metadata_protection_kind"),
+                  r.findtext("data_protection_kind")) for r in rules]
+        self.assertEqual(kinds, [("flotilla/nav", "NONE", "ENCRYPT"),
+                                 ("flotilla/sensor/vessel_*", "NONE", "ENCRYPT"),
+                                 ("flotilla/actuator/vessel_*", "NONE", "ENCRYPT"),
+                                 ("*", "ENCRYPT", "ENCRYPT")])
+        with open(os.path.join(self.keys, "pki.json")) as f:
+            summary = json.load(f)
+        self.assertEqual((summary["state_metadata_protection"], summary["metadata_protection"],
+                          summary["data_protection"]), ("NONE", "ENCRYPT", "ENCRYPT"))
 
     def test_a3_a_vessel_grant_names_only_its_own_partition_for_what_it_publishes(self):
         with open(os.path.join(self.keys, "vessel_1", "permissions.xml")) as f:

@@ -4,6 +4,7 @@
     make_fleet_pki.py --out DIR --vessels N [--domain D] [--tool NAME]... [--expired NAME]...
                       [--revoked NAME]... [--rogue NAME]... [--rtps-protection NONE|SIGN|ENCRYPT]
                       [--metadata-protection NONE|SIGN|ENCRYPT] [--data-protection NONE|SIGN|ENCRYPT]
+                      [--state-metadata-protection NONE|SIGN|ENCRYPT]
 
 Writes into DIR (created; the CA keys are mode 0600):
   identity_ca.pem, identity_ca.key       the identity CA (PKI-DH authentication)
@@ -17,8 +18,10 @@ Identities: "plant", "gateway", "vessel_1".."vessel_N", and each --tool NAME (th
 are in security_documents.TOOL_GRANTS). --expired NAME makes NAME's certificate one that expired
 in 2020, --revoked NAME revokes it in the CRL, --rogue NAME has it signed by a CA that is not the
 fleet's: the test identities of the refusal tests. --rtps-protection (default NONE),
---metadata-protection and --data-protection (the topic rule's; default ENCRYPT, ENCRYPT) set the
-governance's protection kinds (tools/security/protection_cost.py measures them).
+--data-protection (every topic's; default ENCRYPT), --state-metadata-protection (the state
+streams': NavState, SensorState, ActuatorCommand; default NONE) and --metadata-protection (every
+other topic's; default ENCRYPT) set the governance's protection kinds (tools/security/README.md
+says why; tools/security/protection_cost.py measures them).
 """
 import argparse
 import json
@@ -146,11 +149,13 @@ def make_identity(out, work, name, issuer, permissions_ca, grant):
 
 
 def make_fleet_pki(out, names, vessels, domain, tools=(), expired=(), revoked=(), rogue=(), rtps_protection="NONE",
-                   tool_domain=None, metadata_protection="ENCRYPT", data_protection="ENCRYPT"):
+                   tool_domain=None, metadata_protection="ENCRYPT", data_protection="ENCRYPT",
+                   state_metadata_protection="NONE"):
     """Makes the fleet's keys in `out`; returns the summary written to out/pki.json. `names`: the
     topic and partition names (fleet_constants.json's "topics" and "partitions"); the tools'
     identities are for `tool_domain` (default: the fleet's domain); the protection kinds are the
-    governance's (security_documents.governance_xml)."""
+    governance's (security_documents.governance_xml; state_metadata_protection that of the state
+    streams' rule)."""
     tool_domain = domain if tool_domain is None else tool_domain
     grants = security_documents.fleet_grants(names, vessels, domain, tool_domain)
     identities = identity_names(vessels, tools)
@@ -159,8 +164,10 @@ def make_fleet_pki(out, names, vessels, domain, tools=(), expired=(), revoked=()
             raise ValueError("%s is not an identity of this fleet (%s)" % (special, ", ".join(identities)))
     os.makedirs(out, exist_ok=True)
     out = os.path.abspath(out)
+    state_topics = security_documents.state_topic_expressions(names)
     summary = {"domain_id": domain, "tool_domain_id": tool_domain, "vessels": vessels, "rtps_protection": rtps_protection,
-               "metadata_protection": metadata_protection, "data_protection": data_protection, "identities": {}}
+               "metadata_protection": metadata_protection, "data_protection": data_protection,
+               "state_topics": state_topics, "state_metadata_protection": state_metadata_protection, "identities": {}}
     with tempfile.TemporaryDirectory(prefix="flotilla-pki-") as work:
         identity_ca = CertificateAuthority(work, "identity_ca", os.path.join(out, "identity_ca.pem"),
                                            os.path.join(out, "identity_ca.key"), expired)
@@ -171,7 +178,7 @@ def make_fleet_pki(out, names, vessels, domain, tools=(), expired=(), revoked=()
         governance = os.path.join(out, "governance.xml")
         with open(governance, "w") as f:
             f.write(security_documents.governance_xml([domain, tool_domain], rtps_protection, metadata_protection,
-                                                      data_protection))
+                                                      data_protection, state_topics, state_metadata_protection))
         permissions_ca.sign_document(governance, os.path.join(out, "governance.p7s"))
         for name in identities:
             issuer = rogue_ca if name in rogue else identity_ca
@@ -199,9 +206,11 @@ def main(argv=None):
     kinds = list(security_documents.PROTECTION_KINDS)
     parser.add_argument("--rtps-protection", default="NONE", choices=kinds)
     parser.add_argument("--metadata-protection", default="ENCRYPT", choices=kinds,
-                        help="the topic rule's metadata_protection_kind (default: %(default)s)")
+                        help="the other topics' rule's metadata_protection_kind (default: %(default)s)")
     parser.add_argument("--data-protection", default="ENCRYPT", choices=kinds,
-                        help="the topic rule's data_protection_kind (default: %(default)s)")
+                        help="every topic rule's data_protection_kind (default: %(default)s)")
+    parser.add_argument("--state-metadata-protection", default="NONE", choices=kinds,
+                        help="the state streams' rule's metadata_protection_kind (default: %(default)s)")
     parser.add_argument("--constants", default=DEFAULT_CONSTANTS,
                         help="fleet_constants.json of the build (default: %(default)s)")
     args = parser.parse_args(argv)
@@ -214,7 +223,8 @@ def main(argv=None):
         parser.error("--vessels must be 1..%d and --domain 0..%d" % (constants["max_vessels"], constants["max_domain_id"]))
     try:
         summary = make_fleet_pki(args.out, constants, args.vessels, args.domain, args.tool, args.expired, args.revoked, args.rogue,
-                                 args.rtps_protection, args.tool_domain, args.metadata_protection, args.data_protection)
+                                 args.rtps_protection, args.tool_domain, args.metadata_protection, args.data_protection,
+                                 args.state_metadata_protection)
     except (RuntimeError, ValueError, OSError) as e:
         print("make_fleet_pki.py: " + str(e), file=sys.stderr)
         return 1

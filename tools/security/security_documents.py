@@ -27,8 +27,15 @@ GOVERNANCE = """<?xml version="1.0" encoding="UTF-8"?>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
       <rtps_protection_kind>{rtps}</rtps_protection_kind>
       <topic_access_rules>
-        <topic_rule>
-          <topic_expression>*</topic_expression>
+{topic_rules}      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+"""
+
+
+TOPIC_RULE = """        <topic_rule>
+          <topic_expression>{expression}</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>
           <enable_liveliness_protection>true</enable_liveliness_protection>
           <enable_read_access_control>true</enable_read_access_control>
@@ -36,24 +43,32 @@ GOVERNANCE = """<?xml version="1.0" encoding="UTF-8"?>
           <metadata_protection_kind>{metadata}</metadata_protection_kind>
           <data_protection_kind>{data}</data_protection_kind>
         </topic_rule>
-      </topic_access_rules>
-    </domain_rule>
-  </domain_access_rules>
-</dds>
 """
-
 
 PROTECTION_KINDS = ("NONE", "SIGN", "ENCRYPT")
 
 
-def governance_xml(domains, rtps_protection, metadata_protection="ENCRYPT", data_protection="ENCRYPT"):
-    """The governance of `domains`: rtps_protection_kind and the topic rule's metadata and data
-    protection kinds, each one of PROTECTION_KINDS (tools/security/README.md says why the defaults)."""
-    for kind in (rtps_protection, metadata_protection, data_protection):
+def state_topic_expressions(names):
+    """The fleet's high-rate state streams (NavState, SensorState, ActuatorCommand: best effort in
+    real time), whose topic rule may protect the metadata differently (tools/security/README.md)."""
+    topics = names["topics"]
+    return [topics["nav"], topics["sensor_prefix"] + "*", topics["actuator_prefix"] + "*"]
+
+
+def governance_xml(domains, rtps_protection, metadata_protection="ENCRYPT", data_protection="ENCRYPT",
+                   state_topics=(), state_metadata_protection="NONE"):
+    """The governance of `domains`: rtps_protection_kind; a topic rule for each of `state_topics`
+    (topic expressions) with state_metadata_protection and data_protection; then one for every other
+    topic with metadata_protection and data_protection. Fast DDS takes the first rule that matches.
+    Each kind one of PROTECTION_KINDS (tools/security/README.md says why the defaults)."""
+    for kind in (rtps_protection, metadata_protection, data_protection, state_metadata_protection):
         if kind not in PROTECTION_KINDS:
             raise ValueError("protection kind %r is not one of %s" % (kind, ", ".join(PROTECTION_KINDS)))
     ids = "".join("<id>%d</id>" % int(d) for d in sorted(set(domains)))
-    return GOVERNANCE.format(domains=ids, rtps=rtps_protection, metadata=metadata_protection, data=data_protection)
+    rules = "".join(TOPIC_RULE.format(expression=html.escape(e), metadata=state_metadata_protection, data=data_protection)
+                    for e in state_topics)
+    rules += TOPIC_RULE.format(expression="*", metadata=metadata_protection, data=data_protection)
+    return GOVERNANCE.format(domains=ids, rtps=rtps_protection, topic_rules=rules)
 
 
 def fleet_grants(names, vessels, domain, tool_domain):
