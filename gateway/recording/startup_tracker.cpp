@@ -94,10 +94,11 @@ std::string StartupTracker::missing() const {
     append("plant: no truth of vessel(s) " + ids_without(truth_));
   }
   // Only among the vessels whose truth came: without truth the plant cannot say.
-  std::vector<bool> unheard_reported(commands_heard_);
-  for (std::size_t i = 0; i < truth_.size(); ++i) unheard_reported[i] = unheard_reported[i] || !truth_[i];
-  if (count_true(truth_) > 0 && count_true(unheard_reported) < vessel_count_)
-    append("plant: no commands from vessel(s) " + ids_without(unheard_reported));
+  std::string unheard;
+  for (std::size_t i = 0; i < truth_.size(); ++i) {
+    if (truth_[i] && !commands_heard_[i]) unheard += (unheard.empty() ? "" : ", ") + std::to_string(i + 1);
+  }
+  if (!unheard.empty()) append("plant: no commands from vessel(s) " + unheard);
   return out.empty() ? "nothing" : out;
 }
 
