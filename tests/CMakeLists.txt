@@ -14,6 +14,8 @@ flotilla_unit_test(reference_test unit/reference_test.cpp)
 flotilla_unit_test(formation_controller_test unit/formation_controller_test.cpp)
 flotilla_unit_test(actuators_test unit/actuators_test.cpp)
 flotilla_unit_test(no_heap_test unit/no_heap_test.cpp)
+flotilla_unit_test(exponential_rk4_test unit/exponential_rk4_test.cpp)
+target_link_libraries(exponential_rk4_test PRIVATE flotilla_reproduction Boost::headers)
 target_link_libraries(no_heap_test PRIVATE flotilla_allocation_counter)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/config_tests.cmake)

@@ -56,6 +56,14 @@ RunRecorder::RunRecorder(const FormationSchedule& formation) : formation_(format
 
 void RunRecorder::add_row(const TrajectoryRow& row) { rows_.push_back(row); }
 
+std::vector<Vector2> RunRecorder::positions_at(double t_s) const {
+  std::vector<Vector2> positions;
+  for (const TrajectoryRow& row : rows_) {
+    if (row.t_s == t_s) positions.push_back(row.eta.head<2>());
+  }
+  return positions;
+}
+
 void RunRecorder::track_separation(const std::vector<Vector2>& positions_m) {
   for (std::size_t i = 0; i < positions_m.size(); ++i) {
     for (std::size_t j = i + 1; j < positions_m.size(); ++j) {

@@ -69,6 +69,8 @@ class RunRecorder {
   bool write_lyapunov_csv(const std::string& path, std::string& error) const;
 
   const std::vector<TrajectoryRow>& rows() const { return rows_; }
+  // Every vessel's (x, y) in the rows of sample time t_s (exactly), vessel 1 first.
+  std::vector<Vector2> positions_at(double t_s) const;
 
  private:
   FormationSchedule formation_;

@@ -114,20 +114,37 @@ TEST(Reproduction, SampledLawAt50HzWithPaperGainsHoldsWithTheFirmwaresSaturation
   }
 }
 
-TEST(Reproduction, RosenbrockJacobianGroupedColumnsEqualOneColumnAtATime) {
-  // GIVEN the paper's fleet 0.05 s into its start-up (speeds of tens of m/s, Theta_hat large)
-  const Scenario scenario = load();
-  ContinuousFleet fleet(scenario);
+// The paper's fleet 0.05 s into its start-up (explicit Euler, 1 us steps: any state of the
+// transient will do).
+FleetStateVector state_in_the_start_up(ContinuousFleet& fleet) {
   FleetStateVector x = fleet.initial_state();
   FleetStateVector dxdt(x.size());
-  for (int k = 0; k < 50000; ++k) {  // explicit Euler, 1 us steps: any state of the transient will do
+  for (int k = 0; k < 50000; ++k) {
     fleet(x, dxdt, k * 1e-6);
     for (std::size_t r = 0; r < x.size(); ++r) x[r] += 1e-6 * dxdt[r];
   }
-  const double t_s = 0.05;
+  return x;
+}
+
+// The paper's fleet at that state, with f0 = f(x, t).
+struct FleetInItsStartUp {
+  Scenario scenario = load();
+  ContinuousFleet fleet{scenario};
+  double t_s = 0.05;
+  FleetStateVector x = state_in_the_start_up(fleet);
+  FleetStateVector f0 = FleetStateVector(x.size());
+  FleetInItsStartUp() { fleet(x, f0, t_s); }
+};
+
+TEST(Reproduction, RosenbrockJacobianGroupedColumnsEqualOneColumnAtATime) {
+  // GIVEN the paper's fleet 0.05 s into its start-up (speeds of tens of m/s, Theta_hat large)
+  FleetInItsStartUp start;
+  ContinuousFleet& fleet = start.fleet;
+  const FleetStateVector& x = start.x;
+  const FleetStateVector& f0 = start.f0;
+  const double t_s = start.t_s;
   const std::size_t n = x.size();
-  FleetStateVector f0(n), f1(n), dfdt;
-  fleet(x, f0, t_s);
+  FleetStateVector f1(n), dfdt;
   // WHEN the Jacobian is formed with Theta_hat's columns grouped across vessels
   std::vector<double> grouped;
   const long long before = fleet.rhs_calls();
@@ -148,6 +165,62 @@ TEST(Reproduction, RosenbrockJacobianGroupedColumnsEqualOneColumnAtATime) {
   }
   EXPECT_GT(scale, 1.0);
   EXPECT_LE(worst, 1e-9 * scale);
+}
+
+TEST(Reproduction, VelocityBlocksAreEachVesselsNuRowsSummedOverTheFleetsNuColumns) {
+  // GIVEN the fleet in its start-up and its Jacobian, column by column
+  FleetInItsStartUp start;
+  ContinuousFleet& fleet = start.fleet;
+  const std::size_t n = start.x.size();
+  std::vector<double> jacobian;
+  FleetStateVector dfdt;
+  fleet.jacobian(start.x, start.t_s, start.f0, jacobian, dfdt);
+  // WHEN the velocity blocks are formed
+  std::vector<Matrix3> blocks;
+  const long long before = fleet.rhs_calls();
+  fleet.velocity_blocks(start.x, start.t_s, start.f0, blocks);
+  // THEN they cost 3 evaluations, and block i (r, k) = sum over vessels j of d nu_dot_i,r / d nu_j,k
+  EXPECT_EQ(fleet.rhs_calls() - before, 3);
+  ASSERT_EQ(blocks.size(), static_cast<std::size_t>(fleet.count()));
+  double worst = 0.0, scale = 0.0;
+  for (int i = 0; i < fleet.count(); ++i) {
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t row = ContinuousFleet::offset(i) + 3 + static_cast<std::size_t>(r);
+        double sum = 0.0;
+        for (int j = 0; j < fleet.count(); ++j) sum += jacobian[row * n + ContinuousFleet::offset(j) + 3 + static_cast<std::size_t>(k)];
+        worst = std::max(worst, std::abs(blocks[static_cast<std::size_t>(i)](r, k) - sum));
+        scale = std::max(scale, std::abs(sum));
+      }
+    }
+  }
+  EXPECT_GT(scale, 100.0);  // stiff: the start-up's blocks reach thousands per second
+  EXPECT_LE(worst, 1e-6 * scale);
+}
+
+TEST(Reproduction, SwitchingIntegratorKeepsDopri5sPositionsWithAThirdOfItsEvaluations) {
+  // GIVEN the paper's 120 s, once with dopri5 alone and once with the switching integrator
+  const Scenario scenario = load();
+  RunRecorder dopri5_record(scenario.formation), switching_record(scenario.formation);
+  ContinuousOptions dopri5;
+  dopri5.integrator = ContinuousIntegrator::kDopri5;
+  const OfflineRunStats alone = run_continuous(scenario, dopri5, dopri5_record, nullptr);
+  const OfflineRunStats switching = run_continuous(scenario, ContinuousOptions{}, switching_record, nullptr);
+  // THEN the default switched to the exponential method (once: the paper's run stays stiff) and
+  // took most of its steps there
+  EXPECT_EQ(switching.switching.switches, 1);
+  EXPECT_GT(switching.switching.exponential_steps, 0);
+  EXPECT_GT(switching.switching.explicit_steps, 0);
+  EXPECT_EQ(switching.steps, switching.switching.explicit_steps + switching.switching.exponential_steps);
+  // AND it used at most a third of dopri5's right-hand sides (issue 13, item 9)
+  EXPECT_LE(3 * switching.rhs_calls, alone.rhs_calls) << switching.rhs_calls << " against " << alone.rhs_calls;
+  // AND every vessel is within 1e-6 m of dopri5's position at 10, 60 and 120 s
+  for (double t_s : {10.0, 60.0, 120.0}) {
+    const std::vector<Vector2> a = dopri5_record.positions_at(t_s), b = switching_record.positions_at(t_s);
+    ASSERT_EQ(a.size(), scenario.vessels.size());
+    ASSERT_EQ(b.size(), a.size());
+    for (std::size_t v = 0; v < a.size(); ++v) EXPECT_LE((a[v] - b[v]).norm(), 1e-6) << "vessel " << v + 1 << " at " << t_s << " s";
+  }
 }
 
 }  // namespace

@@ -114,4 +114,25 @@ void ContinuousFleet::jacobian(const FleetStateVector& x, double t_s, const Flee
   for (std::size_t row = 0; row < n; ++row) dfdt[row] = (f1_[row] - f0[row]) / ht;
 }
 
+void ContinuousFleet::velocity_blocks(const FleetStateVector& x, double t_s, const FleetStateVector& f0,
+                                      std::vector<Matrix3>& blocks) {
+  blocks.resize(static_cast<std::size_t>(count_));
+  f1_.resize(size());
+  for (int k = 0; k < 3; ++k) {
+    // One step for every vessel's nu_k, so that each block takes the plain sum of the fleet's columns.
+    double largest = 0.0;
+    for (int i = 0; i < count_; ++i) largest = std::max(largest, std::abs(x[offset(i) + 3 + static_cast<std::size_t>(k)]));
+    const double h = difference_step(largest);
+    perturbed_ = x;
+    for (int i = 0; i < count_; ++i) perturbed_[offset(i) + 3 + static_cast<std::size_t>(k)] += h;
+    (*this)(perturbed_, f1_, t_s);
+    for (int i = 0; i < count_; ++i) {
+      for (int r = 0; r < 3; ++r) {
+        const std::size_t row = offset(i) + 3 + static_cast<std::size_t>(r);
+        blocks[static_cast<std::size_t>(i)](r, k) = (f1_[row] - f0[row]) / h;
+      }
+    }
+  }
+}
+
 }  // namespace flotilla

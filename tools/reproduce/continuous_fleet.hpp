@@ -36,6 +36,12 @@ class ContinuousFleet {
   void jacobian(const FleetStateVector& x, double t_s, const FleetStateVector& f0, std::vector<double>& dfdx,
                 FleetStateVector& dfdt);
 
+  // Vessel i's d nu_dot_i / d nu, by forward differences at (x, t), f0 = f(x, t) given: 3
+  // evaluations, each moving nu_k of every vessel at once by one step, so that block i (r, k) is
+  // the sum over vessels j of d nu_dot_i,r / d nu_j,k: its own column and its neighbours' (those
+  // about 20x smaller in the paper's fleet). Counted in rhs_calls().
+  void velocity_blocks(const FleetStateVector& x, double t_s, const FleetStateVector& f0, std::vector<Matrix3>& blocks);
+
   static Eigen::Map<Vector3> eta(FleetStateVector& x, int i) { return Eigen::Map<Vector3>(&x[offset(i)]); }
   static Eigen::Map<const Vector3> eta(const FleetStateVector& x, int i) {
     return Eigen::Map<const Vector3>(&x[offset(i)]);

@@ -53,8 +53,12 @@ struct UblasJacobian {
 // Integrates onto `times`, calling observe(state, t) at each; returns the steps taken.
 template <typename Observe>
 long long integrate_fleet(ContinuousFleet& fleet, const ContinuousOptions& options, const std::vector<double>& times,
-                          long long& jacobian_calls, Observe observe) {
+                          long long& jacobian_calls, SwitchingCounts& switching, Observe observe) {
   FleetStateVector x = fleet.initial_state();
+  if (options.integrator == ContinuousIntegrator::kSwitching) {
+    switching = integrate_switching(fleet, options.switching, times, observe);
+    return switching.explicit_steps + switching.exponential_steps;
+  }
   if (options.integrator == ContinuousIntegrator::kDopri5) {
     auto stepper = odeint::make_dense_output(options.abs_tolerance, options.rel_tolerance,
                                              odeint::runge_kutta_dopri5<FleetStateVector>());
@@ -137,7 +141,7 @@ OfflineRunStats run_continuous(const Scenario& scenario, const ContinuousOptions
     }
   };
 
-  stats.steps = integrate_fleet(fleet, options, times, stats.jacobian_calls, observe);
+  stats.steps = integrate_fleet(fleet, options, times, stats.jacobian_calls, stats.switching, observe);
   stats.rhs_calls = fleet.rhs_calls();
   stats.controller_fault_ticks = fleet.fault_evaluations();
   return stats;

@@ -8,6 +8,7 @@
 
 #include "common/config/scenario.hpp"
 #include "common/results/run_recorder.hpp"
+#include "tools/reproduce/switching_integrator.hpp"
 
 namespace flotilla {
 
@@ -16,13 +17,15 @@ using ProgressFn = std::function<void(double t_s)>;
 
 // The continuous reproduction's integrator (tools/reproduce/README.md has both measured).
 enum class ContinuousIntegrator {
-  kDopri5,       // explicit Dormand-Prince 5(4), dense output (the default)
+  kSwitching,    // dopri5 where the ODE is not stiff, exponential RK4 where it is (the default)
+  kDopri5,       // explicit Dormand-Prince 5(4), dense output
   kRosenbrock4,  // linearly implicit Rosenbrock 4(3) with a finite-difference Jacobian
 };
 
 struct ContinuousOptions {
-  ContinuousIntegrator integrator = ContinuousIntegrator::kDopri5;
-  double abs_tolerance = 1e-9;  // dopri5; Rosenbrock4 uses its own two below
+  ContinuousIntegrator integrator = ContinuousIntegrator::kSwitching;
+  SwitchingOptions switching;
+  double abs_tolerance = 1e-9;  // dopri5 alone; Rosenbrock4 uses its own two below
   double rel_tolerance = 1e-9;
   double rosenbrock_abs_tolerance = 1e-8;
   double rosenbrock_rel_tolerance = 1e-8;
@@ -33,6 +36,7 @@ struct OfflineRunStats {
   long long rhs_calls = 0;   // right-hand-side evaluations (continuous) or plant RK4 steps (sampled),
                              // those of the finite-difference Jacobians included
   long long jacobian_calls = 0;  // continuous, Rosenbrock4: Jacobians formed (each rhs_calls too)
+  SwitchingCounts switching;     // continuous, the switching integrator: steps by method, switches
   int controller_fault_ticks = 0;  // evaluations with any controller fault bit
   long long saturated_steps = 0;   // sampled: vessel steps whose tau the firmware saturated
   double theta_hat_max_norm = 0.0; // sampled: the largest |Theta_hat| of any vessel at any tick

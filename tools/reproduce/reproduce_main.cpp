@@ -1,5 +1,5 @@
 // flotilla-reproduce: the offline reproduction behind `tools/flotilla reproduce`.
-//   flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--integrator dopri5|rosenbrock4] [--set KEY=VALUE]...
+//   flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F] [--integrator switching|dopri5|rosenbrock4] [--set KEY=VALUE]...
 // Writes DIR/trajectory.csv, DIR/lyapunov.csv and DIR/metrics.json. Exit codes: 0 the run met
 // the scenario's checks, 1 it did not, 2 bad usage or config.
 #include <chrono>
@@ -17,11 +17,28 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: flotilla-reproduce SCENARIO --mode continuous|sampled --out DIR [--rate-hz F]\n"
-    "       [--integrator dopri5|rosenbrock4] [--set KEY=VALUE]...\n";
+    "       [--integrator switching|dopri5|rosenbrock4] [--set KEY=VALUE]...\n";
 
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "flotilla reproduce: %s\n%s", message.c_str(), kUsage);
   return 2;
+}
+
+// How the run's log line names an integrator; nullptr for an unknown --integrator value.
+const char* integrator_name(const std::string& value, flotilla::ContinuousIntegrator& integrator) {
+  if (value == "switching") {
+    integrator = flotilla::ContinuousIntegrator::kSwitching;
+    return "Dormand-Prince 5(4) where not stiff, exponential Runge-Kutta 4 where stiff";
+  }
+  if (value == "dopri5") {
+    integrator = flotilla::ContinuousIntegrator::kDopri5;
+    return "adaptive Dormand-Prince 5(4)";
+  }
+  if (value == "rosenbrock4") {
+    integrator = flotilla::ContinuousIntegrator::kRosenbrock4;
+    return "Rosenbrock 4(3)";
+  }
+  return nullptr;
 }
 
 struct Arguments {
@@ -30,6 +47,7 @@ struct Arguments {
   std::string out_dir;
   std::vector<std::string> overrides;
   flotilla::ContinuousOptions continuous;
+  std::string integrator = "switching";
 };
 
 }  // namespace
@@ -52,12 +70,7 @@ int main(int argc, char** argv) {
       if (arg == "--mode") args.mode = v;
       if (arg == "--out") args.out_dir = v;
       if (arg == "--set") args.overrides.emplace_back(v);
-      if (arg == "--integrator") {
-        const std::string name = v;
-        if (name != "dopri5" && name != "rosenbrock4") return usage_error("--integrator must be dopri5 or rosenbrock4 (got '" + name + "')");
-        args.continuous.integrator =
-            name == "dopri5" ? flotilla::ContinuousIntegrator::kDopri5 : flotilla::ContinuousIntegrator::kRosenbrock4;
-      }
+      if (arg == "--integrator") args.integrator = v;
       if (arg == "--rate-hz") {
         char* end = nullptr;
         const double rate = std::strtod(v, &end);
@@ -77,6 +90,10 @@ int main(int argc, char** argv) {
     return usage_error("--mode must be continuous or sampled (got '" + args.mode + "')");
   }
   if (args.out_dir.empty()) return usage_error("--out DIR is required");
+  const char* integrator = integrator_name(args.integrator, args.continuous.integrator);
+  if (integrator == nullptr) {
+    return usage_error("--integrator must be switching, dopri5 or rosenbrock4 (got '" + args.integrator + "')");
+  }
 
   auto loaded = flotilla::load_scenario(args.scenario_path, args.overrides);
   if (const auto* error = std::get_if<flotilla::ConfigError>(&loaded)) {
@@ -93,7 +110,7 @@ int main(int argc, char** argv) {
   const bool continuous = args.mode == "continuous";
   std::fprintf(stderr, "[reproduce] %s: %zu vessels, %s mode, %.1f s%s\n", scenario.name.c_str(),
                scenario.vessels.size(), args.mode.c_str(), scenario.duration_s,
-               continuous ? (args.continuous.integrator == flotilla::ContinuousIntegrator::kDopri5 ? ", adaptive Dormand-Prince 5(4)" : ", Rosenbrock 4(3)")
+               continuous ? (std::string(", ") + integrator).c_str()
                           : (", control " + std::to_string(scenario.firmware.control_rate_hz) + " Hz").c_str());
   const auto progress = [&](double t_s) {
     std::fprintf(stderr, "[reproduce] t = %6.1f / %.1f s\n", t_s, scenario.duration_s);
@@ -110,7 +127,11 @@ int main(int argc, char** argv) {
   metrics.push_back({"realtime_factor", {scenario.duration_s / wall_s}, false, {}, 0.0});
   metrics.push_back({continuous ? "integrator_steps" : "control_ticks", {static_cast<double>(stats.steps)}, false, {}, 0.0});
   metrics.push_back({continuous ? "rhs_evaluations" : "plant_steps", {static_cast<double>(stats.rhs_calls)}, false, {}, 0.0});
-  if (continuous) metrics.push_back({"jacobian_evaluations", {static_cast<double>(stats.jacobian_calls)}, false, {}, 0.0});
+  if (continuous) {
+    metrics.push_back({"jacobian_evaluations", {static_cast<double>(stats.jacobian_calls)}, false, {}, 0.0});
+    metrics.push_back({"exponential_steps", {static_cast<double>(stats.switching.exponential_steps)}, false, {}, 0.0});
+    metrics.push_back({"integrator_switches", {static_cast<double>(stats.switching.switches)}, false, {}, 0.0});
+  }
   metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false, {}, 0.0});
   if (!continuous) {
     metrics.push_back({"saturated_steps", {static_cast<double>(stats.saturated_steps)}, false, {}, 0.0});
