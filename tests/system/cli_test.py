@@ -67,6 +67,27 @@ class CommandLine(unittest.TestCase):
                 with open(os.path.join(out, figure), "rb") as f:
                     self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", figure)
 
+    def test_the_continuous_integrator_is_passed_through(self):
+        steps = {}
+        for integrator in (None, "dopri5"):
+            with tempfile.TemporaryDirectory() as out:
+                extra = ["--integrator", integrator] if integrator else []
+                result = flotilla("reproduce", PAPER, "--mode", "continuous", "--out", out, "--no-plots",
+                                  "--set", "duration_s=2.0", *extra)
+                # 1: the paper's checks need windows after 10 s, which a 2 s run leaves empty
+                self.assertIn(result.returncode, (0, 1), result.stderr)
+                with open(os.path.join(out, "metrics.json")) as f:
+                    metrics = json.load(f)
+                steps[integrator] = (metrics["exponential_steps"], metrics["integrator_switches"])
+        # the default hands the stiff stretch (from about 0.4 s) to the exponential method
+        self.assertGreater(steps[None][0], 0)
+        self.assertEqual(steps[None][1], 1)
+        self.assertEqual(steps["dopri5"], (0, 0))
+        with tempfile.TemporaryDirectory() as out:
+            result = flotilla("reproduce", PAPER, "--mode", "continuous", "--out", out, "--integrator", "euler")
+            self.assertEqual(result.returncode, 2)
+            self.assertIn("--integrator", result.stderr)
+
     def test_a_missed_check_exits_1(self):
         with tempfile.TemporaryDirectory() as out:
             result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", out, "--no-plots",

@@ -29,6 +29,10 @@ def add_parser(subparsers):
     p.add_argument("--rate-hz", type=positive_float, metavar="F",
                    help="control rate in Hz (> 0) for the sampled-data law; passed through, "
                         "the binary's default is the scenario's")
+    p.add_argument("--integrator", choices=["switching", "dopri5", "rosenbrock4"],
+                   help="continuous mode: switching (default: dopri5 where the ODE is not stiff, "
+                        "exponential Runge-Kutta 4 where it is), dopri5 alone, or rosenbrock4 "
+                        "(tools/reproduce/README.md)")
     p.add_argument("--set", dest="overrides", action="append", default=[], type=key_value,
                    metavar="KEY=VALUE",
                    help="override a scenario value (repeatable); passed through to the binary")
@@ -40,6 +44,8 @@ def _argv(args):
     argv = [paths.find_binary(BINARY), args.scenario, "--mode", args.mode, "--out", args.out]
     if args.rate_hz is not None:
         argv += ["--rate-hz", args.rate_hz]
+    if args.integrator is not None:
+        argv += ["--integrator", args.integrator]
     for kv in args.overrides:
         argv += ["--set", kv]
     return argv
