@@ -54,11 +54,11 @@ struct UblasJacobian {
 template <typename Observe>
 long long integrate_fleet(ContinuousFleet& fleet, const ContinuousOptions& options, const std::vector<double>& times,
                           long long& jacobian_calls, SwitchingCounts& switching, Observe observe) {
-  FleetStateVector x = fleet.initial_state();
   if (options.integrator == ContinuousIntegrator::kSwitching) {
     switching = integrate_switching(fleet, options.switching, times, observe);
     return switching.explicit_steps + switching.exponential_steps;
   }
+  FleetStateVector x = fleet.initial_state();
   if (options.integrator == ContinuousIntegrator::kDopri5) {
     auto stepper = odeint::make_dense_output(options.abs_tolerance, options.rel_tolerance,
                                              odeint::runge_kutta_dopri5<FleetStateVector>());

@@ -15,7 +15,7 @@ namespace flotilla {
 // Called now and then with the simulated time, for progress lines.
 using ProgressFn = std::function<void(double t_s)>;
 
-// The continuous reproduction's integrator (tools/reproduce/README.md has both measured).
+// The continuous reproduction's integrator (tools/reproduce/README.md has all three measured).
 enum class ContinuousIntegrator {
   kSwitching,    // dopri5 where the ODE is not stiff, exponential RK4 where it is (the default)
   kDopri5,       // explicit Dormand-Prince 5(4), dense output
