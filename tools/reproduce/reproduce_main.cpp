@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   if (continuous) {
     metrics.push_back({"jacobian_evaluations", {static_cast<double>(stats.jacobian_calls)}, false, {}, 0.0});
     metrics.push_back({"exponential_steps", {static_cast<double>(stats.switching.exponential_steps)}, false, {}, 0.0});
+    metrics.push_back({"exponential_rejected_steps", {static_cast<double>(stats.switching.exponential_rejected)}, false, {}, 0.0});
+    metrics.push_back({"linear_part_updates", {static_cast<double>(stats.switching.block_updates)}, false, {}, 0.0});
     metrics.push_back({"integrator_switches", {static_cast<double>(stats.switching.switches)}, false, {}, 0.0});
   }
   metrics.push_back({"controller_fault_evaluations", {static_cast<double>(stats.controller_fault_ticks)}, false, {}, 0.0});
