@@ -2,6 +2,7 @@
 
 #include "common/dds/security_diagnosis.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <climits>
 #include <cmath>
@@ -216,6 +217,15 @@ std::string namespace_host_address(std::uint32_t domain_id, std::int32_t partici
          std::to_string(static_cast<std::int32_t>(kNamespaceHostOffset) + namespace_host_participant_id(participant_id, vessels_per_host));
 }
 
+void shm_capacity_for(ShmRole role, std::size_t vessel_count, ParticipantOptions& options) {
+  constexpr std::uint32_t kDefaultCells = 512;
+  const auto vessels = static_cast<std::uint32_t>(std::min<std::size_t>(vessel_count, kMaxVessels));
+  const std::uint32_t cells_per_vessel = role == ShmRole::kVessel ? 64u : 256u;
+  const std::uint32_t bytes_per_vessel = role == ShmRole::kVessel ? 64u * 1024u : 256u * 1024u;
+  options.shm_port_cells = std::max(kDefaultCells, cells_per_vessel * vessels);
+  options.shm_segment_bytes = std::max(512u * 1024u, bytes_per_vessel * vessels);
+}
+
 eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOptions& options, std::string& error) {
   using namespace eprosima::fastdds::dds;
   harden_fastdds_environment();
@@ -253,6 +263,8 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     // starved that long lost its port for good (a vessel never heard its neighbour, a gateway got
     // no truth). The library's 1000 ms.
     shm->healthy_check_timeout_ms(1000);
+    if (options.shm_port_cells > 0) shm->port_queue_capacity(options.shm_port_cells);
+    if (options.shm_segment_bytes > 0) shm->segment_size(options.shm_segment_bytes);
     qos.transport().user_transports.push_back(shm);
   }
   if (use_udp) {
@@ -261,14 +273,14 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     udp->maxInitialPeersRange = kMaxParticipants;
     if (options.network_namespaces) {
       udp->m_output_udp_socket = static_cast<std::uint16_t>(namespace_output_port(options.domain_id, static_cast<std::uint32_t>(options.participant_id)));
-      // Every sample goes over UDP there. The kernel's default socket buffers (rmem_default,
-      // 208 KiB here) overflowed at the lockstep ticks of 32 vessels on 4 hosts: 5-25 % of the
-      // datagrams into each host were dropped (RcvbufErrors); 0 with these. On loopback (data over
-      // shared memory, discovery over UDP) two 64-vessel fleets with them did not come up within
-      // 60 s, so they stay the kernel's there. The kernel caps them at net.core.rmem_max / wmem_max.
-      udp->receiveBufferSize = kUdpSocketBufferBytes;
-      udp->sendBufferSize = kUdpSocketBufferBytes;
     }
+    // The kernel's default socket buffers (rmem_default, 208 KiB here) overflow: in namespaces,
+    // where every sample goes over UDP, 5-25 % of the datagrams into each host of 32 vessels on
+    // 4 hosts were dropped (RcvbufErrors); on loopback, where only discovery does, 12 % of 1.2
+    // million in four loaded 32-vessel lockstep runs, and a lost discovery message waits seconds
+    // for its repair. 0 in both with these. The kernel caps them at net.core.rmem_max / wmem_max.
+    udp->receiveBufferSize = kUdpSocketBufferBytes;
+    udp->sendBufferSize = kUdpSocketBufferBytes;
     if (options.wrap_udp) {
       qos.transport().user_transports.push_back(options.wrap_udp(udp));
     } else {

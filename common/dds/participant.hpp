@@ -102,7 +102,24 @@ struct ParticipantOptions {
   // "vessel_3", a tool's name). Empty security_dir: security off, a plain participant.
   std::string security_dir;
   std::string security_identity;
+  // Shared memory (shm_capacity_for): the cells of this participant's own port, which are also
+  // the buffers its segment can hold at once, and the segment's bytes. 0: the library's 512 and
+  // 512 KiB.
+  std::uint32_t shm_port_cells = 0;
+  std::uint32_t shm_segment_bytes = 0;
 };
+
+// Shared memory sized for a fleet of `vessel_count`. Fast DDS's 512 cells are 8 lockstep ticks of
+// the plant's 64 samples at 32 vessels: a listener starved for longer had the oldest buffers of
+// the writer's segment invalidated (RTPS_TRANSPORT_SHM "Buffer is being invalidated") or its full
+// port drop them, and the reliable repairs overflowed again. Per vessel of the fleet: the plant
+// and the gateway (whose port takes every vessel's truth, NavState and telemetry) 256 cells and
+// 256 KiB; a vessel (its NavState goes to every other) 64 cells and 64 KiB. A gateway port 4
+// times larger made the plant's segment the one that overflowed (23,000 invalidations in a run).
+// A segment is written through at start: resident memory. Measurements: README.md, "Known
+// problems" (a 32-vessel lockstep record can lose ticks of its first second).
+enum class ShmRole { kPlant, kGateway, kVessel };
+void shm_capacity_for(ShmRole role, std::size_t vessel_count, ParticipantOptions& options);
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch
 // discovery mode. Called by make_participant.

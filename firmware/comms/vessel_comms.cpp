@@ -122,6 +122,7 @@ bool VesselComms::start(std::string& error) {
   p.discovery_server = d.config.discovery_server;
   p.vessels_per_host = d.config.vessels_per_host;
   p.peers = dds::fleet_participant_ids(d.config.fleet_vessel_count);
+  dds::shm_capacity_for(dds::ShmRole::kVessel, d.config.fleet_vessel_count, p);
   if (d.harness != nullptr && !d.harness->prepare_participant(p, error)) return false;
   d.participant = dds::make_participant(p, error);
   if (d.participant == nullptr) return false;

@@ -136,6 +136,7 @@ dds::ParticipantOptions gateway_participant_options(const CommsOptions& options)
   p.security_dir = options.security_dir;
   p.security_identity = "gateway";
   p.peers = dds::fleet_participant_ids(options.vessel_count);
+  dds::shm_capacity_for(dds::ShmRole::kGateway, options.vessel_count, p);
   return p;
 }
 }  // namespace

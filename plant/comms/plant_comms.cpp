@@ -102,6 +102,7 @@ std::unique_ptr<PlantComms> PlantComms::create(const PlantConfig& config, std::s
   p.discovery_server = config.dds.discovery_server;
   p.vessels_per_host = config.dds.vessels_per_host;
   p.peers = dds::fleet_participant_ids(config.vessels.size());
+  dds::shm_capacity_for(dds::ShmRole::kPlant, config.vessels.size(), p);
   // Network faults: nftables in namespaces; in lockstep each receiver at simulated time (the
   // plant's loop, and the vessels on theirs); otherwise the fault-injecting transport.
   if (config.dds.run_has_network_faults && !p.network_namespaces && !config.lockstep) {

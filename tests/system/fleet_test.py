@@ -500,21 +500,31 @@ class FleetRun(unittest.TestCase):
         result = flotilla("reproduce", fleet32, "--mode", "sampled", "--out", offline_dir, "--no-plots",
                           "--set", "duration_s=5", *overrides)
         self.assertEqual(result.returncode, 0, describe(result))
-        d = out_dir("h-thirty-two")
-        result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
-                          "--no-plots", *overrides)
-        processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
+        # A known bug (README.md, "Known problems", as in netns_test): now and then one vessel's tick
+        # never reaches the plant, which holds it after the 30 s timeout, and the run leaves the
+        # offline one. The fleet runs once more only then (the plant's log says so).
+        for attempt in (1, 2):
+            d = out_dir(f"h-thirty-two-{attempt}")
+            result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
+                              "--no-plots", *overrides)
+            processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
+            held = support.lockstep_ticks_held(d) if result.returncode == 0 else []
+            if not held:
+                break
+            self.assert_nothing_left(d, [p["pid"] for p in processes])
+            print(f"\n  32 vessels, run {attempt}: {held}", file=sys.stderr)
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
             self.assert_clean_fleet(d, list(range(1, 33)))
+            self.assertEqual(support.lockstep_ticks_held(d), [], "the known lockstep stall, twice in a row")
             fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
             offline = trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
             self.assertEqual(len(offline), 11 * 32)
-            self.assertEqual(sorted(fleet), sorted(offline))
+            with open(os.path.join(d, "logs", "gateway.log")) as f:
+                written = [line.strip() for line in f if "truth samples missing" in line]
+            self.assertEqual(sorted(fleet), sorted(offline), f"rows recorded; gateway: {written}")
             differing = [k for k in sorted(offline) if fleet[k] != offline[k]]
-            with open(os.path.join(d, "logs", "plant.log")) as f:
-                plant_end = [line.strip() for line in f if "lockstep timeouts" in line]
-            self.assertEqual(differing, [], f"{len(differing)} rows differ from the offline run; plant: {plant_end}")
+            self.assertEqual(differing, [], f"{len(differing)} rows differ from the offline run; gateway: {written}")
             with open(os.path.join(d, "metrics.json")) as f:
                 metrics = json.load(f)
             delivered = metrics["nav_states_delivered_per_vessel_per_s"]

@@ -226,12 +226,6 @@ class TwoVesselsPerHost(FaultedFleetChecks, unittest.TestCase):
         self.assertEqual(inside, [(2, 3), (3, 2), (4, 5), (5, 4)])
 
 
-def lockstep_ticks_held(run_dir):
-    """The plant's lines of a lockstep run about ticks it held after its timeout."""
-    with open(os.path.join(run_dir, "logs", "plant.log"), encoding="utf-8", errors="replace") as f:
-        return [line.strip() for line in f if "commands after" in line]
-
-
 @support.needs_namespaces(CAN_MAKE_NAMESPACES)
 class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
     """configs/fleet32.yaml in lockstep for 3 s with 8 vessels a host: the trajectory equals the
@@ -256,11 +250,11 @@ class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
                                      "--no-plots"] + overrides,
                                     capture_output=True, text=True, timeout=400, stdin=subprocess.DEVNULL)
             self.assertEqual(result.returncode, 0, describe(result))
-            held = lockstep_ticks_held(out)
+            held = support.lockstep_ticks_held(out)
             if not held:
                 break
             print(f"  fleet32 on four hosts, run {attempt}: {held}", file=sys.stderr)
-        self.assertEqual(lockstep_ticks_held(out), [], "the known lockstep stall, twice in a row")
+        self.assertEqual(support.lockstep_ticks_held(out), [], "the known lockstep stall, twice in a row")
         with open(os.path.join(out, "network.json")) as f:
             network = json.load(f)
         self.assertEqual(network["namespaces"], ["flt164-plant", "flt164-gw"] + [f"flt164-h{k}" for k in (1, 2, 3, 4)])

@@ -35,6 +35,12 @@ def install_debian_packages(packages, purpose):
     return None
 
 
+def lockstep_ticks_held(run_dir):
+    """The plant's lines of a lockstep run about ticks it held after its timeout."""
+    with open(os.path.join(run_dir, "logs", "plant.log"), encoding="utf-8", errors="replace") as f:
+        return [line.strip() for line in f if "commands after" in line]
+
+
 def processes_on_domain(domain, binaries):
     """Pids of live processes whose program is one of `binaries`, started with --domain <domain>."""
     found = []

@@ -1,4 +1,4 @@
-# Tests of the network fault injection (harness/): the per-link fault model, the
+# Tests of the network fault injection (harness/) and of the participant's transports: the per-link fault model, the
 # fault table, the transport's queue on a real socket and two real participants end to end.
 # Included from tests/CMakeLists.txt. End-to-end cases use DDS domains 150..159.
 include(GoogleTest)
@@ -13,3 +13,8 @@ gtest_discover_tests(fault_transport_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOU
 add_executable(lockstep_gate_test ${CMAKE_CURRENT_LIST_DIR}/lockstep_gate_test.cpp)
 target_link_libraries(lockstep_gate_test PRIVATE flotilla_vessel_harness GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(lockstep_gate_test DISCOVERY_TIMEOUT 60)
+
+# Shared memory sized by role (common/dds/participant.hpp): a real participant, DDS domain 168.
+add_executable(shm_capacity_test ${CMAKE_CURRENT_LIST_DIR}/shm_capacity_test.cpp)
+target_link_libraries(shm_capacity_test PRIVATE flotilla_dds GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(shm_capacity_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
