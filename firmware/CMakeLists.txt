@@ -28,7 +28,7 @@ target_include_directories(flotilla_durable_writer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_durable_writer PUBLIC flotilla_control_loop flotilla_checkpoint PRIVATE flotilla_warnings)
 
 # The vessel's DDS side. The simulation harness reaches it only through comms/vessel_harness.hpp.
-add_library(flotilla_vessel_comms comms/vessel_comms.cpp comms/message_conversion.cpp comms/nearby_nav_filter.cpp)
+add_library(flotilla_vessel_comms comms/vessel_comms.cpp comms/vessel_comms_transmit.cpp comms/message_conversion.cpp comms/nearby_nav_filter.cpp)
 target_include_directories(flotilla_vessel_comms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flotilla_vessel_comms
   PUBLIC flotilla_control_loop flotilla_sample_validation flotilla_durable_writer flotilla_dds

@@ -221,7 +221,7 @@ void shm_capacity_for(ShmRole role, std::size_t vessel_count, ParticipantOptions
   constexpr std::uint32_t kDefaultCells = 512;
   const auto vessels = static_cast<std::uint32_t>(std::min<std::size_t>(vessel_count, kMaxVessels));
   const std::uint32_t cells_per_vessel = role == ShmRole::kVessel ? 64u : 256u;
-  const std::uint32_t bytes_per_vessel = role == ShmRole::kVessel ? 64u * 1024u : 256u * 1024u;
+  const std::uint32_t bytes_per_vessel = role == ShmRole::kVessel ? 16u * 1024u : 128u * 1024u;
   options.shm_port_cells = std::max(kDefaultCells, cells_per_vessel * vessels);
   options.shm_segment_bytes = std::max(512u * 1024u, bytes_per_vessel * vessels);
 }

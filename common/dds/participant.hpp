@@ -114,10 +114,11 @@ struct ParticipantOptions {
 // the writer's segment invalidated (RTPS_TRANSPORT_SHM "Buffer is being invalidated") or its full
 // port drop them, and the reliable repairs overflowed again. Per vessel of the fleet: the plant
 // and the gateway (whose port takes every vessel's truth, NavState and telemetry) 256 cells and
-// 256 KiB; a vessel (its NavState goes to every other) 64 cells and 64 KiB. A gateway port 4
-// times larger made the plant's segment the one that overflowed (23,000 invalidations in a run).
-// A segment is written through at start: resident memory. Measurements: README.md, "Known
-// problems" (a 32-vessel lockstep record can lose ticks of its first second).
+// 128 KiB (a sample's message is a few hundred bytes); a vessel (its NavState goes to every
+// other) 64 cells and 16 KiB, at least the library's 512 KiB: a segment is written through at
+// start, so it is resident memory, which a vessel keeps small. A gateway port 4 times larger made
+// the plant's segment the one that overflowed (23,000 invalidations in a run). Measurements:
+// README.md, "Known problems" (a 32-vessel lockstep record can lose ticks of its first seconds).
 enum class ShmRole { kPlant, kGateway, kVessel };
 void shm_capacity_for(ShmRole role, std::size_t vessel_count, ParticipantOptions& options);
 

@@ -15,86 +15,12 @@
 #include "common/dds/participant.hpp"
 #include "common/dds/reader_waitset.hpp"
 #include "common/dds/topics.hpp"
-#include "firmware/comms/nearby_nav_filter.hpp"
+#include "firmware/comms/vessel_comms_impl.hpp"
 #include "flotillaPubSubTypes.h"
 
 namespace flotilla {
 
 using namespace eprosima::fastdds::dds;
-
-struct VesselComms::Impl {
-  VesselCommsConfig config;
-  VesselHarness* harness;
-  VesselMailboxes& mailboxes;
-  TransitionRing& transitions;
-  DurableWriter* writer;
-  bool lockstep;
-  DomainParticipant* participant = nullptr;
-  DataReader* sensor_reader = nullptr;
-  DataReader* nav_reader = nullptr;
-  DataReader* formation_reader = nullptr;
-  DataWriter* actuator_writer = nullptr;
-  DataWriter* nav_writer = nullptr;
-  DataWriter* telemetry_writer = nullptr;
-  dds::ReaderWaitSet waitset;
-  NearbyNavSubscription nearby;  // the NavState reader's neighbourhood filter (receive thread)
-
-  // receive thread
-  MissionSnapshot mission;
-  msg::FormationCommand mission_command;  // the command of `mission`, for its republished repeats
-  SensorSample sensor;
-  bool sensor_seen = false;
-  StreamHistory sensor_history;           // the last accepted own sample that was kept
-  bool sensor_anchored = false;           // real time: the own clock's anchor, the first running sample
-  double sensor_anchor_stamp_s = 0.0;
-  std::int64_t sensor_anchor_ns = 0;
-  std::array<std::optional<NeighbourSample>, kMaxVessels + 1> neighbours{};  // the latest, by vessel id
-  std::array<StreamHistory, kMaxVessels + 1> nav_history{};                  // by vessel id (0: unknown ids)
-
-  // transmit thread
-  msg::ActuatorCommand command;
-  msg::NavState nav;
-  msg::Telemetry telemetry;
-  std::uint64_t command_seq = 0;
-  std::uint64_t telemetry_seq = 0;
-  RecentTransitions recent;
-  std::int64_t next_telemetry_ns = 0;
-  double next_telemetry_s = 0.0;  // lockstep, running: mission time
-  bool checkpoint_warned = false;
-  bool nav_published = false;
-  bool mission_refused_warned = false;  // receive thread
-
-  Impl(const VesselCommsConfig& c, VesselHarness* h, VesselMailboxes& m, TransitionRing& t, DurableWriter* w)
-      : config(c), harness(h), mailboxes(m), transitions(t), writer(w), lockstep(c.lockstep) {}
-
-  double mission_duration_s() const { return mission.valid ? mission.duration_s : 0.0; }
-
-  // The clock own SensorStates are judged by: real time, the anchor's mission time plus the wall
-  // time since (the plant never runs ahead of the wall clock; it pauses on a stall); lockstep,
-  // the last accepted running sample's (the plant's tick is the clock).
-  ReceiverClock sensor_clock(std::int64_t now_ns) const {
-    double now_s = -1.0;
-    if (lockstep && sensor_history.seen && sensor_history.running) now_s = sensor_history.stamp_s;
-    if (!lockstep && sensor_anchored) now_s = sensor_anchor_stamp_s + static_cast<double>(now_ns - sensor_anchor_ns) * 1e-9;
-    return ReceiverClock{now_s, mission_duration_s()};
-  }
-
-  // The clock neighbours' NavStates are judged by: our latest own stamp, in real time plus the
-  // wall time since it arrived (an own sensor dropout does not stop our clock).
-  ReceiverClock nav_clock(std::int64_t now_ns) const {
-    if (!sensor_seen) return ReceiverClock{-1.0, mission_duration_s()};
-    const double since_s = lockstep ? 0.0 : static_cast<double>(std::max<std::int64_t>(now_ns - sensor.received_ns, 0)) * 1e-9;
-    return ReceiverClock{sensor.stamp_s + since_s, mission_duration_s()};
-  }
-
-  NeighbourSnapshot latest_snapshot() const {
-    NeighbourSnapshot snapshot;
-    for (int id = 1; id <= kMaxVessels && snapshot.count < kMaxNeighbours; ++id) {
-      if (neighbours[static_cast<std::size_t>(id)]) snapshot.entries[static_cast<std::size_t>(snapshot.count++)] = *neighbours[static_cast<std::size_t>(id)];
-    }
-    return snapshot;
-  }
-};
 
 VesselComms::VesselComms(const VesselCommsConfig& config, VesselHarness* harness, VesselMailboxes& mailboxes,
                          TransitionRing& transitions, DurableWriter* writer)
@@ -200,6 +126,10 @@ void VesselComms::take_sensor_states() {
   msg::SensorState sensor;
   while (d.sensor_reader->take_next_sample(&sensor, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;
+    if (d.lockstep && is_asked_again(sensor)) {  // not a new sample: no check, no count
+      asked_again_tick_.store(sensor.seq());
+      continue;
+    }
     const std::int64_t now_ns = rt::monotonic_now_ns();
     const StateFields fields = state_fields(sensor);
     const RejectReason verdict = validate_sensor_sample(fields, d.config.vessel_id, d.sensor_history,
@@ -226,6 +156,14 @@ void VesselComms::take_sensor_states() {
       d.mailboxes.sensor_ready.post();
     }
   }
+}
+
+// Exactly the running sample of the current tick again: the plant asks for its answer again.
+bool VesselComms::is_asked_again(const msg::SensorState& sensor) const {
+  const Impl& d = *impl_;
+  return d.sensor_seen && d.sensor.mission_running && sensor.mission_running() && sensor.vessel_id() == d.config.vessel_id &&
+         sensor.seq() == d.sensor.seq && sensor.stamp_s() == d.sensor.stamp_s && to_pose(sensor.eta()) == d.sensor.eta &&
+         to_pose(sensor.nu()) == d.sensor.nu;
 }
 
 // True if a neighbour's state changed.
@@ -288,100 +226,6 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
   if (d.nearby.limited()) {
     spdlog::info("neighbourhood: NavStates of the vessels within {:.1f} m delivered ({} in all), the filter moved {} times",
                  d.config.neighbourhood.filter_radius_m(), nav_delivered_.load(), d.nearby.recentres());
-  }
-}
-
-// The command and the NavState of one step, and the checkpoint hand-off.
-void VesselComms::publish_step(const StepReport& report, double& next_checkpoint_s) {
-  Impl& d = *impl_;
-  if (report.publish_command) {
-    d.command.seq(++d.command_seq);
-    d.command.sensor_seq(report.sensor_seq);
-    d.command.sensor_plant_send_ns(report.sensor_plant_send_ns);
-    d.command.stamp_s(report.stamp_s);
-    d.command.tau({report.tau_n(0), report.tau_n(1), report.tau_n(2)});
-    d.command.mode(static_cast<std::uint8_t>(report.mode));
-    d.actuator_writer->write(&d.command);
-    if (!d.lockstep && report.sensor_seq > d.config.warmup_cycles)
-      command_sent_.record_ns(rt::monotonic_now_ns() - report.sensor_plant_send_ns);
-  }
-  if (!d.config.checkpoint_path.empty() && report.mode != VesselMode::kWaiting && report.stamp_s >= next_checkpoint_s) {
-    next_checkpoint_s = report.stamp_s + d.config.checkpoint_period_s;
-    const VesselCheckpoint checkpoint{d.config.vessel_id, report.stamp_s, report.theta_hat};
-    std::string error;
-    if (!d.config.checkpoint_on_transmit_thread) {
-      if (d.writer != nullptr) d.writer->post_checkpoint(checkpoint);
-    } else if (!write_checkpoint(d.config.checkpoint_path, checkpoint, error) && !d.checkpoint_warned) {
-      spdlog::warn("checkpoint not written: {}", error);  // the measured baseline only (firmware.durable_writes)
-      d.checkpoint_warned = true;
-    }
-  }
-  // The same state again (a step without a new sample: jitter, failsafe) is not sent: the
-  // neighbours would reject it as a repeat. A changed mode is; so is the waiting state (seq 0).
-  const auto mode = static_cast<std::uint8_t>(report.mode);
-  const bool waiting_state = report.mode == VesselMode::kWaiting && report.sensor_seq == 0;
-  if (d.nav_published && report.sensor_seq == d.nav.seq() && mode == d.nav.mode() && !waiting_state) return;
-  d.nav.seq(report.sensor_seq);
-  d.nav.stamp_s(report.stamp_s);
-  d.nav.eta({report.eta(0), report.eta(1), report.eta(2)});
-  d.nav.nu({report.nu(0), report.nu(1), report.nu(2)});
-  d.nav.mode(mode);
-  d.nav_writer->write(&d.nav);
-  d.nav_published = true;
-}
-
-// Telemetry at fleet.telemetry_rate_hz of wall time; in a running lockstep mission, of mission
-// time (the run is several times faster than real time, and its record repeatable).
-bool VesselComms::telemetry_due(const StepReport& report) {
-  Impl& d = *impl_;
-  const double rate_hz = d.config.telemetry_rate_hz;
-  if (d.lockstep && report.mode != VesselMode::kWaiting) {
-    if (report.stamp_s < d.next_telemetry_s) return false;
-    d.next_telemetry_s = (std::floor(report.stamp_s * rate_hz + 1e-9) + 1.0) / rate_hz;
-    return true;
-  }
-  const std::int64_t period_ns = std::llround(1e9 / rate_hz);
-  const std::int64_t now_ns = rt::monotonic_now_ns();
-  if (now_ns < d.next_telemetry_ns) return false;
-  d.next_telemetry_ns += period_ns;
-  if (d.next_telemetry_ns < now_ns) d.next_telemetry_ns = now_ns + period_ns;
-  return true;
-}
-
-void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
-  Impl& d = *impl_;
-  double next_checkpoint_s = 0.0;
-  d.next_telemetry_ns = rt::monotonic_now_ns();
-  StepReport report;
-  LoopStats stats;
-  while (keep_running.load()) {
-    const bool signalled = d.mailboxes.report_ready.wait_for_ns(50'000'000);
-    const std::int64_t cycle_start_ns = rt::monotonic_now_ns();
-    const bool fresh = d.mailboxes.report.read(report);
-    if (signalled && fresh) publish_step(report, next_checkpoint_s);
-    ModeTransitionEvent event;
-    while (d.transitions.pop(event)) {
-      d.recent.add(event);
-      spdlog::info("mode {} -> {} at t = {:.3f} s (reasons 0x{:x})", vessel_mode_name(event.from),
-                   vessel_mode_name(event.to), event.stamp_s, event.reasons);
-    }
-    if (telemetry_due(report)) {
-      d.mailboxes.stats.read(stats);
-      d.telemetry.seq(++d.telemetry_seq);
-      fill_telemetry(d.telemetry, report, stats, rejects_, d.recent);
-      d.telemetry.nav_states_delivered(nav_delivered_.load(std::memory_order_relaxed));
-      d.telemetry.mission_epoch(mission_epoch_.load(std::memory_order_relaxed));
-      d.telemetry.sensor_heard(sensor_heard_.load(std::memory_order_relaxed));
-      d.telemetry_writer->write(&d.telemetry);
-      d.recent.count = 0;
-      if (report.mode == VesselMode::kWaiting) {  // the plant drops it, and reports the link up (PlantTruth)
-        d.command.seq(++d.command_seq);
-        fill_waiting_command(d.command);
-        d.actuator_writer->write(&d.command);
-      }
-    }
-    if (signalled && fresh && !d.lockstep && report.sensor_seq > d.config.warmup_cycles)
-      transmit_cycle_.record_ns(rt::monotonic_now_ns() - cycle_start_ns);
   }
 }
 

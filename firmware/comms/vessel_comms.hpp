@@ -53,12 +53,19 @@ class VesselComms {
   bool take_nav_states();
   void publish_step(const StepReport& report, double& next_checkpoint_s);
   bool telemetry_due(const StepReport& report);
+  // Lockstep: the plant sent the SensorState of a tick again (plant/app/plant_loop.hpp): the
+  // receive thread notes the tick, the transmit thread sends its command of it again.
+  bool is_asked_again(const msg::SensorState& sensor) const;
+  void answer_again(std::int64_t now_ns);
 
   Impl* impl_;
   RejectCounters rejects_;
   std::atomic<std::uint64_t> nav_delivered_{0};  // NavStates of other vessels the reader delivered
   std::atomic<std::uint32_t> mission_epoch_{0};  // of the FormationCommand held (receive -> Telemetry)
   std::atomic<bool> sensor_heard_{false};        // a SensorState accepted (receive -> Telemetry)
+  static constexpr std::uint64_t kNotAsked = ~std::uint64_t{0};
+  std::atomic<std::uint64_t> asked_again_tick_{kNotAsked};  // receive -> transmit
+  std::atomic<std::uint64_t> answered_again_{0};             // commands sent again (transmit)
   rt::LatencyHistogram command_sent_;
   rt::LatencyHistogram transmit_cycle_;
 };

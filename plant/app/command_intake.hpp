@@ -43,6 +43,7 @@ class CommandIntake {
   std::size_t take_lockstep(long long tick);
   // Lockstep: the ids of the vessels whose command for `tick` has not been taken, "3, 17".
   std::string unanswered(long long tick) const;
+  bool answered(std::size_t index, long long tick) const { return last_command_seq_[index] >= tick; }
   // Before or after the mission: takes every pending command and drops it.
   void discard();
   // Lockstep with network faults: the commands their link delays to `tick`.

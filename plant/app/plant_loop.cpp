@@ -48,7 +48,8 @@ PlantLoop::PlantLoop(const PlantConfig& config, FleetPlant& plant, PlantComms& c
       stop_(stop),
       sensor_faults_(make_sensor_faults(config)),
       outgoing_(config.faults, kFaultEndpointPlant, config.duration_s),
-      intake_(config, plant, comms, sensor_faults_.get()) {}
+      intake_(config, plant, comms, sensor_faults_.get()),
+      sent_(config.lockstep ? plant.vessel_count() : 0) {}
 
 bool PlantLoop::wait_for_mission() {
   spdlog::info("waiting for the mission ({} vessels)", plant_.vessel_count());
@@ -124,17 +125,25 @@ void PlantLoop::run_lockstep() {
     write_truth();
     plant_.advance_tick();  // update
   }
-  spdlog::info("mission done at t = {:.3f} s; {} lockstep timeouts", plant_.time_s(), timeouts);
+  spdlog::info("mission done at t = {:.3f} s; {} lockstep timeouts, {} ticks asked again", plant_.time_s(), timeouts,
+               ticks_asked_again_);
   if (const LockstepLinkFaults* faults = intake_.lockstep_faults())
     spdlog::info("network faults on the vessels' links to the plant: {} commands lost, {} late", faults->lost(),
                  faults->delayed());
 }
 
 bool PlantLoop::await_commands(long long tick, double timeout_s) {
-  const std::int64_t give_up_ns = rt::monotonic_now_ns() + std::llround(timeout_s * 1e9);
+  const std::int64_t start_ns = rt::monotonic_now_ns();
+  const std::int64_t give_up_ns = start_ns + std::llround(timeout_s * 1e9);
+  std::int64_t ask_again_ns = start_ns + std::llround(kAskAgainAfterS * 1e9);
   std::size_t answered = intake_.take_lockstep(tick);
   while (answered < plant_.vessel_count() && !stop_) {
-    const std::int64_t left_ns = give_up_ns - rt::monotonic_now_ns();
+    const std::int64_t now_ns = rt::monotonic_now_ns();
+    if (now_ns >= ask_again_ns) {
+      ask_again(tick, static_cast<double>(now_ns - start_ns) * 1e-9);
+      ask_again_ns = now_ns + std::llround(kAskAgainAfterS * 1e9);
+    }
+    const std::int64_t left_ns = give_up_ns - now_ns;
     if (left_ns <= 0) {
       spdlog::warn("tick {}: {} of {} commands after {:.1f} s (none from vessel {}); holding the others", tick, answered,
                    plant_.vessel_count(), timeout_s, intake_.unanswered(tick));
@@ -145,6 +154,17 @@ bool PlantLoop::await_commands(long long tick, double timeout_s) {
     mission_ = comms_.take_mission_state();
   }
   return true;
+}
+
+void PlantLoop::ask_again(long long tick, double waited_s) {
+  std::string ids;
+  for (std::size_t i = 0; i < plant_.vessel_count() && i < sent_.size(); ++i) {
+    if (intake_.answered(i, tick)) continue;
+    comms_.write_sensor(i, sent_[i]);
+    ids += (ids.empty() ? "" : ", ") + std::to_string(plant_.vessel(i).id);
+  }
+  if (waited_s < 1.5 * kAskAgainAfterS) ++ticks_asked_again_;  // counted once a tick
+  spdlog::info("tick {}: no command from vessel(s) {} after {:.1f} s; their SensorState sent again", tick, ids, waited_s);
 }
 
 void PlantLoop::idle_until_stopped() {
@@ -181,6 +201,7 @@ void PlantLoop::write_sensors(bool running) {
     }
     comms_.write_sensor(i, sample);
     if (running) intake_.on_sample_sent(i, sample.seq);
+    if (config_.lockstep) sent_[i] = sample;
   }
 }
 

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "harness/fault_record.hpp"
 #include "harness/network_fault_schedule.hpp"
@@ -49,14 +50,21 @@ class PlantLoop {
 
  private:
   static constexpr long long kCheckpointTicks = 10;  // 10 Hz at the paper's 100 Hz
+  static constexpr double kAskAgainAfterS = 1.0;
 
   bool running() const { return !stop_ && mission_ != MissionState::kStopped; }
   void write_sensors(bool running);
   void write_truth();
   void write_checkpoint();
   void record_faults();
-  // Lockstep: waits for the commands answering `tick`; false if it timed out.
+  // Lockstep: waits for the commands answering `tick`; false if it timed out. Every
+  // kAskAgainAfterS it sends the tick's SensorState again to the vessels that have not answered:
+  // a reliable sample that Fast DDS 2.9.1 never delivered (a vessel's command of one tick, in
+  // about 1 of 10 loaded 32-vessel runs) otherwise held the tick for the whole timeout. A vessel
+  // that has answered sends its command again (firmware/comms/vessel_comms.cpp); one that never
+  // had the sample takes it as its tick.
   bool await_commands(long long tick, double timeout_s);
+  void ask_again(long long tick, double waited_s);
 
   const PlantConfig& config_;
   FleetPlant& plant_;
@@ -67,6 +75,8 @@ class PlantLoop {
   std::unique_ptr<FaultRecord> fault_record_;
   CommandIntake intake_;
   MissionState mission_ = MissionState::kWaiting;
+  std::vector<SensorSample> sent_;  // lockstep: the tick's SensorState of each vessel, as sent
+  long long ticks_asked_again_ = 0;
   std::string checkpoint_path_;
   bool checkpoint_warned_ = false;
 };

@@ -378,12 +378,12 @@ class FleetRun(unittest.TestCase):
         for figure in ("fig1_paths.png", "fig4_distances_from_vessel1.png"):
             self.assertTrue(os.path.isfile(os.path.join(d, figure)), figure)
 
-    def start_background_run(self, d, domain, duration_s):
+    def start_background_run(self, d, domain, duration_s, *extra):
         os.makedirs(WORK, exist_ok=True)
         stdout = open(d + ".stdout", "w")
         stderr = open(d + ".stderr", "w")
         launcher = subprocess.Popen([FLOTILLA, "run", PAPER, "--out", d, "--duration", str(duration_s),
-                                     "--domain", str(domain), "--no-plots"],
+                                     "--domain", str(domain), "--no-plots", *extra],
                                     stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr)
         stdout.close()
         stderr.close()
@@ -536,6 +536,61 @@ class FleetRun(unittest.TestCase):
                   f"{everyone:.0f}); lockstep equal to the offline run, {len(offline)} rows", file=sys.stderr)
         finally:
             self.assert_nothing_left(d, [p["pid"] for p in processes])
+
+    # i. Lockstep with a vessel stopped (SIGSTOP) for 2.5 s mid-run: the plant sends the tick's
+    # SensorState again every second to the vessel that has not answered (a sample Fast DDS never
+    # delivered once held a tick for the whole timeout), the vessel answers once when it goes on
+    # (the questions that waited for it crossed its answer), and the run equals the offline one.
+    def test_i_a_vessel_that_does_not_answer_is_asked_again(self):
+        self.domain = 109
+        offline_dir = out_dir("i-offline-120s")
+        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", offline_dir, "--no-plots")
+        self.assertEqual(result.returncode, 0, describe(result))
+        d = out_dir("i-asked-again")
+        launcher = self.start_background_run(d, 109, 120, "--clock", "lockstep")  # about 6 s of wall time
+        try:
+            processes = self.wait_for_processes(d, launcher, 6)
+            pid = next(p["pid"] for p in processes if p["role"] == "vessel" and p["vessel_id"] == 2)
+            self.wait_for_log_line(os.path.join(d, "logs", "plant.log"), "mission running", launcher)
+            time.sleep(1.0)
+            os.kill(pid, signal.SIGSTOP)
+            time.sleep(2.5)
+            os.kill(pid, signal.SIGCONT)
+            rc = launcher.wait(timeout=180)
+        finally:
+            if launcher.poll() is None:
+                launcher.kill()
+                launcher.wait()
+        with open(d + ".stderr") as f:
+            self.assertEqual(rc, 0, f.read()[-3000:])
+        with open(os.path.join(d, "logs", "plant.log")) as f:
+            plant = f.read()
+        asked = re.findall(r"tick (\d+): no command from vessel\(s\) 2 after ([\d.]+) s; their SensorState sent again", plant)
+        self.assertGreaterEqual(len(asked), 2, plant[-3000:])  # at 1 s and 2 s of the 2.5 s
+        self.assertEqual(len({tick for tick, _ in asked}), 1, "one tick asked again")
+        self.assertRegex(plant, r"; 0 lockstep timeouts, 1 ticks asked again")
+        self.assertIn("vessel 2: commands refused 0 ", plant)
+        with open(os.path.join(d, "logs", "vessel-2.log")) as f:
+            self.assertNotIn("commands sent again", f.read())
+        fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
+        offline = trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
+        self.assertEqual(len(offline), 241 * 4)
+        self.assertEqual(sorted(fleet), sorted(offline))
+        self.assertEqual([k for k in sorted(offline) if fleet[k] != offline[k]], [], "rows that differ from the offline run")
+        print(f"\n  vessel 2 stopped 2.5 s: tick {asked[0][0]} asked again {len(asked)} times, one answer, "
+              f"lockstep equal to the offline run", file=sys.stderr)
+
+    def wait_for_log_line(self, path, text, launcher, timeout_s=90):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if os.path.exists(path):
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    if text in f.read():
+                        return
+            self.assertIsNone(launcher.poll(), f"the run ended before {text!r} in {path}")
+            time.sleep(0.1)
+        self.fail(f"no {text!r} in {path} within {timeout_s} s")
+
 
 if __name__ == "__main__":
     support.main(WORK)

@@ -39,3 +39,6 @@ flotilla_firmware_test(portable_math_test flotilla_model)
 flotilla_firmware_test(tick_record_test flotilla_executive)
 # The writer thread: steps and their missions from two rings into whole ticks; a lost mission a gap.
 flotilla_firmware_test(durable_writer_test flotilla_durable_writer)
+# The vessel's answer when the lockstep plant asks again for a tick (header only).
+flotilla_firmware_test(lockstep_answer_test)
+target_include_directories(lockstep_answer_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 
@@ -21,15 +22,20 @@ ParticipantOptions sized(ShmRole role, std::size_t vessels) {
   return options;
 }
 
-// The Fast DDS segment files in /dev/shm ("fastrtps_<id>", not the ports, locks or mutexes).
-std::set<std::string> segment_files() {
-  std::set<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm")) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("fastrtps_", 0) == 0 && name.find("port") == std::string::npos && name.find('_', 9) == std::string::npos)
-      names.insert(name);
+// The Fast DDS segments this process maps ("/dev/shm/fastrtps_<id>", not the ports, locks or
+// mutexes): other processes' segments, created meanwhile by tests running in parallel, are not.
+std::set<std::string> mapped_segments() {
+  std::set<std::string> paths;
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  const std::string prefix = "/dev/shm/fastrtps_";
+  while (std::getline(maps, line)) {
+    const auto at = line.find(prefix);
+    if (at == std::string::npos) continue;
+    const std::string path = line.substr(at);
+    if (path.find("port") == std::string::npos && path.find('_', prefix.size()) == std::string::npos) paths.insert(path);
   }
-  return names;
+  return paths;
 }
 
 TEST(ShmCapacity, EveryRoleGrowsWithTheFleet) {
@@ -39,19 +45,19 @@ TEST(ShmCapacity, EveryRoleGrowsWithTheFleet) {
   }
   EXPECT_EQ(sized(ShmRole::kPlant, 1).shm_port_cells, 512u);  // the library's default
   EXPECT_EQ(sized(ShmRole::kPlant, 32).shm_port_cells, 8192u);  // 128 ticks of the plant's 64 samples
-  EXPECT_EQ(sized(ShmRole::kPlant, 32).shm_segment_bytes, 8u << 20);
-  EXPECT_EQ(sized(ShmRole::kPlant, 64).shm_segment_bytes, 16u << 20);
+  EXPECT_EQ(sized(ShmRole::kPlant, 32).shm_segment_bytes, 4u << 20);
+  EXPECT_EQ(sized(ShmRole::kPlant, 64).shm_segment_bytes, 8u << 20);
   EXPECT_EQ(sized(ShmRole::kGateway, 1).shm_port_cells, 512u);
   EXPECT_EQ(sized(ShmRole::kGateway, 32).shm_port_cells, 8192u);
-  EXPECT_EQ(sized(ShmRole::kGateway, 32).shm_segment_bytes, 8u << 20);
+  EXPECT_EQ(sized(ShmRole::kGateway, 32).shm_segment_bytes, 4u << 20);
   EXPECT_EQ(sized(ShmRole::kVessel, 4).shm_port_cells, 512u);
   EXPECT_EQ(sized(ShmRole::kVessel, 32).shm_port_cells, 2048u);
-  EXPECT_EQ(sized(ShmRole::kVessel, 32).shm_segment_bytes, 2u << 20);
+  EXPECT_EQ(sized(ShmRole::kVessel, 32).shm_segment_bytes, 512u * 1024u);  // the library's default
+  EXPECT_EQ(sized(ShmRole::kVessel, 64).shm_segment_bytes, 1u << 20);
 }
 
 // The sizes reach the library: the participant's segment file is as large as asked.
 TEST(ShmCapacity, ARealParticipantsSegmentHasTheSizeAskedFor) {
-  const std::set<std::string> before = segment_files();
   ParticipantOptions options = sized(ShmRole::kPlant, 32);
   options.domain_id = 168;  // no other test uses it
   options.transport = flotilla::dds::TransportMode::kShm;
@@ -61,14 +67,11 @@ TEST(ShmCapacity, ARealParticipantsSegmentHasTheSizeAskedFor) {
   std::string error;
   eprosima::fastdds::dds::DomainParticipant* participant = flotilla::dds::make_participant(options, error);
   ASSERT_NE(participant, nullptr) << error;
-  std::set<std::string> created;
-  for (const std::string& name : segment_files()) {
-    if (before.count(name) == 0) created.insert(name);
-  }
-  ASSERT_EQ(created.size(), 1u) << "one new segment file in /dev/shm";
-  const auto bytes = std::filesystem::file_size("/dev/shm/" + *created.begin());
-  EXPECT_GE(bytes, std::uintmax_t{8u << 20});
-  EXPECT_LT(bytes, std::uintmax_t{12u << 20});  // the segment plus the library's bookkeeping
+  const std::set<std::string> segments = mapped_segments();
+  ASSERT_EQ(segments.size(), 1u) << "this process maps one segment, its participant's";
+  const auto bytes = std::filesystem::file_size(*segments.begin());
+  EXPECT_GE(bytes, std::uintmax_t{4u << 20});
+  EXPECT_LT(bytes, std::uintmax_t{6u << 20});  // the segment plus the library's bookkeeping
   flotilla::dds::destroy_participant(participant);
 }
 
