@@ -136,12 +136,15 @@ bool PlantLoop::await_commands(long long tick, double timeout_s) {
   const std::int64_t start_ns = rt::monotonic_now_ns();
   const std::int64_t give_up_ns = start_ns + std::llround(timeout_s * 1e9);
   std::int64_t ask_again_ns = start_ns + std::llround(kAskAgainAfterS * 1e9);
+  bool asked = false;
   std::size_t answered = intake_.take_lockstep(tick);
   while (answered < plant_.vessel_count() && !stop_) {
     const std::int64_t now_ns = rt::monotonic_now_ns();
     if (now_ns >= ask_again_ns) {
       ask_again(tick, static_cast<double>(now_ns - start_ns) * 1e-9);
       ask_again_ns = now_ns + std::llround(kAskAgainAfterS * 1e9);
+      if (!asked) ++ticks_asked_again_;
+      asked = true;
     }
     const std::int64_t left_ns = give_up_ns - now_ns;
     if (left_ns <= 0) {
@@ -163,7 +166,6 @@ void PlantLoop::ask_again(long long tick, double waited_s) {
     comms_.write_sensor(i, sent_[i]);
     ids += (ids.empty() ? "" : ", ") + std::to_string(plant_.vessel(i).id);
   }
-  if (waited_s < 1.5 * kAskAgainAfterS) ++ticks_asked_again_;  // counted once a tick
   spdlog::info("tick {}: no command from vessel(s) {} after {:.1f} s; their SensorState sent again", tick, ids, waited_s);
 }
 

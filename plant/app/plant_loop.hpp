@@ -59,10 +59,10 @@ class PlantLoop {
   void record_faults();
   // Lockstep: waits for the commands answering `tick`; false if it timed out. Every
   // kAskAgainAfterS it sends the tick's SensorState again to the vessels that have not answered:
-  // a reliable sample that Fast DDS 2.9.1 never delivered (a vessel's command of one tick, in
-  // about 1 of 10 loaded 32-vessel runs) otherwise held the tick for the whole timeout. A vessel
-  // that has answered sends its command again (firmware/comms/vessel_comms.cpp); one that never
-  // had the sample takes it as its tick.
+  // a reliable sample that Fast DDS 2.9.1 never delivered (a vessel's command of one tick, seen
+  // in a loaded 32-vessel run) otherwise held the tick for the whole timeout. A vessel that has
+  // answered sends its command again (firmware/comms/lockstep_answer.hpp); one that never had
+  // the sample takes it as its tick.
   bool await_commands(long long tick, double timeout_s);
   void ask_again(long long tick, double waited_s);
 
