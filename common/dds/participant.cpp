@@ -258,11 +258,15 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     shm->maxInitialPeersRange = kMaxParticipants;
     // A port whose listener does not answer within this is declared dead and removed, and its
-    // readers are sent nothing more over shared memory. 250 ms (this project's value until the
-    // 32- and 64-vessel fleets) was too short for 34-66 processes on two cores: a listener
-    // starved that long lost its port for good (a vessel never heard its neighbour, a gateway got
-    // no truth). The library's 1000 ms.
-    shm->healthy_check_timeout_ms(1000);
+    // readers are sent nothing more over shared memory until both ends have made a new one (what
+    // was sent meanwhile is lost, repaired a heartbeat later if reliable) - or never: a listener
+    // starved for 250 ms (this project's value until the 32- and 64-vessel fleets) lost its port
+    // for good on two loaded cores, and a vessel frozen for 2.5 s (SIGSTOP, fleet_test case i)
+    // with the library's 1000 ms was deaf for 2 s after it woke, and in one CI run for good. A
+    // frozen or starved listener's queue fills and further samples are dropped, which costs less;
+    // a dead process's port is found by its lock file, not by this check. Opening the port of a
+    // frozen listener waits up to this long, once.
+    shm->healthy_check_timeout_ms(kShmHealthyCheckTimeoutMs);
     if (options.shm_port_cells > 0) shm->port_queue_capacity(options.shm_port_cells);
     if (options.shm_segment_bytes > 0) shm->segment_size(options.shm_segment_bytes);
     qos.transport().user_transports.push_back(shm);

@@ -118,8 +118,11 @@ struct ParticipantOptions {
 // other) 64 cells and 16 KiB, at least the library's 512 KiB: a segment is written through at
 // start, so it is resident memory, which a vessel keeps small. A gateway port 4 times larger made
 // the plant's segment the one that overflowed (23,000 invalidations in a run). Measurements:
-// README.md, "Known problems" (a 32-vessel lockstep record can lose ticks of its first seconds).
+// README.md, "Lockstep truth loses no tick".
 enum class ShmRole { kPlant, kGateway, kVessel };
+// How long a shared-memory port's listener may not answer before the port is declared dead
+// (make_participant says why it is long); Fast DDS's default is 1000 ms.
+inline constexpr std::uint32_t kShmHealthyCheckTimeoutMs = 10'000;
 void shm_capacity_for(ShmRole role, std::size_t vessel_count, ParticipantOptions& options);
 
 // Clears the environment variables through which Fast DDS would read XML profiles or switch

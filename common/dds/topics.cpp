@@ -74,13 +74,19 @@ DataWriterQos record_writer_qos(std::int32_t depth) {
 DataReaderQos record_reader_qos(std::int32_t depth) {
   return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, depth);
 }
-DataWriterQos truth_writer_qos() {
+DataWriterQos truth_writer_qos(bool lockstep) {
   DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kTruthDepth);
   qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
+  if (lockstep) {
+    qos.history().kind = KEEP_ALL_HISTORY_QOS;
+    qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kLockstepTruthHeartbeatNs);
+    qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0, kTruthWriteBlockingMs * 1'000'000);
+  }
   return qos;
 }
-DataReaderQos truth_reader_qos() {
-  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kTruthDepth);
+DataReaderQos truth_reader_qos(bool lockstep) {
+  return configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS,
+                   lockstep ? kLockstepTruthReaderDepth : kTruthDepth);
 }
 DataWriterQos replay_writer_qos() {
   DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, kReplayDepth);

@@ -37,16 +37,29 @@ eprosima::fastdds::dds::DataReaderQos formation_reader_qos();
 // Telemetry: reliable, keep last `depth` (recorded, so not to be lost).
 eprosima::fastdds::dds::DataWriterQos record_writer_qos(std::int32_t depth);
 eprosima::fastdds::dds::DataReaderQos record_reader_qos(std::int32_t depth);
-// PlantTruth, live and replayed: reliable, volatile, keep last kTruthDepth per vessel, a
-// heartbeat every 100 ms (a sample lost at a reader's join is repaired within one). A gateway
+// PlantTruth, live and replayed: reliable, volatile. Real time: keep last kTruthDepth per vessel
+// at both ends, a heartbeat every 100 ms (a sample lost at a reader's join is repaired within
+// one). Lockstep, which must not lose a tick: the plant's writer keeps all, kTruthDepth per
+// vessel, with a heartbeat every kLockstepTruthHeartbeatNs: its write of a vessel's sample waits
+// (kTruthWriteBlockingMs a try) while the oldest held one is unacknowledged, so a repair is never
+// of a sample already gone. The gateway's reader keeps the last kLockstepTruthReaderDepth per
+// vessel: its acknowledgement says received, not taken, so this depth is the gateway's slack. It
+// took its truth 0.1-1.4 s apart in a loaded 32-vessel start; with kTruthDepth there, the reader
+// dropped the oldest untaken ticks (tick 7 came after tick 5), and a CI run of 32 vessels on four
+// hosts recorded tick 0 from the plant's waiting repeat. A reader that keeps all would refuse
+// instead, but Fast DDS 2.9.1 then never delivered the refused samples, even once taken room for
+// them (tried as in truth_flow_control_test: ticks 0-255, then nothing in 20 s). A gateway
 // that rejoins after a loss asks the plant for the ticks it missed (TruthReplayRequest, reliable,
 // keep last 8) and gets them on flotilla/truth_replay, beside the live ticks rather than ahead of
 // them: a transient-local history handed over at the join held the live ticks behind it, and when
 // part of it was lost (a sample sent before the reader's keys arrived, under DDS Security) Fast
 // DDS 2.9.1 rescanned the whole held-back history on every take and the gateway never caught up.
 inline constexpr std::int32_t kTruthDepth = 256;
-eprosima::fastdds::dds::DataWriterQos truth_writer_qos();
-eprosima::fastdds::dds::DataReaderQos truth_reader_qos();
+inline constexpr std::uint32_t kLockstepTruthHeartbeatNs = 20'000'000;
+inline constexpr std::int32_t kTruthWriteBlockingMs = 10;
+inline constexpr std::int32_t kLockstepTruthReaderDepth = 4096;
+eprosima::fastdds::dds::DataWriterQos truth_writer_qos(bool lockstep);
+eprosima::fastdds::dds::DataReaderQos truth_reader_qos(bool lockstep);
 // The replay itself (flotilla/truth_replay): as the live truth, keep last kReplayDepth per vessel
 // at both ends. The plant writes a chunk, waits at most briefly for its acknowledgements (a dead
 // gateway's reader stays matched until its lease ends) and goes on, so its history is the slack

@@ -175,7 +175,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   }
   comms->formation_writer_ = publisher->create_datawriter(formation_topic, dds::formation_writer_qos());
   comms->replay_request_writer_ = publisher->create_datawriter(request_topic, dds::replay_request_writer_qos());
-  comms->truth_reader_ = plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos()));
+  comms->truth_reader_ = plant_subscriber->create_datareader(truth_topic, for_every_vessel(dds::truth_reader_qos(options.lockstep)));
   comms->replay_reader_ = plant_subscriber->create_datareader(replay_topic, for_every_vessel(dds::replay_reader_qos()));
   comms->telemetry_reader_ =
       vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));

@@ -55,7 +55,7 @@ bool PlantLoop::wait_for_mission() {
   spdlog::info("waiting for the mission ({} vessels)", plant_.vessel_count());
   while (!stop_) {
     write_sensors(false);
-    write_truth();
+    write_truth(false);
     comms_.wait(0.1);
     mission_ = comms_.take_mission_state();
     // Commands before the mission (vessels of a running mission, when this is a restarted
@@ -83,7 +83,7 @@ void PlantLoop::run_realtime() {
   while (running()) {
     if (plant_.step_index() % plant_.substeps_per_tick() == 0) {  // write
       write_sensors(true);
-      write_truth();
+      write_truth(true);
       if (plant_.tick() >= plant_.final_tick()) break;
       mission_ = comms_.take_mission_state();
       if (!checkpoint_path_.empty() && plant_.tick() % kCheckpointTicks == 0) write_checkpoint();
@@ -117,12 +117,12 @@ void PlantLoop::run_lockstep() {
     intake_.apply_late_commands(tick);
     write_sensors(true);
     if (tick >= plant_.final_tick()) {
-      write_truth();
+      write_truth(true);
       break;
     }
     if (!await_commands(tick, timeout_s)) ++timeouts;  // read
     plant_.update_watchdog(plant_.time_s(), watchdog_s);
-    write_truth();
+    write_truth(true);
     plant_.advance_tick();  // update
   }
   spdlog::info("mission done at t = {:.3f} s; {} lockstep timeouts, {} ticks asked again", plant_.time_s(), timeouts,
@@ -207,9 +207,10 @@ void PlantLoop::write_sensors(bool running) {
   }
 }
 
-void PlantLoop::write_truth() {
+void PlantLoop::write_truth(bool running) {
   const auto seq = static_cast<std::uint64_t>(plant_.tick());
-  for (std::size_t i = 0; i < plant_.vessel_count(); ++i) comms_.write_truth(i, plant_.vessel(i), seq, plant_.time_s());
+  for (std::size_t i = 0; i < plant_.vessel_count(); ++i)
+    comms_.write_truth(i, plant_.vessel(i), seq, plant_.time_s(), running);
 }
 
 void PlantLoop::write_checkpoint() {

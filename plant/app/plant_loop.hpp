@@ -54,7 +54,7 @@ class PlantLoop {
 
   bool running() const { return !stop_ && mission_ != MissionState::kStopped; }
   void write_sensors(bool running);
-  void write_truth();
+  void write_truth(bool running);  // running: a tick of the mission, not a waiting repeat
   void write_checkpoint();
   void record_faults();
   // Lockstep: waits for the commands answering `tick`; false if it timed out. Every

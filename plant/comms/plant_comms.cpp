@@ -82,7 +82,10 @@ msg::PlantTruth to_plant_truth(const PlantVessel& v, std::uint64_t seq, double s
 }
 
 PlantComms::PlantComms(const PlantConfig& config)
-    : lockstep_(config.lockstep), control_rate_hz_(config.control_rate_hz), faults_(config.faults) {
+    : lockstep_(config.lockstep),
+      lockstep_timeout_s_(config.dds.lockstep_timeout_ms / 1000.0),
+      control_rate_hz_(config.control_rate_hz),
+      faults_(config.faults) {
   for (const PlantVesselSpec& v : config.vessels) vessel_ids_.push_back(v.id);
   commands_heard_.assign(vessel_ids_.size(), false);
 }
@@ -132,7 +135,7 @@ bool PlantComms::make_entities(std::string& error) {
   Topic* formation = dds::make_topic<msg::FormationCommandPubSubType>(participant_, dds::kFormationTopic);
   if (truth == nullptr || replay == nullptr || requests == nullptr || formation == nullptr)
     return fail(error, "cannot create the truth, truth replay and formation topics");
-  truth_writer_ = publisher_->create_datawriter(truth, dds::truth_writer_qos());
+  truth_writer_ = publisher_->create_datawriter(truth, dds::truth_writer_qos(lockstep_));
   replay_writer_ = publisher_->create_datawriter(replay, dds::replay_writer_qos());
   replay_request_reader_ = gateway_subscriber_->create_datareader(requests, dds::replay_request_reader_qos());
   formation_reader_ = gateway_subscriber_->create_datareader(formation, dds::formation_reader_qos());
@@ -140,7 +143,7 @@ bool PlantComms::make_entities(std::string& error) {
     return fail(error, "cannot create the truth, truth replay and formation endpoints");
   const auto history_ticks = static_cast<std::uint64_t>(dds::truth_history_depth(longest_gateway_outage_s(faults_), control_rate_hz_));
   truth_history_ = std::make_unique<TruthHistory<msg::PlantTruth>>(vessel_ids_, history_ticks);
-  truth_publisher_ = std::make_unique<TruthPublisher>(truth_writer_, *truth_history_, !lockstep_);
+  truth_publisher_ = std::make_unique<TruthPublisher>(truth_writer_, *truth_history_, !lockstep_, lockstep_timeout_s_);
   replay_server_ = std::make_unique<TruthReplayServer>(replay_request_reader_, replay_writer_, *truth_history_);
   waitset_.add(formation_reader_);
   return true;
@@ -163,10 +166,11 @@ void PlantComms::write_sensor(std::size_t index, const SensorSample& sample) {
   sensor_writers_[index]->write(&out);
 }
 
-void PlantComms::write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s) {
+void PlantComms::write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s,
+                             bool running) {
   msg::PlantTruth truth = to_plant_truth(vessel, seq, stamp_s);
   truth.commands_heard(commands_heard_[index]);
-  truth_publisher_->publish(truth);
+  truth_publisher_->publish(truth, running);
 }
 
 bool PlantComms::take_command(std::size_t index, ReceivedCommand& out) {
@@ -234,7 +238,8 @@ void PlantComms::shutdown() {
   if (truth_publisher_) {
     truth_publisher_->stop();
     if (truth_publisher_->dropped() > 0)
-      spdlog::warn("{} truth samples dropped: the truth queue was full", truth_publisher_->dropped());
+      spdlog::warn("{} truth samples dropped: {}", truth_publisher_->dropped(),
+                   lockstep_ ? "not acknowledged by the gateway in time" : "the truth queue was full");
     truth_publisher_.reset();
   }
   waitset_.detach_all();

@@ -83,7 +83,8 @@ class PlantComms {
   // Vessel `index` (in the slice's order).
   void write_sensor(std::size_t index, const SensorSample& sample);
   // Vessel `index`'s truth; with PlantTruth.commands_heard: a valid command of it taken before.
-  void write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s);
+  // `running`: a tick of the mission (lockstep waits for the gateway's acknowledgement), not a waiting repeat.
+  void write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s, bool running);
   // The next command of vessel `index` (its verdict in out.verdict); false when none is left.
   // Invalid ones are also counted in rejected(); a valid one (a waiting vessel's too) marks the
   // vessel heard.
@@ -110,6 +111,7 @@ class PlantComms {
   bool make_vessel_endpoints(std::int32_t vessel_id, std::string& error);
 
   bool lockstep_;
+  double lockstep_timeout_s_;  // the longest a lockstep truth sample waits for the gateway's acknowledgement
   double control_rate_hz_;
   std::vector<std::int32_t> vessel_ids_;
   std::vector<bool> commands_heard_;  // per vessel: a valid ActuatorCommand taken since start

@@ -132,8 +132,8 @@ bool make_readers(DomainParticipant* p, int vessels, std::vector<CountedReader>&
             add_reader<msg::FormationCommandPubSubType, msg::FormationCommand>(p, s, dds::kFormationTopic,
                                                                               dds::formation_reader_qos(), out) &&
             add_reader<msg::TelemetryPubSubType, msg::Telemetry>(p, s, dds::kTelemetryTopic, dds::record_reader_qos(64), out) &&
-            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthTopic, dds::truth_reader_qos(), out) &&
-            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthReplayTopic, dds::truth_reader_qos(), out);
+            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthTopic, dds::truth_reader_qos(false), out) &&
+            add_reader<msg::PlantTruthPubSubType, msg::PlantTruth>(p, s, dds::kTruthReplayTopic, dds::truth_reader_qos(false), out);
   for (int id = 1; ok && id <= vessels; ++id) {
     ok = add_reader<msg::SensorStatePubSubType, msg::SensorState>(p, s, dds::sensor_topic_name(id),
                                                                   dds::state_reader_qos(false), out) &&

@@ -151,14 +151,6 @@ def non_finite_rows(table):
     return sorted(k for k, (x, y) in table.items() if not (math.isfinite(x) and math.isfinite(y)))
 
 
-def known_lockstep_losses(run_dir):
-    """A lockstep run's lines about the two known losses (README.md, "Known problems"): ticks the
-    plant held after its timeout, and truth samples the gateway never got."""
-    with open(os.path.join(run_dir, "logs", "gateway.log"), encoding="utf-8", errors="replace") as f:
-        missing = [line.strip() for line in f if "truth samples missing" in line and " 0 truth samples missing" not in line]
-    return support.lockstep_ticks_held(run_dir) + missing
-
-
 def log_excerpt(directory, lines=15):
     """The last lines of every log of a run, for failure messages."""
     parts = []
@@ -508,16 +500,17 @@ class FleetRun(unittest.TestCase):
         result = flotilla("reproduce", fleet32, "--mode", "sampled", "--out", offline_dir, "--no-plots",
                           "--set", "duration_s=5", *overrides)
         self.assertEqual(result.returncode, 0, describe(result))
-        # Two known bugs (README.md, "Known problems"): now and then one vessel's tick never reaches
-        # the plant, which holds it after the 30 s timeout (as in netns_test), or the gateway's
-        # reliable truth reader skips ticks of the first seconds; either way the run leaves the
-        # offline one. The fleet runs once more only then (the plant's or the gateway's log says so).
+        # A known bug (README.md, "Known problems"): now and then one vessel's tick never reaches
+        # the plant, which holds it after the 30 s timeout (as in netns_test), and the run leaves
+        # the offline one. The fleet runs once more only then (the plant's log says so). The
+        # gateway's truth must be whole (it lost ticks of the first seconds before the lockstep
+        # truth kept them: dds::truth_writer_qos).
         for attempt in (1, 2):
             d = out_dir(f"h-thirty-two-{attempt}")
             result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
                               "--no-plots", *overrides)
             processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
-            known = known_lockstep_losses(d) if result.returncode == 0 else []
+            known = support.lockstep_ticks_held(d) if result.returncode == 0 else []
             if not known:
                 break
             self.assert_nothing_left(d, [p["pid"] for p in processes])
@@ -525,7 +518,9 @@ class FleetRun(unittest.TestCase):
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
             self.assert_clean_fleet(d, list(range(1, 33)))
-            self.assertEqual(known_lockstep_losses(d), [], "the known losses, twice in a row")
+            self.assertEqual(support.lockstep_ticks_held(d), [], "the known stall, twice in a row")
+            with open(os.path.join(d, "metrics.json")) as f:
+                self.assertEqual(json.load(f)["truth_samples_missing"], 0)
             fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
             offline = trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
             self.assertEqual(len(offline), 11 * 32)
@@ -547,17 +542,21 @@ class FleetRun(unittest.TestCase):
             self.assert_nothing_left(d, [p["pid"] for p in processes])
 
     # i. Lockstep with a vessel stopped (SIGSTOP) for 2.5 s mid-run: the plant sends the tick's
-    # SensorState again every second to the vessel that has not answered (a sample Fast DDS never
-    # delivered once held a tick for the whole timeout), the plant refuses no command of it (the
-    # questions that waited for it crossed its answer, so it answered once), and the run equals the
-    # offline one.
+    # SensorState again every second to the vessels that have not answered (a sample Fast DDS never
+    # delivered once held a tick for the whole timeout; the others wait for the stopped one's
+    # NavState), it refuses no command (the questions crossed the answers, so each answered once),
+    # the next tick needs no question, and the run equals the offline one. The lockstep timeout is
+    # 30 s, so that the vessel's wait for its neighbours (half of it) is longer than the stop: with
+    # the paper's 5 s, the vessel woke after its 2.5 s wait, gave up on a neighbour state still in
+    # its queue and left the offline run (2 of 8 loaded runs).
     def test_i_a_vessel_that_does_not_answer_is_asked_again(self):
         self.domain = 109
         offline_dir = out_dir("i-offline-120s")
         result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", offline_dir, "--no-plots")
         self.assertEqual(result.returncode, 0, describe(result))
         d = out_dir("i-asked-again")
-        launcher = self.start_background_run(d, 109, 120, "--clock", "lockstep")  # about 6 s of wall time
+        launcher = self.start_background_run(d, 109, 120, "--clock", "lockstep", "--set",
+                                             "fleet.lockstep_timeout_ms=30000")  # about 6-25 s of wall time
         try:
             processes = self.wait_for_processes(d, launcher, 6)
             pid = next(p["pid"] for p in processes if p["role"] == "vessel" and p["vessel_id"] == 2)
@@ -566,7 +565,10 @@ class FleetRun(unittest.TestCase):
             os.kill(pid, signal.SIGSTOP)
             time.sleep(2.5)
             os.kill(pid, signal.SIGCONT)
-            rc = launcher.wait(timeout=180)
+            try:
+                rc = launcher.wait(timeout=180)
+            except subprocess.TimeoutExpired:
+                self.fail("the run did not end within 180 s:\n" + log_excerpt(d))
         finally:
             if launcher.poll() is None:
                 launcher.kill()
@@ -575,15 +577,19 @@ class FleetRun(unittest.TestCase):
             self.assertEqual(rc, 0, f.read()[-3000:])
         with open(os.path.join(d, "logs", "plant.log")) as f:
             plant = f.read()
-        asked = re.findall(r"tick (\d+): no command from vessel\(s\) 2 after ([\d.]+) s; their SensorState sent again", plant)
-        ticks = sorted({int(tick) for tick, _ in asked})
-        self.assertGreaterEqual(sum(1 for tick, _ in asked if int(tick) == ticks[0]), 2, plant[-3000:])  # at 1 s and 2 s
-        # The stopped vessel's shared-memory port was declared dead meanwhile: its next tick or two
-        # can need the question too (seen in a clean-clone run: tick 1,046 after 1,045).
-        self.assertEqual(ticks, list(range(ticks[0], ticks[0] + len(ticks))), "consecutive ticks")
-        self.assertLessEqual(len(ticks), 3)
-        self.assertIn(f"; 0 lockstep timeouts, {len(ticks)} ticks asked again", plant)
-        self.assertIn("vessel 2: commands refused 0 ", plant)
+        # Every vessel waits for the stopped one's NavState, so the questions go to all of them.
+        asked = re.findall(r"tick (\d+): no command from vessel\(s\) ([\d, ]+) after ([\d.]+) s; their SensorState sent again",
+                           plant)
+        self.assertTrue(asked and all("2" in ids.split(", ") for _, ids, _ in asked), plant[-3000:])
+        ticks = sorted({int(tick) for tick, _, _ in asked})
+        self.assertGreaterEqual(sum(1 for tick, _, _ in asked if int(tick) == ticks[0]), 2, plant[-3000:])  # at 1 s and 2 s
+        # The stopped vessel kept its shared-memory port (dds::kShmHealthyCheckTimeoutMs): the next
+        # tick needs no question. With Fast DDS's 1 s check the port was declared dead, and the
+        # vessel did not hear the next one or two ticks (or, in a CI run, any tick again).
+        self.assertEqual(len(ticks), 1, plant[-3000:])
+        self.assertIn("; 0 lockstep timeouts, 1 ticks asked again", plant)
+        refused = re.findall(r"vessel (\d+): commands refused (\d+) ", plant)
+        self.assertEqual(refused, [(str(v), "0") for v in (1, 2, 3, 4)], plant[-3000:])
         fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
         offline = trajectory_lines(os.path.join(offline_dir, "trajectory.csv"))
         self.assertEqual(len(offline), 241 * 4)

@@ -255,6 +255,10 @@ class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
                 break
             print(f"  fleet32 on four hosts, run {attempt}: {held}", file=sys.stderr)
         self.assertEqual(support.lockstep_ticks_held(out), [], "the known lockstep stall, twice in a row")
+        with open(os.path.join(out, "metrics.json")) as f:
+            # A waiting repeat of tick 0 stood in for the mission's once, when the gateway lost its
+            # first ticks (the rows differed only in the sign of a zero thrust).
+            self.assertEqual(json.load(f)["truth_samples_missing"], 0)
         with open(os.path.join(out, "network.json")) as f:
             network = json.load(f)
         self.assertEqual(network["namespaces"], ["flt164-plant", "flt164-gw"] + [f"flt164-h{k}" for k in (1, 2, 3, 4)])

@@ -18,3 +18,9 @@ gtest_discover_tests(lockstep_gate_test DISCOVERY_TIMEOUT 60)
 add_executable(shm_capacity_test ${CMAKE_CURRENT_LIST_DIR}/shm_capacity_test.cpp)
 target_link_libraries(shm_capacity_test PRIVATE flotilla_dds GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(shm_capacity_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+# Lockstep truth flow control (common/dds/topics.hpp, plant/comms/truth_publisher.hpp): two real
+# participants on DDS domain 169.
+add_executable(truth_flow_control_test ${CMAKE_CURRENT_LIST_DIR}/truth_flow_control_test.cpp)
+target_link_libraries(truth_flow_control_test PRIVATE flotilla_plant_comms spdlog::spdlog GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(truth_flow_control_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 90)
