@@ -262,7 +262,8 @@ eprosima::fastdds::dds::DomainParticipant* make_participant(const ParticipantOpt
     // was sent meanwhile is lost, repaired a heartbeat later if reliable) - or never: a listener
     // starved for 250 ms (this project's value until the 32- and 64-vessel fleets) lost its port
     // for good on two loaded cores, and a vessel frozen for 2.5 s (SIGSTOP, fleet_test case i)
-    // with the library's 1000 ms was deaf for 2 s after it woke, and in one CI run for good. A
+    // with the library's 1000 ms was deaf for 2 s after it woke (a CI run that never ended fits
+    // a port never made again). A
     // frozen or starved listener's queue fills and further samples are dropped, which costs less;
     // a dead process's port is found by its lock file, not by this check. Opening the port of a
     // frozen listener waits up to this long, once.

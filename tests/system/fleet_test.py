@@ -174,13 +174,18 @@ def describe(result, directory=None):
 _offline = {}
 
 
+def offline_run(name, scenario=PAPER, *extra):
+    """The offline sampled reproduction of `scenario` into out_dir(name), which it returns."""
+    d = out_dir(name)
+    result = flotilla("reproduce", scenario, "--mode", "sampled", "--out", d, "--no-plots", *extra)
+    assert result.returncode == 0, describe(result)
+    return d
+
+
 def offline_trajectory(duration_s):
     """The offline sampled reproduction of paper.yaml over duration_s (run once per duration)."""
     if duration_s not in _offline:
-        d = out_dir(f"offline-{duration_s:g}s")
-        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", d,
-                          "--set", f"duration_s={duration_s:g}", "--no-plots")
-        assert result.returncode == 0, describe(result)
+        d = offline_run(f"offline-{duration_s:g}s", PAPER, "--set", f"duration_s={duration_s:g}")
         _offline[duration_s] = read_trajectory(os.path.join(d, "trajectory.csv"))
     return _offline[duration_s]
 
@@ -333,9 +338,7 @@ class FleetRun(unittest.TestCase):
     # equal as text at 17 significant digits, that is equal bits; and each vessel's record replays
     def test_c_lockstep_equals_offline(self):
         self.domain = 103
-        offline_dir = out_dir("c-offline-120s")
-        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", offline_dir, "--no-plots")
-        self.assertEqual(result.returncode, 0, describe(result))
+        offline_dir = offline_run("c-offline-120s")
         d = out_dir("c-lockstep-120s")
         result = flotilla("run", PAPER, "--out", d, "--clock", "lockstep", "--domain", "103", "--no-plots")
         self.assertEqual(result.returncode, 0, describe(result, d))
@@ -496,10 +499,7 @@ class FleetRun(unittest.TestCase):
         # 5 s late at the default timeout. A 30 s timeout waits for the repair instead.
         overrides = ["--set", "fleet.security=off", "--set", "fleet.startup_timeout_s=120",
                      "--set", "fleet.lockstep_timeout_ms=30000"]
-        offline_dir = out_dir("h-offline-5s")
-        result = flotilla("reproduce", fleet32, "--mode", "sampled", "--out", offline_dir, "--no-plots",
-                          "--set", "duration_s=5", *overrides)
-        self.assertEqual(result.returncode, 0, describe(result))
+        offline_dir = offline_run("h-offline-5s", fleet32, "--set", "duration_s=5", *overrides)
         # A known bug (README.md, "Known problems"): now and then one vessel's tick never reaches
         # the plant, which holds it after the 30 s timeout (as in netns_test), and the run leaves
         # the offline one. The fleet runs once more only then (the plant's log says so). The
@@ -510,15 +510,15 @@ class FleetRun(unittest.TestCase):
             result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
                               "--no-plots", *overrides)
             processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
-            known = support.lockstep_ticks_held(d) if result.returncode == 0 else []
-            if not known:
+            held = support.lockstep_ticks_held(d) if result.returncode == 0 else []
+            if not held:
                 break
             self.assert_nothing_left(d, [p["pid"] for p in processes])
-            print(f"\n  32 vessels, run {attempt}: {known}", file=sys.stderr)
+            print(f"\n  32 vessels, run {attempt}: {held}", file=sys.stderr)
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
             self.assert_clean_fleet(d, list(range(1, 33)))
-            self.assertEqual(support.lockstep_ticks_held(d), [], "the known stall, twice in a row")
+            self.assertEqual(support.lockstep_ticks_held(d), [], "the known lockstep stall, twice in a row")
             with open(os.path.join(d, "metrics.json")) as f:
                 self.assertEqual(json.load(f)["truth_samples_missing"], 0)
             fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
@@ -551,12 +551,10 @@ class FleetRun(unittest.TestCase):
     # its queue and left the offline run (2 of 8 loaded runs).
     def test_i_a_vessel_that_does_not_answer_is_asked_again(self):
         self.domain = 109
-        offline_dir = out_dir("i-offline-120s")
-        result = flotilla("reproduce", PAPER, "--mode", "sampled", "--out", offline_dir, "--no-plots")
-        self.assertEqual(result.returncode, 0, describe(result))
+        offline_dir = offline_run("i-offline-120s")
         d = out_dir("i-asked-again")
         launcher = self.start_background_run(d, 109, 120, "--clock", "lockstep", "--set",
-                                             "fleet.lockstep_timeout_ms=30000")  # about 6-25 s of wall time
+                                             "fleet.lockstep_timeout_ms=30000")  # about 15-35 s of wall time
         try:
             processes = self.wait_for_processes(d, launcher, 6)
             pid = next(p["pid"] for p in processes if p["role"] == "vessel" and p["vessel_id"] == 2)
@@ -585,7 +583,8 @@ class FleetRun(unittest.TestCase):
         self.assertGreaterEqual(sum(1 for tick, _, _ in asked if int(tick) == ticks[0]), 2, plant[-3000:])  # at 1 s and 2 s
         # The stopped vessel kept its shared-memory port (dds::kShmHealthyCheckTimeoutMs): the next
         # tick needs no question. With Fast DDS's 1 s check the port was declared dead, and the
-        # vessel did not hear the next one or two ticks (or, in a CI run, any tick again).
+        # vessel did not hear the next one or two ticks (a CI run that never ended fits a port
+        # never made again).
         self.assertEqual(len(ticks), 1, plant[-3000:])
         self.assertIn("; 0 lockstep timeouts, 1 ticks asked again", plant)
         refused = re.findall(r"vessel (\d+): commands refused (\d+) ", plant)
