@@ -11,7 +11,12 @@ namespace flotilla {
 void VesselComms::answer_again(std::int64_t now_ns) {
   Impl& d = *impl_;
   const std::uint64_t tick = asked_again_tick_.exchange(kNotAsked);
-  if (tick == kNotAsked || !d.answer.send_again(tick, now_ns)) return;
+  if (tick == kNotAsked) return;
+  if (!d.answer.send_again(tick, now_ns)) {
+    spdlog::info("tick {}: the plant asked again; not answered again (its command crossed the question, or answered no such tick)", tick);
+    return;
+  }
+  spdlog::info("tick {}: the plant asked again; its command sent again", tick);
   d.command.seq(++d.command_seq);
   d.actuator_writer->write(&d.command);
   answered_again_.fetch_add(1, std::memory_order_relaxed);
@@ -82,10 +87,9 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
   StepReport report;
   LoopStats stats;
   while (keep_running.load()) {
-    const bool signalled = d.mailboxes.report_ready.wait_for_ns(50'000'000);
+    const bool fresh = take_step_report(d.mailboxes, report, 50'000'000);
     const std::int64_t cycle_start_ns = rt::monotonic_now_ns();
-    const bool fresh = d.mailboxes.report.read(report);
-    if (signalled && fresh) publish_step(report, next_checkpoint_s);
+    if (fresh) publish_step(report, next_checkpoint_s);
     if (d.lockstep) answer_again(rt::monotonic_now_ns());
     ModeTransitionEvent event;
     while (d.transitions.pop(event)) {
@@ -109,7 +113,7 @@ void VesselComms::transmit_loop(const std::atomic<bool>& keep_running) {
         d.answer.forget();  // not an answer to a tick
       }
     }
-    if (signalled && fresh && !d.lockstep && report.sensor_seq > d.config.warmup_cycles)
+    if (fresh && !d.lockstep && report.sensor_seq > d.config.warmup_cycles)
       transmit_cycle_.record_ns(rt::monotonic_now_ns() - cycle_start_ns);
   }
   if (answered_again_.load() > 0)

@@ -54,6 +54,16 @@ struct VesselMailboxes {
   TickRecordRing record;                         // control -> writer: what each step took in and gave out
 };
 
+// The comms' wait for the control thread's next step: true with it in `out` if a report not yet
+// taken is there, whether the wake-up came or the wait timed out. The control thread writes the
+// report, then posts; a wait that times out between the two still finds the report fresh, and
+// taking it only when signalled lost that step's command for good (the plant held the lockstep
+// tick for its whole timeout and asked again in vain, 1 loaded 32-vessel run in 10).
+inline bool take_step_report(VesselMailboxes& mailboxes, StepReport& out, std::int64_t timeout_ns) noexcept {
+  mailboxes.report_ready.wait_for_ns(timeout_ns);
+  return mailboxes.report.read(out);
+}
+
 // Compute time per window of the run (one window = one second of cycles), for "compute time
 // over the run": a fixed array, the first kMaxComputeWindows windows.
 struct ComputeWindow {

@@ -163,6 +163,8 @@ void PlantLoop::ask_again(long long tick, double waited_s) {
   std::string ids;
   for (std::size_t i = 0; i < plant_.vessel_count() && i < sent_.size(); ++i) {
     if (intake_.answered(i, tick)) continue;
+    if (waited_s > 1.5 * kAskAgainAfterS)  // from the second question on
+      spdlog::info("tick {}: vessel {}: {}", tick, plant_.vessel(i).id, comms_.link_status(i));
     comms_.write_sensor(i, sent_[i]);
     ids += (ids.empty() ? "" : ", ") + std::to_string(plant_.vessel(i).id);
   }

@@ -173,6 +173,22 @@ void PlantComms::write_truth(std::size_t index, const PlantVessel& vessel, std::
   truth_publisher_->publish(truth, running);
 }
 
+std::string PlantComms::link_status(std::size_t index) {
+  const bool acknowledged =
+      sensor_writers_[index]->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK;
+  PublicationMatchedStatus sensor_matched;
+  sensor_writers_[index]->get_publication_matched_status(sensor_matched);
+  SubscriptionMatchedStatus command_matched;
+  SampleLostStatus lost;
+  SampleRejectedStatus refused;
+  actuator_readers_[index]->get_subscription_matched_status(command_matched);
+  actuator_readers_[index]->get_sample_lost_status(lost);
+  actuator_readers_[index]->get_sample_rejected_status(refused);
+  return fmt::format("SensorState {} by {} reader(s); commands from {} writer(s), {} lost, {} rejected by Fast DDS",
+                     acknowledged ? "acknowledged" : "not all acknowledged", sensor_matched.current_count,
+                     command_matched.current_count, lost.total_count, refused.total_count);
+}
+
 bool PlantComms::take_command(std::size_t index, ReceivedCommand& out) {
   msg::ActuatorCommand command;
   SampleInfo info;

@@ -82,6 +82,10 @@ class PlantComms {
 
   // Vessel `index` (in the slice's order).
   void write_sensor(std::size_t index, const SensorSample& sample);
+  // What Fast DDS says of vessel `index`'s two links, for the log of a tick asked again: whether
+  // its reader acknowledged every SensorState, and its command reader's matched writers and
+  // samples lost or rejected.
+  std::string link_status(std::size_t index);
   // Vessel `index`'s truth; with PlantTruth.commands_heard: a valid command of it taken before.
   // `running`: a tick of the mission (lockstep waits for the gateway's acknowledgement), not a waiting repeat.
   void write_truth(std::size_t index, const PlantVessel& vessel, std::uint64_t seq, double stamp_s, bool running);

@@ -500,25 +500,18 @@ class FleetRun(unittest.TestCase):
         overrides = ["--set", "fleet.security=off", "--set", "fleet.startup_timeout_s=120",
                      "--set", "fleet.lockstep_timeout_ms=30000"]
         offline_dir = offline_run("h-offline-5s", fleet32, "--set", "duration_s=5", *overrides)
-        # A known bug (README.md, "Known problems"): now and then one vessel's tick never reaches
-        # the plant, which holds it after the 30 s timeout (as in netns_test), and the run leaves
-        # the offline one. The fleet runs once more only then (the plant's log says so). The
-        # gateway's truth must be whole (it lost ticks of the first seconds before the lockstep
-        # truth kept them: dds::truth_writer_qos).
-        for attempt in (1, 2):
-            d = out_dir(f"h-thirty-two-{attempt}")
-            result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
-                              "--no-plots", *overrides)
-            processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
-            held = support.lockstep_ticks_held(d) if result.returncode == 0 else []
-            if not held:
-                break
-            self.assert_nothing_left(d, [p["pid"] for p in processes])
-            print(f"\n  32 vessels, run {attempt}: {held}", file=sys.stderr)
+        # No tick may be held: a vessel's transmit thread once lost a step's command for good when
+        # its wait timed out between the control thread's write and post (take_step_report), and
+        # the plant held the tick after the 30 s timeout. The gateway's truth must be whole (it
+        # lost ticks of the first seconds before the lockstep truth kept them: dds::truth_writer_qos).
+        d = out_dir("h-thirty-two")
+        result = flotilla("run", fleet32, "--out", d, "--duration", "5", "--clock", "lockstep", "--domain", "108",
+                          "--no-plots", *overrides)
+        processes = read_processes(d) if os.path.exists(os.path.join(d, "processes.json")) else []
         try:
             self.assertEqual(result.returncode, 0, describe(result, d))
             self.assert_clean_fleet(d, list(range(1, 33)))
-            self.assertEqual(support.lockstep_ticks_held(d), [], "the known lockstep stall, twice in a row")
+            self.assertEqual(support.lockstep_ticks_held(d), [], "a lockstep tick held after the timeout")
             with open(os.path.join(d, "metrics.json")) as f:
                 self.assertEqual(json.load(f)["truth_samples_missing"], 0)
             fleet = trajectory_lines(os.path.join(d, "trajectory.csv"))
@@ -542,9 +535,8 @@ class FleetRun(unittest.TestCase):
             self.assert_nothing_left(d, [p["pid"] for p in processes])
 
     # i. Lockstep with a vessel stopped (SIGSTOP) for 2.5 s mid-run: the plant sends the tick's
-    # SensorState again every second to the vessels that have not answered (a sample Fast DDS never
-    # delivered once held a tick for the whole timeout; the others wait for the stopped one's
-    # NavState), it refuses no command (the questions crossed the answers, so each answered once),
+    # SensorState again every second to the vessels that have not answered (the others wait for
+    # the stopped one's NavState), it refuses no command (the questions crossed the answers, so each answered once),
     # the next tick needs no question, and the run equals the offline one. The lockstep timeout is
     # 30 s, so that the vessel's wait for its neighbours (half of it) is longer than the stop: with
     # the paper's 5 s, the vessel woke after its 2.5 s wait, gave up on a neighbour state still in

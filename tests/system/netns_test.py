@@ -240,21 +240,15 @@ class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
                                  "--set", "duration_s=3"] + overrides,
                                 capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
         self.assertEqual(result.returncode, 0, describe(result))
-        # A known bug (README.md, "Known problems"): now and then one vessel's tick never reaches
-        # the plant, which holds it after the 30 s timeout, and the run leaves the offline one. The
-        # fleet runs once more only then (the plant's log says so); every other difference fails.
-        for attempt in (1, 2):
-            out = os.path.join(WORK, f"fleet32-hosts-{attempt}")
-            result = subprocess.run([FLOTILLA, "run", fleet32, "--out", out, "--duration", "3", "--clock", "lockstep",
-                                     "--domain", "164", "--network", "namespaces", "--vessels-per-host", "8",
-                                     "--no-plots"] + overrides,
-                                    capture_output=True, text=True, timeout=400, stdin=subprocess.DEVNULL)
-            self.assertEqual(result.returncode, 0, describe(result))
-            held = support.lockstep_ticks_held(out)
-            if not held:
-                break
-            print(f"  fleet32 on four hosts, run {attempt}: {held}", file=sys.stderr)
-        self.assertEqual(support.lockstep_ticks_held(out), [], "the known lockstep stall, twice in a row")
+        # No tick may be held after the timeout (the plant's log says so): one was, in 6 of 12 runs,
+        # while a vessel's transmit thread could lose a step's command (take_step_report).
+        out = os.path.join(WORK, "fleet32-hosts")
+        result = subprocess.run([FLOTILLA, "run", fleet32, "--out", out, "--duration", "3", "--clock", "lockstep",
+                                 "--domain", "164", "--network", "namespaces", "--vessels-per-host", "8",
+                                 "--no-plots"] + overrides,
+                                capture_output=True, text=True, timeout=400, stdin=subprocess.DEVNULL)
+        self.assertEqual(result.returncode, 0, describe(result))
+        self.assertEqual(support.lockstep_ticks_held(out), [], "a lockstep tick held after the timeout")
         with open(os.path.join(out, "metrics.json")) as f:
             # A waiting repeat of tick 0 stood in for the mission's once, when the gateway lost its
             # first ticks (the rows differed only in the sign of a zero thrust).

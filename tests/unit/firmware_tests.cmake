@@ -27,6 +27,9 @@ target_include_directories(shutdown_watchdog_test PRIVATE ${PROJECT_SOURCE_DIR})
 flotilla_firmware_test(fleet_plant_test flotilla_plant_simulation flotilla_config)
 # The plant's slice of a scenario (common/config/plant_slice.hpp).
 flotilla_firmware_test(plant_slice_test flotilla_config)
+# Each control step's report to the transmit thread exactly once, also when its wait times out
+# between the control thread's write and post (the lost lockstep command).
+flotilla_firmware_test(step_report_handoff_test flotilla_control_loop Threads::Threads)
 # Histograms and their JSON, and the control loop's own accounting over real lockstep ticks.
 flotilla_firmware_test(timing_test flotilla_control_loop flotilla_results flotilla_allocation_counter)
 # The control thread's time-stamped overruns and late wake-ups: fixed capacity, overflow counted, no heap.
