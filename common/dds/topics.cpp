@@ -45,11 +45,8 @@ Qos configure(Qos qos, ReliabilityQosPolicyKind reliability, DurabilityQosPolicy
 }  // namespace
 
 DataWriterQos state_writer_qos(bool lockstep) {
-  if (!lockstep) return configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
-  DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8);
-  qos.reliable_writer_qos().disable_heartbeat_piggyback = true;
-  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kLockstepStateHeartbeatNs);
-  return qos;
+  return lockstep ? configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8)
+                  : configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
 }
 DataWriterQos nav_writer_qos(bool lockstep) {
   DataWriterQos qos = state_writer_qos(lockstep);
@@ -65,7 +62,6 @@ DataReaderQos state_reader_qos(bool lockstep) {
   return lockstep ? configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 32)
                   : configure(DATAREADER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8);
 }
-DataReaderQos shore_nav_reader_qos() { return state_reader_qos(false); }
 DataWriterQos formation_writer_qos() {
   return configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1);
 }

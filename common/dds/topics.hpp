@@ -26,21 +26,11 @@ eprosima::fastdds::dds::PublisherQos publisher_qos(const std::string& partition)
 eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partition);
 
 // States (SensorState, ActuatorCommand, NavState): best effort, writers keep last 1, readers 8,
-// in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32), the
-// writer announcing what it holds every kLockstepStateHeartbeatNs and not with each sample.
-// Fast DDS adds a heartbeat to every write once a keep-last history is full, and every reader
-// answers each with an acknowledgement: two messages a sample. Without them, and with the
-// gateway's NavState reader below, a 4-vessel lockstep run took 1.80-2.08 s for 30 s against
-// 2.04-2.41 s (6 runs each, alternating, 2026-12-25); a lost sample is asked for within a heartbeat.
-inline constexpr std::uint32_t kLockstepStateHeartbeatNs = 100'000'000;
+// in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32).
 eprosima::fastdds::dds::DataWriterQos state_writer_qos(bool lockstep);
 // A vessel's NavState writer: state_writer_qos, with room for every reader's neighbourhood filter.
 eprosima::fastdds::dds::DataWriterQos nav_writer_qos(bool lockstep);
 eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
-// The gateway's NavState reader: best effort in either clock. The shore side shows the newest
-// state of each vessel and takes no part in a tick; reliable, it acknowledged every sample of
-// every vessel.
-eprosima::fastdds::dds::DataReaderQos shore_nav_reader_qos();
 // FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).
 eprosima::fastdds::dds::DataWriterQos formation_writer_qos();
 eprosima::fastdds::dds::DataReaderQos formation_reader_qos();
