@@ -1,6 +1,6 @@
 // Bounds a process's last step, its DDS participant's deletion (the plant: its comms shutdown):
-// if that has not returned within `seconds`, the process says so on stderr and exits 0 without
-// it. Made after every output is written and flushed, so what the process owes is on disk either
+// if that has not returned within `seconds`, the process says so on stderr and exits with
+// `exit_code` (0 unless given: the gateway's is its verdict) without it. Made after every output is written and flushed, so what the process owes is on disk either
 // way. That step has hung, rarely (a vessel once, the plant once, in about ten clean-clone test
 // runs), and the launcher then SIGKILLed the process 5 s after its SIGTERM and reported it died.
 #pragma once
@@ -16,14 +16,14 @@ namespace flotilla::rt {
 
 class ShutdownWatchdog {
  public:
-  ShutdownWatchdog(double seconds, const char* what)
-      : thread_([this, seconds, what] {
+  ShutdownWatchdog(double seconds, const char* what, int exit_code = 0)
+      : thread_([this, seconds, what, exit_code] {
           std::unique_lock<std::mutex> lock(mutex_);
           if (done_cv_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return done_; })) return;
           std::fprintf(stderr, "%s did not return within %.1f s of the stop: exiting without it (outputs written)\n",
                        what, seconds);
           std::fflush(nullptr);
-          std::_Exit(0);
+          std::_Exit(exit_code);
         }) {}
   ~ShutdownWatchdog() {
     {

@@ -30,6 +30,7 @@
 #include <variant>
 #include <vector>
 
+#include "common/rt/shutdown_watchdog.hpp"
 #include "common/config/gateway_slice.hpp"
 #include "common/config/process_options.hpp"
 #include "common/config/scenario_loader.hpp"
@@ -294,8 +295,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   const int code = run_mission(runner, *comms);
-  comms->shutdown();
   spdlog::info("exit {}", code);
   runner.report_done(code);
+  // Every output is written: the participant's deletion is bounded, as a vessel's and the plant's
+  // (common/rt/shutdown_watchdog.hpp). It hung in 2 of 3 clean-clone runs on 2026-12-25, in
+  // fault_test's vessel killed and restarted: the launcher SIGKILLed the gateway 110 s later.
+  const flotilla::rt::ShutdownWatchdog bounded(3.0, "the DDS participant's deletion", code);
+  comms->shutdown();
   return code;
 }
