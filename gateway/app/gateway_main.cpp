@@ -30,12 +30,12 @@
 #include <variant>
 #include <vector>
 
-#include "common/rt/shutdown_watchdog.hpp"
 #include "common/config/gateway_slice.hpp"
 #include "common/config/process_options.hpp"
 #include "common/config/scenario_loader.hpp"
 #include "common/dds/participant.hpp"
 #include "common/dds/topics.hpp"
+#include "common/rt/shutdown_watchdog.hpp"
 #include "gateway/app/mission_runner.hpp"
 #include "gateway/comms/gateway_comms.hpp"
 

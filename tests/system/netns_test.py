@@ -240,8 +240,9 @@ class ThirtyTwoVesselsOnFourHosts(unittest.TestCase):
                                  "--set", "duration_s=3"] + overrides,
                                 capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
         self.assertEqual(result.returncode, 0, describe(result))
-        # No tick may be held after the timeout (the plant's log says so): one was, in 6 of 12 runs,
-        # while a vessel's transmit thread could lose a step's command (take_step_report).
+        # No tick may be held after the timeout (the plant's log says so): one was in 6 of 12 runs
+        # on 2026-12-24, and in 0 of 3 since a vessel's transmit thread no longer loses a step's
+        # command (take_step_report).
         out = os.path.join(WORK, "fleet32-hosts")
         result = subprocess.run([FLOTILLA, "run", fleet32, "--out", out, "--duration", "3", "--clock", "lockstep",
                                  "--domain", "164", "--network", "namespaces", "--vessels-per-host", "8",
