@@ -18,6 +18,7 @@ inline constexpr const char* kPongTopic = "flotilla/pingpong/pong";     // pong 
 
 inline constexpr const char* kVesselPartitionPrefix = "vessel_";  // + id: the publisher partition of vessel i
 inline constexpr const char* kAnyVesselPartition = "vessel_*";
+inline constexpr const char* kNoVesselPartition = "vessel_none";  // matches no vessel's publisher
 inline constexpr const char* kPlantPartition = "plant";
 inline constexpr const char* kGatewayPartition = "gateway";
 inline constexpr const char* kPingPartition = "ping";

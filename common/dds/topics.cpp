@@ -25,6 +25,14 @@ SubscriberQos subscriber_qos(const std::string& partition) {
   return qos;
 }
 
+SubscriberQos other_vessels_subscriber_qos(std::int32_t own_id, std::int32_t vessel_count) {
+  SubscriberQos qos = SUBSCRIBER_QOS_DEFAULT;
+  for (std::int32_t id = 1; id <= vessel_count; ++id)
+    if (id != own_id) qos.partition().push_back(vessel_partition(id).c_str());
+  if (qos.partition().empty()) qos.partition().push_back(kNoVesselPartition);  // a fleet of one
+  return qos;
+}
+
 namespace {
 // Every vessel id plus room for test tools that publish under other ids.
 constexpr std::int32_t kMaxKeyedInstances = kMaxVessels + 8;
@@ -45,8 +53,12 @@ Qos configure(Qos qos, ReliabilityQosPolicyKind reliability, DurabilityQosPolicy
 }  // namespace
 
 DataWriterQos state_writer_qos(bool lockstep) {
-  return lockstep ? configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8)
-                  : configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
+  if (!lockstep) return configure(DATAWRITER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1);
+  DataWriterQos qos = configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8);
+  qos.reliable_writer_qos().disable_heartbeat_piggyback = true;
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, kLockstepStateHeartbeatNs);
+  qos.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(0, kLockstepNackSuppressionNs);
+  return qos;
 }
 DataWriterQos nav_writer_qos(bool lockstep) {
   DataWriterQos qos = state_writer_qos(lockstep);
@@ -62,6 +74,7 @@ DataReaderQos state_reader_qos(bool lockstep) {
   return lockstep ? configure(DATAREADER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 32)
                   : configure(DATAREADER_QOS_DEFAULT, BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 8);
 }
+DataReaderQos shore_nav_reader_qos() { return state_reader_qos(false); }
 DataWriterQos formation_writer_qos() {
   return configure(DATAWRITER_QOS_DEFAULT, RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1);
 }

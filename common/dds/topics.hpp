@@ -24,13 +24,34 @@ std::string vessel_partition(std::int32_t vessel_id);  // "vessel_3": the publis
 
 eprosima::fastdds::dds::PublisherQos publisher_qos(const std::string& partition);
 eprosima::fastdds::dds::SubscriberQos subscriber_qos(const std::string& partition);
+// A vessel's subscriber of its neighbours' NavState: the partitions of the fleet's other vessels
+// (vessel_1 .. vessel_N but its own), so that its own NavState writer does not match its reader.
+// Matched, every write was delivered to it in the writer's thread and woke the receive thread
+// once a tick for a sample it threw away (paper fleet, 30 s lockstep, 8 runs each, alternating,
+// 2026-12-25: 1.73-3.60 s, median 2.03 s, against 1.88-3.50 s, median 2.20 s).
+eprosima::fastdds::dds::SubscriberQos other_vessels_subscriber_qos(std::int32_t own_id, std::int32_t vessel_count);
 
 // States (SensorState, ActuatorCommand, NavState): best effort, writers keep last 1, readers 8,
-// in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32).
+// in real time; in lockstep, where a lost sample would stall the tick, reliable (8 / 32), the
+// writer announcing what it holds every kLockstepStateHeartbeatNs and not with each sample.
+// Fast DDS adds a heartbeat to every write once a keep-last history is full, and every reader
+// answers each with an acknowledgement: two messages a sample. Without them, and with the
+// gateway's NavState reader below, a 4-vessel lockstep run took 1.80-2.08 s for 30 s against
+// 2.04-2.41 s (6 runs each, alternating, 2026-12-25); a lost sample is asked for within a heartbeat.
+inline constexpr std::uint32_t kLockstepStateHeartbeatNs = 100'000'000;
+// After sending a sample a writer ignores NACKs of it this long. Fast DDS's default, 0, restarts
+// a timer per sample per reliable reader, each a wake-up of the participant's event thread: 2.45
+// a tick per vessel in the paper fleet, 0.6 with 20 ms. A lost sample is asked for after the
+// writer's next heartbeat, so its repair waits at most one heartbeat longer.
+inline constexpr std::uint32_t kLockstepNackSuppressionNs = 50'000'000;
 eprosima::fastdds::dds::DataWriterQos state_writer_qos(bool lockstep);
 // A vessel's NavState writer: state_writer_qos, with room for every reader's neighbourhood filter.
 eprosima::fastdds::dds::DataWriterQos nav_writer_qos(bool lockstep);
 eprosima::fastdds::dds::DataReaderQos state_reader_qos(bool lockstep);
+// The gateway's NavState reader: best effort in either clock. The shore side shows the newest
+// state of each vessel and takes no part in a tick; reliable, it acknowledged every sample of
+// every vessel.
+eprosima::fastdds::dds::DataReaderQos shore_nav_reader_qos();
 // FormationCommand: reliable, transient local, keep last 1 (a late joiner gets the mission).
 eprosima::fastdds::dds::DataWriterQos formation_writer_qos();
 eprosima::fastdds::dds::DataReaderQos formation_reader_qos();

@@ -54,7 +54,8 @@ bool VesselComms::start(std::string& error) {
   if (d.participant == nullptr) return false;
   Publisher* publisher = d.participant->create_publisher(dds::publisher_qos(dds::vessel_partition(d.config.vessel_id)));
   Subscriber* plant = d.participant->create_subscriber(dds::subscriber_qos(dds::kPlantPartition));
-  Subscriber* vessels = d.participant->create_subscriber(dds::subscriber_qos(dds::kAnyVesselPartition));
+  Subscriber* vessels = d.participant->create_subscriber(
+      dds::other_vessels_subscriber_qos(d.config.vessel_id, static_cast<std::int32_t>(d.config.fleet_vessel_count)));
   Subscriber* gateway = d.participant->create_subscriber(dds::subscriber_qos(dds::kGatewayPartition));
   Topic* sensor = dds::make_topic<msg::SensorStatePubSubType>(d.participant, dds::sensor_topic_name(d.config.vessel_id));
   Topic* actuator = dds::make_topic<msg::ActuatorCommandPubSubType>(d.participant, dds::actuator_topic_name(d.config.vessel_id));
@@ -172,9 +173,8 @@ bool VesselComms::take_nav_states() {
   SampleInfo info;
   msg::NavState nav;
   bool changed = false;
-  const InstanceHandle_t own_writer = d.nav_writer->get_instance_handle();
   while (d.nav_reader->take_next_sample(&nav, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data || info.publication_handle == own_writer) continue;  // our own broadcast
+    if (!info.valid_data) continue;
     nav_delivered_.fetch_add(1, std::memory_order_relaxed);
     const StateFields fields = state_fields(nav);
     const int vessel_count = d.mission.valid ? d.mission.vessel_count : 0;

@@ -180,7 +180,7 @@ std::unique_ptr<GatewayComms> GatewayComms::create(const CommsOptions& options, 
   comms->telemetry_reader_ =
       vessel_subscriber->create_datareader(telemetry_topic, for_every_vessel(dds::record_reader_qos(kTelemetryDepth)));
   comms->nav_reader_ =
-      vessel_subscriber->create_datareader(nav_topic, for_every_vessel(dds::state_reader_qos(options.lockstep)));
+      vessel_subscriber->create_datareader(nav_topic, for_every_vessel(dds::shore_nav_reader_qos()));
   if (!comms->formation_writer_ || !comms->replay_request_writer_ || !comms->truth_reader_ || !comms->replay_reader_ ||
       !comms->telemetry_reader_ || !comms->nav_reader_) {
     error = "cannot create the gateway's DDS writer or readers";

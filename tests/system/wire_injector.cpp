@@ -4,8 +4,8 @@
 //                          [--kinds LIST]
 // For S seconds it publishes, round robin at R Hz (default 200), samples that every vessel's
 // validation (firmware/comms/sample_validation.hpp) must reject:
-//   NavState on flotilla/nav from publishers in partitions vessel_1..vessel_N (they match the
-//     vessels' "vessel_*" readers like a real neighbour): NaN, Inf, unknown ids (0, 99, -3),
+//   NavState on flotilla/nav from publishers in partitions vessel_1..vessel_N (each matches the
+//     readers of the vessels but the one it names, like a real neighbour): NaN, Inf, unknown ids (0, 99, -3),
 //     impossible speed and position, stamps inconsistent with the sequence, negative, or far in
 //     the future or past while consistent with it;
 //   SensorState on each vessel's sensor topic from a publisher in partition "plant" (pretending

@@ -1,6 +1,6 @@
 # Tests of the network fault injection (harness/) and of the participant's transports: the per-link fault model, the
 # fault table, the transport's queue on a real socket and two real participants end to end.
-# Included from tests/CMakeLists.txt. End-to-end cases use DDS domains 150..159.
+# Included from tests/CMakeLists.txt. End-to-end cases use DDS domains 150..159 and 168, 169, 174.
 include(GoogleTest)
 
 add_executable(fault_transport_test ${CMAKE_CURRENT_LIST_DIR}/fault_transport_test.cpp)
@@ -24,3 +24,9 @@ gtest_discover_tests(shm_capacity_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 6
 add_executable(truth_flow_control_test ${CMAKE_CURRENT_LIST_DIR}/truth_flow_control_test.cpp)
 target_link_libraries(truth_flow_control_test PRIVATE flotilla_plant_comms spdlog::spdlog GTest::gtest_main flotilla_warnings)
 gtest_discover_tests(truth_flow_control_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 90)
+
+# A vessel's NavState subscriber hears the other vessels and not itself (common/dds/topics.hpp):
+# two real participants on DDS domain 174.
+add_executable(nav_partition_test ${CMAKE_CURRENT_LIST_DIR}/nav_partition_test.cpp)
+target_link_libraries(nav_partition_test PRIVATE flotilla_dds GTest::gtest_main flotilla_warnings)
+gtest_discover_tests(nav_partition_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
