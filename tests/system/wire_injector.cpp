@@ -5,9 +5,9 @@
 // For S seconds it publishes, round robin at R Hz (default 200), samples that every vessel's
 // validation (firmware/comms/sample_validation.hpp) must reject:
 //   NavState on flotilla/nav from publishers in partitions vessel_1..vessel_N (each matches the
-//     readers of the vessels but the one it names, like a real neighbour): NaN, Inf, unknown ids (0, 99, -3),
-//     impossible speed and position, stamps inconsistent with the sequence, negative, or far in
-//     the future or past while consistent with it;
+//     readers of the vessels but the one it names, like a real neighbour): NaN, Inf, unknown
+//     ids (0, 99, -3), impossible speed and position, stamps inconsistent with the sequence,
+//     negative, or far in the future or past while consistent with it;
 //   SensorState on each vessel's sensor topic from a publisher in partition "plant" (pretending
 //     to be the plant): another vessel's id, NaN, impossible speed, stamp inconsistent with seq.
 // Each claimed vessel id is a plausible one: the writer's own partition's, or another vessel's.
