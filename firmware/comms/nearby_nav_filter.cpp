@@ -118,9 +118,13 @@ eprosima::fastdds::dds::TopicDescription* NearbyNavSubscription::topic(eprosima:
   return nav;
 }
 
+bool NearbyNavSubscription::due(double x_m, double y_m) const {
+  return filtered_ != nullptr &&
+         !(centred_ && Neighbourhood::within(x_m - cx_m_, y_m - cy_m_, neighbourhood_.recentre_distance_m()));
+}
+
 void NearbyNavSubscription::follow(double x_m, double y_m) {
-  if (filtered_ == nullptr) return;
-  if (centred_ && Neighbourhood::within(x_m - cx_m_, y_m - cy_m_, neighbourhood_.recentre_distance_m())) return;
+  if (!due(x_m, y_m)) return;
   if (filtered_->set_expression_parameters(nearby_filter_parameters(x_m, y_m, neighbourhood_.filter_radius_m())) !=
       ReturnCode_t::RETCODE_OK) {
     spdlog::warn("the NavState neighbourhood filter could not move to ({:.2f}, {:.2f}) m", x_m, y_m);

@@ -68,8 +68,10 @@ class NearbyNavSubscription {
               std::int32_t vessel_id, const Neighbourhood& neighbourhood, std::string& error);
   // What the NavState reader subscribes to: the filtered topic, or `nav` itself.
   eprosima::fastdds::dds::TopicDescription* topic(eprosima::fastdds::dds::Topic* nav) const;
-  // The vessel is at (x, y): the centre moves there once it is recentre_distance away (receive thread).
+  // The vessel is at (x, y): the centre moves there once it is recentre_distance away (receive
+  // thread: never in a reader's listener, where the filter's update could wait on discovery).
   void follow(double x_m, double y_m);
+  bool due(double x_m, double y_m) const;  // would follow(x, y) move the centre?
   bool limited() const { return filtered_ != nullptr; }
   std::uint64_t recentres() const { return recentres_; }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -78,13 +79,24 @@ bool VesselComms::start(std::string& error) {
     error = "cannot create the vessel's readers and writers";
     return false;
   }
-  d.waitset.add(d.sensor_reader);
-  d.waitset.add(d.nav_reader);
-  d.waitset.add(d.formation_reader);
   d.command.vessel_id(d.config.vessel_id);
   d.nav.vessel_id(d.config.vessel_id);
   d.telemetry.vessel_id(d.config.vessel_id);
+  attach_readers();
   return true;
+}
+
+// Real time: the receive thread's WaitSet wakes it for each sample; lockstep: the listener, once
+// every reader is there (a sample that came before is taken on the receive thread's next turn).
+void VesselComms::attach_readers() {
+  Impl& d = *impl_;
+  if (d.lockstep) d.listener.emplace(*this);
+  for (DataReader* reader : {d.sensor_reader, d.nav_reader, d.formation_reader}) {
+    if (d.listener)
+      reader->set_listener(&*d.listener, StatusMask::data_available());
+    else
+      d.waitset.add(reader);
+  }
 }
 
 void VesselComms::take_formation_commands() {
@@ -149,7 +161,11 @@ void VesselComms::take_sensor_states() {
                             now_ns, to_pose(sensor.eta()), to_pose(sensor.nu())};
     d.sensor_seen = true;
     sensor_heard_.store(true, std::memory_order_relaxed);
-    d.nearby.follow(d.sensor.eta(0), d.sensor.eta(1));
+    if (d.nearby.due(d.sensor.eta(0), d.sensor.eta(1))) {
+      d.recentre_due = true;
+      d.recentre_x_m = d.sensor.eta(0);
+      d.recentre_y_m = d.sensor.eta(1);
+    }
     if (d.harness != nullptr) d.harness->on_sensor(d.sensor, new_tick);
     if (!d.lockstep) {
       d.sensor.tick = d.sensor.seq;
@@ -199,10 +215,13 @@ bool VesselComms::take_nav_states() {
   return changed;
 }
 
-void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
+void VesselComms::receive_available(bool on_receive_thread) {
   Impl& d = *impl_;
-  while (keep_running.load()) {
-    d.waitset.wait(0.01);
+  d.receive_pending.store(true);
+  while (d.receive_pending.load()) {
+    std::unique_lock<std::mutex> lock(d.receive_mutex, std::try_to_lock);
+    if (!lock.owns_lock()) return;  // the holder sees the note once it is done
+    d.receive_pending.store(false);
     take_formation_commands();
     take_sensor_states();
     const bool neighbours_changed = take_nav_states();
@@ -217,7 +236,22 @@ void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
     } else if (neighbours_changed) {
       d.mailboxes.neighbours.write(d.latest_snapshot());
     }
+    if (d.recentre_due && on_receive_thread) {
+      d.nearby.follow(d.recentre_x_m, d.recentre_y_m);
+      d.recentre_due = false;
+    } else if (d.recentre_due) {
+      d.waitset.wake();  // the receive thread moves the filter
+    }
   }
+}
+
+void VesselComms::receive_loop(const std::atomic<bool>& keep_running) {
+  Impl& d = *impl_;
+  while (keep_running.load()) {
+    d.waitset.wait(0.01);
+    receive_available(true);
+  }
+  const std::lock_guard<std::mutex> lock(d.receive_mutex);  // a listener may still be at work
   if (d.harness != nullptr) {
     const std::string summary = d.harness->summary();
     if (!summary.empty()) spdlog::info("{}", summary);
@@ -234,6 +268,8 @@ void VesselComms::wake() { impl_->waitset.wake(); }
 void VesselComms::stop() {
   if (impl_->participant == nullptr) return;
   impl_->waitset.detach_all();
+  for (DataReader* reader : {impl_->sensor_reader, impl_->nav_reader, impl_->formation_reader})
+    if (reader != nullptr) reader->set_listener(nullptr);
   dds::destroy_participant(impl_->participant);
   impl_->participant = nullptr;
 }

@@ -2,7 +2,9 @@
 //   receive: takes SensorState, NavState and FormationCommand samples (WaitSet), validates them
 //            (sample_validation.hpp), counts rejections, fills the mailboxes and the neighbour
 //            snapshot; in lockstep the simulation harness's tick gate says when a tick's inputs
-//            are in (vessel_harness.hpp);
+//            are in (vessel_harness.hpp). In lockstep the samples are taken as they arrive, by
+//            the readers' listener in Fast DDS's own receive thread, and this thread keeps the
+//            gate's timeouts and the neighbourhood filter's moves;
 //   transmit: on each control step's report, publishes ActuatorCommand and NavState, and
 //            Telemetry at the fleet's telemetry rate; posts checkpoints to the writer thread.
 //            While waiting it also sends a waiting ActuatorCommand (zero thrust, never applied)
@@ -48,6 +50,11 @@ class VesselComms {
 
  private:
   struct Impl;
+  struct SampleListener;
+  // Takes what the readers hold, then the tick gate or the neighbour snapshot. Callers never wait
+  // for each other: one that finds another at work leaves a note, and that one runs once more.
+  void receive_available(bool on_receive_thread);
+  void attach_readers();
   void take_formation_commands();
   void take_sensor_states();
   bool take_nav_states();

@@ -3,12 +3,15 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include "common/dds/reader_waitset.hpp"
 #include "firmware/comms/lockstep_answer.hpp"
@@ -16,6 +19,14 @@
 #include "firmware/comms/vessel_comms.hpp"
 
 namespace flotilla {
+
+// Lockstep: a sample is taken in the Fast DDS thread that delivered it, without waking the
+// receive thread (one wake-up a sample: a fifth of a 4-vessel lockstep fleet's context switches).
+struct VesselComms::SampleListener final : eprosima::fastdds::dds::DataReaderListener {
+  explicit SampleListener(VesselComms& c) : comms(c) {}
+  void on_data_available(eprosima::fastdds::dds::DataReader* /*reader*/) override { comms.receive_available(false); }
+  VesselComms& comms;
+};
 
 struct VesselComms::Impl {
   using DomainParticipant = eprosima::fastdds::dds::DomainParticipant;
@@ -36,8 +47,14 @@ struct VesselComms::Impl {
   DataWriter* telemetry_writer = nullptr;
   dds::ReaderWaitSet waitset;
   NearbyNavSubscription nearby;  // the NavState reader's neighbourhood filter (receive thread)
+  std::optional<SampleListener> listener;  // lockstep
 
-  // receive thread
+  // receive side: under receive_mutex (the receive thread, and in lockstep the readers' listener)
+  std::mutex receive_mutex;
+  std::atomic<bool> receive_pending{false};
+  bool recentre_due = false;  // the filter's centre should move (nearby.due), to here:
+  double recentre_x_m = 0.0;
+  double recentre_y_m = 0.0;
   MissionSnapshot mission;
   msg::FormationCommand mission_command;  // the command of `mission`, for its republished repeats
   SensorSample sensor;
@@ -60,7 +77,7 @@ struct VesselComms::Impl {
   double next_telemetry_s = 0.0;  // lockstep, running: mission time
   bool checkpoint_warned = false;
   bool nav_published = false;
-  bool mission_refused_warned = false;  // receive thread
+  bool mission_refused_warned = false;  // receive side
   LockstepAnswer answer;                // transmit thread: the tick the last command answered
 
   Impl(const VesselCommsConfig& c, VesselHarness* h, VesselMailboxes& m, TransitionRing& t, DurableWriter* w)
