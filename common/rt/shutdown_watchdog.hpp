@@ -1,8 +1,9 @@
 // Bounds a process's last step, its DDS participant's deletion (the plant: its comms shutdown):
 // if that has not returned within `seconds`, the process says so on stderr and exits with
 // `exit_code` (0 unless given: the gateway's is its verdict) without it. Made after every output
-// is written and flushed, so what the process owes is on disk either way. That step has hung, rarely (a vessel once, the plant once, in about ten clean-clone test
-// runs), and the launcher then SIGKILLed the process 5 s after its SIGTERM and reported it died.
+// is written and flushed, so what the process owes is on disk either way. That step has hung,
+// rarely (a vessel once, the plant once, in about ten clean-clone test runs), and the launcher
+// then SIGKILLed the process 5 s after its SIGTERM and reported it died.
 #pragma once
 
 #include <chrono>
